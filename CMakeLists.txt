@@ -1,0 +1,90 @@
+cmake_minimum_required(VERSION 3.19)
+project(capsule LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+find_package(DOLFINX REQUIRED)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(fmt REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(MPI REQUIRED COMPONENTS C CXX)
+set(HDF5_PREFER_PARALLEL TRUE)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_library(GMSH_LIBRARY gmsh REQUIRED)
+find_path(GMSH_INCLUDE_DIR gmsh.h REQUIRED)
+
+# ---------------------------------------------------------------------------
+# UFL -> C: every forms/laws/*.py is a membrane law. Adding a law = adding a file.
+set(FFCX /usr/bin/ffcx)
+set(PYTHON_FORMS /usr/bin/python3)
+file(GLOB LAW_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/forms/laws/*.py)
+set(FORMS_OUT ${CMAKE_BINARY_DIR}/forms)
+file(MAKE_DIRECTORY ${FORMS_OUT})
+set(GENERATED_FORMS_C "")
+foreach(law_file ${LAW_FILES})
+  get_filename_component(law ${law_file} NAME_WE)
+  add_custom_command(
+    OUTPUT ${FORMS_OUT}/${law}.c ${FORMS_OUT}/${law}.h
+    COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_SOURCE_DIR}/forms
+            ${FFCX} -o ${FORMS_OUT} ${law_file}
+    DEPENDS ${law_file} ${CMAKE_SOURCE_DIR}/forms/membrane_kinematics.py
+    COMMENT "FFCx: forms/laws/${law}.py"
+    VERBATIM)
+  list(APPEND GENERATED_FORMS_C ${FORMS_OUT}/${law}.c)
+endforeach()
+add_custom_command(
+  OUTPUT ${FORMS_OUT}/membrane_law_registry.cpp
+  COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_SOURCE_DIR}/forms
+          ${PYTHON_FORMS} ${CMAKE_SOURCE_DIR}/forms/make_law_registry.py
+          ${FORMS_OUT}/membrane_law_registry.cpp ${LAW_FILES}
+  DEPENDS ${LAW_FILES} ${CMAKE_SOURCE_DIR}/forms/make_law_registry.py
+          ${CMAKE_SOURCE_DIR}/forms/membrane_kinematics.py
+  COMMENT "Registry of membrane laws"
+  VERBATIM)
+set_source_files_properties(${GENERATED_FORMS_C} PROPERTIES COMPILE_OPTIONS "-Wno-unused-variable")
+
+# ---------------------------------------------------------------------------
+# Core: mesh, fluid, geometry, scene, output. No DOLFINx types here.
+add_library(capsule_core STATIC
+  src/mesh/surface_mesh.cpp
+  src/mesh/sphere_mesh.cpp
+  src/mesh/gmsh_mesh.cpp
+  src/mesh/mesh_source.cpp
+  src/fluid/stokeslet.cpp
+  src/fluid/quadrature.cpp
+  src/geometry/inertia_ellipsoid.cpp
+  src/io/scene.cpp
+  src/io/output.cpp
+  src/io/xdmf_writer.cpp
+  src/io/progress.cpp)
+target_include_directories(capsule_core PUBLIC ${CMAKE_SOURCE_DIR}/src ${GMSH_INCLUDE_DIR} ${HDF5_INCLUDE_DIRS})
+target_link_libraries(capsule_core PUBLIC OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus
+  nlohmann_json::nlohmann_json fmt::fmt Eigen3::Eigen ${GMSH_LIBRARY} ${HDF5_C_LIBRARIES} MPI::MPI_C)
+target_compile_options(capsule_core PRIVATE -Wall -Wextra -O3 -march=native)
+
+# Wall models: DOLFINx assembly of the UFL laws.
+add_library(capsule_wall STATIC
+  src/wall/membrane_wall.cpp
+  src/wall/membrane_law_lookup.cpp
+  ${FORMS_OUT}/membrane_law_registry.cpp
+  ${GENERATED_FORMS_C})
+target_include_directories(capsule_wall PUBLIC ${CMAKE_SOURCE_DIR}/src ${FORMS_OUT})
+target_link_libraries(capsule_wall PUBLIC capsule_core dolfinx)
+
+add_library(capsule_driver STATIC src/driver/shear_run.cpp)
+target_link_libraries(capsule_driver PUBLIC capsule_wall)
+
+add_executable(capsule src/main.cpp)
+target_link_libraries(capsule PRIVATE capsule_driver CLI11::CLI11)
+
+# ---------------------------------------------------------------------------
+enable_testing()
+add_subdirectory(tests)

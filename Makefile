@@ -1,0 +1,27 @@
+# Thin driver over CMake. Both targets install missing Debian packages first (root).
+#   make demo   - build and run the default demo (demos/shear_membrane)
+#   make test   - build and run the default test suite (ctest label "unit|short")
+#   make validate - the long validations (ctest label "validation", ~30 min)
+BUILD ?= build
+JOBS ?= 2
+
+.PHONY: deps build demo test validate clean
+
+deps:
+	@bash scripts/install-deps.sh
+
+build: deps
+	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release > $(BUILD).cmake.log 2>&1 || (cat $(BUILD).cmake.log; exit 1)
+	@cmake --build $(BUILD) -j $(JOBS)
+
+demo: build
+	@bash demos/shear_membrane/run
+
+test: build
+	@cd $(BUILD) && ctest --output-on-failure -L "unit|short" -j 1
+
+validate: build
+	@cd $(BUILD) && ctest --output-on-failure -L validation -j 1
+
+clean:
+	rm -rf $(BUILD) $(BUILD).cmake.log

@@ -1,0 +1,23 @@
+// Quadrature rules used by the boundary integral.
+#pragma once
+
+#include <array>
+#include <vector>
+
+namespace capsule::fluid
+{
+
+/// A rule on the reference triangle: barycentric points (l0, l1, l2), weights summing to 1.
+struct TriangleRule
+{
+  std::vector<std::array<double, 3>> points;
+  std::vector<double> weights;
+};
+
+/// Dunavant's degree-5, 7-point rule (Dunavant 1985, Int. J. Numer. Meth. Eng. 21).
+const TriangleRule& dunavant7();
+
+/// Gauss-Legendre rule with @p n points on [0, 1]: (points, weights summing to 1).
+std::pair<std::vector<double>, std::vector<double>> gauss_legendre01(int n);
+
+} // namespace capsule::fluid

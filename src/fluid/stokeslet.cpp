@@ -1,0 +1,255 @@
+#include "fluid/stokeslet.h"
+
+#include "fluid/quadrature.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <stdexcept>
+#include <vector>
+
+namespace capsule::fluid
+{
+namespace
+{
+using Vec3 = std::array<double, 3>;
+
+inline Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+inline double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+inline double norm(const Vec3& a) { return std::sqrt(dot(a, a)); }
+inline Vec3 cross(const Vec3& a, const Vec3& b)
+{
+  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+
+/// Add w * G(r) . f to acc, G = I/|r| + r r /|r|^3.
+inline void add_stokeslet(const Vec3& r, const Vec3& f, double w, Vec3& acc)
+{
+  double r2 = dot(r, r), ir = 1.0 / std::sqrt(r2), rf = dot(r, f) * ir * ir * ir;
+  for (int d = 0; d < 3; ++d)
+    acc[d] += w * (f[d] * ir + r[d] * rf);
+}
+
+/// One flat triangle with corner positions p and corner loads f.
+struct Tri
+{
+  std::array<Vec3, 3> p, f;
+  double area() const { return 0.5 * norm(cross(sub(p[1], p[0]), sub(p[2], p[0]))); }
+  Vec3 centroid() const
+  {
+    return {(p[0][0] + p[1][0] + p[2][0]) / 3, (p[0][1] + p[1][1] + p[2][1]) / 3,
+            (p[0][2] + p[1][2] + p[2][2]) / 3};
+  }
+  double diameter() const
+  {
+    return std::max({norm(sub(p[1], p[0])), norm(sub(p[2], p[1])), norm(sub(p[0], p[2]))});
+  }
+  Vec3 at(const std::array<double, 3>& l, const std::array<Vec3, 3>& v) const
+  {
+    return {l[0] * v[0][0] + l[1] * v[1][0] + l[2] * v[2][0],
+            l[0] * v[0][1] + l[1] * v[1][1] + l[2] * v[2][1],
+            l[0] * v[0][2] + l[1] * v[1][2] + l[2] * v[2][2]};
+  }
+};
+
+Tri gather(std::span<const double> x, std::span<const std::int32_t> tri,
+           std::span<const double> q, std::size_t e)
+{
+  Tri t;
+  for (int k = 0; k < 3; ++k)
+  {
+    auto n = tri[3 * e + k];
+    for (int d = 0; d < 3; ++d)
+    {
+      t.p[k][d] = x[3 * n + d];
+      t.f[k][d] = q[3 * n + d];
+    }
+  }
+  return t;
+}
+
+/// 7-point rule on one triangle.
+void far_rule(const Vec3& xt, const Tri& t, Vec3& acc)
+{
+  const auto& rule = dunavant7();
+  double a = t.area();
+  for (std::size_t k = 0; k < rule.weights.size(); ++k)
+  {
+    Vec3 y = t.at(rule.points[k], t.p), f = t.at(rule.points[k], t.f);
+    add_stokeslet(sub(xt, y), f, rule.weights[k] * a, acc);
+  }
+}
+
+/// Recursive split until every piece is far from the target.
+void near_rule(const Vec3& xt, const Tri& t, double near_factor, int levels, Vec3& acc)
+{
+  if (levels == 0 || norm(sub(xt, t.centroid())) > near_factor * t.diameter())
+  {
+    far_rule(xt, t, acc);
+    return;
+  }
+  auto mid = [](const Vec3& a, const Vec3& b)
+  { return Vec3{(a[0] + b[0]) / 2, (a[1] + b[1]) / 2, (a[2] + b[2]) / 2}; };
+  const auto& p = t.p;
+  const auto& f = t.f;
+  std::array<Vec3, 3> pm{mid(p[0], p[1]), mid(p[1], p[2]), mid(p[2], p[0])};
+  std::array<Vec3, 3> fm{mid(f[0], f[1]), mid(f[1], f[2]), mid(f[2], f[0])};
+  const Tri kids[4] = {{{p[0], pm[0], pm[2]}, {f[0], fm[0], fm[2]}},
+                       {{pm[0], p[1], pm[1]}, {fm[0], f[1], fm[1]}},
+                       {{pm[2], pm[1], p[2]}, {fm[2], fm[1], f[2]}},
+                       {{pm[0], pm[1], pm[2]}, {fm[0], fm[1], fm[2]}}};
+  for (const auto& k : kids)
+    near_rule(xt, k, near_factor, levels - 1, acc);
+}
+
+/// Element with the target at corner @p c: Duffy map y = p_c + s (a + t (b - a)),
+/// dS = 2A s ds dt, |r| = s |a + t(b - a)|, so G dS is bounded. The integrand is
+/// linear in s (one Gauss point would do; two are used), smooth in t.
+void singular_rule(const Tri& t, int c, const std::vector<double>& gx,
+                   const std::vector<double>& gw, Vec3& acc)
+{
+  const Vec3& pc = t.p[c];
+  const Vec3 a = sub(t.p[(c + 1) % 3], pc), b = sub(t.p[(c + 2) % 3], pc);
+  const Vec3 &fc = t.f[c], &fa = t.f[(c + 1) % 3], &fb = t.f[(c + 2) % 3];
+  const double twoA = 2 * t.area();
+  static const double s2[2] = {0.5 - 0.5 / std::sqrt(3.0), 0.5 + 0.5 / std::sqrt(3.0)};
+  for (std::size_t j = 0; j < gx.size(); ++j)
+  {
+    double tt = gx[j];
+    Vec3 d{a[0] + tt * (b[0] - a[0]), a[1] + tt * (b[1] - a[1]), a[2] + tt * (b[2] - a[2])};
+    double dn = norm(d);
+    Vec3 dh{d[0] / dn, d[1] / dn, d[2] / dn};
+    for (double s : s2)
+    {
+      Vec3 f;
+      for (int k = 0; k < 3; ++k)
+        f[k] = fc[k] + s * ((1 - tt) * (fa[k] - fc[k]) + tt * (fb[k] - fc[k]));
+      // G dS = (I + dh dh)/(s dn) * f * twoA * s ds dt
+      double w = 0.5 * gw[j] * twoA / dn, df = dot(dh, f);
+      for (int k = 0; k < 3; ++k)
+        acc[k] += w * (f[k] + dh[k] * df);
+    }
+  }
+}
+
+void check_sizes(std::span<const double> x, std::span<const std::int32_t> tri,
+                 std::span<const double> q, std::span<double> v)
+{
+  if (x.size() % 3 || tri.size() % 3 || q.size() != x.size() || v.size() != x.size())
+    throw std::invalid_argument("stokeslet_velocity: array sizes do not match");
+}
+
+/// Exact contribution of element e to target i, by the rule the options select.
+void element_contribution(std::span<const double> x, const Tri& t,
+                          const std::int32_t* nodes, std::int32_t i,
+                          const StokesletOptions& opt, const std::vector<double>& gx,
+                          const std::vector<double>& gw, Vec3& acc)
+{
+  const Vec3 xt{x[3 * i], x[3 * i + 1], x[3 * i + 2]};
+  for (int c = 0; c < 3; ++c)
+    if (nodes[c] == i)
+    {
+      singular_rule(t, c, gx, gw, acc);
+      return;
+    }
+  near_rule(xt, t, opt.near_factor, opt.max_levels, acc);
+}
+} // namespace
+
+void stokeslet_velocity_reference(std::span<const double> x,
+                                  std::span<const std::int32_t> tri,
+                                  std::span<const double> q, double mu,
+                                  std::span<double> v, const StokesletOptions& opt)
+{
+  check_sizes(x, tri, q, v);
+  const auto [gx, gw] = gauss_legendre01(opt.singular_points);
+  const std::size_t nn = x.size() / 3, ne = tri.size() / 3;
+  const double c = -1.0 / (8 * M_PI * mu);
+  for (std::size_t i = 0; i < nn; ++i)
+  {
+    Vec3 acc{0, 0, 0};
+    for (std::size_t e = 0; e < ne; ++e)
+    {
+      Tri t = gather(x, tri, q, e);
+      element_contribution(x, t, &tri[3 * e], static_cast<std::int32_t>(i), opt, gx, gw,
+                           acc);
+    }
+    for (int d = 0; d < 3; ++d)
+      v[3 * i + d] = c * acc[d];
+  }
+}
+
+void stokeslet_velocity(std::span<const double> x, std::span<const std::int32_t> tri,
+                        std::span<const double> q, double mu, std::span<double> v,
+                        const StokesletOptions& opt)
+{
+  check_sizes(x, tri, q, v);
+  const auto [gx, gw] = gauss_legendre01(opt.singular_points);
+  const std::size_t nn = x.size() / 3, ne = tri.size() / 3;
+  const auto& rule = dunavant7();
+  const std::size_t nq = rule.weights.size(), np = nq * ne;
+
+  // Far-rule source points and weighted loads, structure of arrays.
+  std::vector<double> yx(np), yy(np), yz(np), fx(np), fy(np), fz(np);
+  std::vector<double> cx(ne), cy(ne), cz(ne), reach(ne);
+  for (std::size_t e = 0; e < ne; ++e)
+  {
+    Tri t = gather(x, tri, q, e);
+    double a = t.area();
+    for (std::size_t k = 0; k < nq; ++k)
+    {
+      Vec3 y = t.at(rule.points[k], t.p), f = t.at(rule.points[k], t.f);
+      std::size_t j = e * nq + k;
+      double w = rule.weights[k] * a;
+      yx[j] = y[0], yy[j] = y[1], yz[j] = y[2];
+      fx[j] = w * f[0], fy[j] = w * f[1], fz[j] = w * f[2];
+    }
+    Vec3 ce = t.centroid();
+    cx[e] = ce[0], cy[e] = ce[1], cz[e] = ce[2];
+    reach[e] = opt.near_factor * t.diameter();
+  }
+  const double c = -1.0 / (8 * M_PI * mu);
+
+#pragma omp parallel for schedule(dynamic, 16)
+  for (std::size_t i = 0; i < nn; ++i)
+  {
+    const double xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2];
+    // Far rule over every source point (vectorizable).
+    double ax = 0, ay = 0, az = 0;
+#pragma omp simd reduction(+ : ax, ay, az)
+    for (std::size_t j = 0; j < np; ++j)
+    {
+      double rx = xi - yx[j], ry = yi - yy[j], rz = zi - yz[j];
+      double r2 = rx * rx + ry * ry + rz * rz;
+      double ir = 1.0 / std::sqrt(r2);
+      double rf = (rx * fx[j] + ry * fy[j] + rz * fz[j]) * ir * ir * ir;
+      ax += fx[j] * ir + rx * rf;
+      ay += fy[j] * ir + ry * rf;
+      az += fz[j] * ir + rz * rf;
+    }
+    // Near and singular elements: replace the far rule by the accurate one.
+    Vec3 corr{0, 0, 0};
+    const Vec3 xt{xi, yi, zi};
+    for (std::size_t e = 0; e < ne; ++e)
+    {
+      double dx = xi - cx[e], dy = yi - cy[e], dz = zi - cz[e];
+      const std::int32_t* nodes = &tri[3 * e];
+      bool touches = nodes[0] == static_cast<std::int32_t>(i)
+                     || nodes[1] == static_cast<std::int32_t>(i)
+                     || nodes[2] == static_cast<std::int32_t>(i);
+      if (!touches && dx * dx + dy * dy + dz * dz > reach[e] * reach[e])
+        continue;
+      Tri t = gather(x, tri, q, e);
+      Vec3 coarse{0, 0, 0};
+      far_rule(xt, t, coarse);
+      element_contribution(x, t, nodes, static_cast<std::int32_t>(i), opt, gx, gw, corr);
+      for (int d = 0; d < 3; ++d)
+        corr[d] -= coarse[d];
+    }
+    v[3 * i] = c * (ax + corr[0]);
+    v[3 * i + 1] = c * (ay + corr[1]);
+    v[3 * i + 2] = c * (az + corr[2]);
+  }
+}
+
+} // namespace capsule::fluid

@@ -1,0 +1,64 @@
+// Scene files (TOML) for `capsule run`: every key, its default and its valid range.
+#pragma once
+
+#include <map>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace capsule::io
+{
+
+/// Bad scene input: the message names the file and the key.
+class SceneError : public std::runtime_error
+{
+public:
+  using std::runtime_error::runtime_error;
+};
+
+/// A capsule in simple shear flow v = (gamma_dot y, 0, 0) (Eq. 1). Units: the capsule
+/// radius ell, the shear rate gamma_dot and the viscosity mu are 1, so times are in
+/// 1/gamma_dot and G_s = 1/Ca_s.
+struct Scene
+{
+  std::string file;     ///< scene path ("" for built-in defaults)
+  std::string base_dir; ///< directory relative mesh paths are resolved from
+
+  // [capsule]
+  std::string mesh = "icosphere:1280"; ///< capsule.mesh
+  double radius = 1.0;                 ///< capsule.radius (sphere meshes; length unit)
+  std::string law = "hooke";           ///< capsule.law (a file of forms/laws/)
+  std::map<std::string, double> law_parameters; ///< capsule.law_parameters.*
+
+  // [flow]
+  double Ca_s = 0.6; ///< flow.Ca_s = mu gamma_dot ell / G_s (Eq. 17)
+
+  // [time]
+  double t_end = 4.0;          ///< time.t_end in 1/gamma_dot
+  std::optional<double> dt;    ///< time.dt; unset: Eq. 19 (see default_time_step)
+  std::string scheme = "euler"; ///< time.scheme (explicit Euler, Eq. 15)
+
+  // [fluid]
+  double near_factor = 2.0; ///< fluid.near_factor (see StokesletOptions)
+  int singular_points = 8;  ///< fluid.singular_points
+
+  // [output]
+  std::string out_dir = "out";      ///< output.dir
+  bool fields = true;               ///< output.fields: write fields.xdmf
+  std::optional<double> fields_interval; ///< output.fields_interval (default t_end/40)
+
+  // [stop] run-away detection
+  double max_volume_change = 0.05; ///< stop.max_volume_change (relative)
+  double max_area_ratio = 4.0;     ///< stop.max_area_ratio (area / initial area)
+};
+
+/// Read @p path (may be "" for defaults) and apply @p overrides of the form
+/// "section.key=value" (value in TOML syntax; bare words are taken as strings).
+/// Unknown keys, wrong types and out-of-range values throw SceneError naming the key.
+Scene load_scene(const std::string& path, const std::vector<std::string>& overrides = {});
+
+/// Text listing every scene key with its default, for --help.
+std::string scene_keys_help();
+
+} // namespace capsule::io

@@ -1,0 +1,123 @@
+#include "io/xdmf_writer.h"
+
+#include <filesystem>
+#include <fstream>
+#include <hdf5.h>
+#include <sstream>
+#include <stdexcept>
+
+namespace capsule::io
+{
+
+XdmfWriter::XdmfWriter(const std::string& dir, const std::string& name,
+                       std::span<const std::int32_t> triangles, std::size_t num_nodes)
+    : _nn(num_nodes), _nt(triangles.size() / 3)
+{
+  _xdmf = (std::filesystem::path(dir) / (name + ".xdmf")).string();
+  _h5name = name + ".h5";
+  std::string h5path = (std::filesystem::path(dir) / _h5name).string();
+  hid_t f = H5Fcreate(h5path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  if (f < 0)
+    throw std::runtime_error("cannot create '" + h5path + "'");
+  _h5 = f;
+  hsize_t dims[2] = {_nt, 3};
+  hid_t space = H5Screate_simple(2, dims, nullptr);
+  hid_t ds = H5Dcreate2(f, "/topology", H5T_STD_I32LE, space, H5P_DEFAULT, H5P_DEFAULT,
+                        H5P_DEFAULT);
+  H5Dwrite(ds, H5T_NATIVE_INT32, H5S_ALL, H5S_ALL, H5P_DEFAULT, triangles.data());
+  H5Dclose(ds);
+  H5Sclose(space);
+}
+
+XdmfWriter::~XdmfWriter()
+{
+  if (_h5 >= 0)
+    H5Fclose(static_cast<hid_t>(_h5));
+}
+
+std::string XdmfWriter::write_dataset(const std::string& path, std::span<const double> v,
+                                      int cols)
+{
+  hsize_t dims[2] = {v.size() / cols, static_cast<hsize_t>(cols)};
+  hid_t space = H5Screate_simple(2, dims, nullptr);
+  hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
+  H5Pset_create_intermediate_group(lcpl, 1);
+  hid_t ds = H5Dcreate2(static_cast<hid_t>(_h5), path.c_str(), H5T_IEEE_F64LE, space, lcpl,
+                        H5P_DEFAULT, H5P_DEFAULT);
+  if (ds < 0)
+    throw std::runtime_error("cannot write HDF5 dataset " + path);
+  H5Dwrite(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+  H5Dclose(ds);
+  H5Pclose(lcpl);
+  H5Sclose(space);
+  return path;
+}
+
+void XdmfWriter::begin_frame(double t, std::span<const double> x)
+{
+  std::string g = "/frame" + std::to_string(_frames.size());
+  _frames.push_back({t, write_dataset(g + "/position", x, 3), {}});
+}
+
+void XdmfWriter::node_field(const std::string& name, std::span<const double> values,
+                            int components)
+{
+  if (values.size() != _nn * components)
+    throw std::invalid_argument("XdmfWriter: node field '" + name + "' has wrong size");
+  std::string g = "/frame" + std::to_string(_frames.size() - 1);
+  _frames.back().fields.push_back(
+      {name, write_dataset(g + "/" + name, values, components), true, components});
+}
+
+void XdmfWriter::cell_field(const std::string& name, std::span<const double> values,
+                            int components)
+{
+  if (values.size() != _nt * components)
+    throw std::invalid_argument("XdmfWriter: cell field '" + name + "' has wrong size");
+  std::string g = "/frame" + std::to_string(_frames.size() - 1);
+  _frames.back().fields.push_back(
+      {name, write_dataset(g + "/" + name, values, components), false, components});
+}
+
+void XdmfWriter::end_frame()
+{
+  H5Fflush(static_cast<hid_t>(_h5), H5F_SCOPE_GLOBAL);
+  write_index();
+}
+
+void XdmfWriter::write_index() const
+{
+  std::ostringstream o;
+  o.precision(12);
+  o << "<?xml version=\"1.0\"?>\n<Xdmf Version=\"3.0\">\n<Domain>\n"
+    << "<Grid Name=\"capsule\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  for (const auto& fr : _frames)
+  {
+    o << "<Grid Name=\"surface\" GridType=\"Uniform\">\n<Time Value=\"" << fr.t << "\"/>\n"
+      << "<Topology TopologyType=\"Triangle\" NumberOfElements=\"" << _nt << "\">\n"
+      << "<DataItem Dimensions=\"" << _nt << " 3\" NumberType=\"Int\" Format=\"HDF\">"
+      << _h5name << ":/topology</DataItem>\n</Topology>\n"
+      << "<Geometry GeometryType=\"XYZ\">\n<DataItem Dimensions=\"" << _nn
+      << " 3\" Format=\"HDF\">" << _h5name << ":" << fr.geometry
+      << "</DataItem>\n</Geometry>\n";
+    for (const auto& f : fr.fields)
+    {
+      std::size_t n = f.node ? _nn : _nt;
+      o << "<Attribute Name=\"" << f.name << "\" AttributeType=\""
+        << (f.components == 1 ? "Scalar" : "Vector") << "\" Center=\""
+        << (f.node ? "Node" : "Cell") << "\">\n<DataItem Dimensions=\"" << n << " "
+        << f.components << "\" Format=\"HDF\">" << _h5name << ":" << f.dataset
+        << "</DataItem>\n</Attribute>\n";
+    }
+    o << "</Grid>\n";
+  }
+  o << "</Grid>\n</Domain>\n</Xdmf>\n";
+  std::string tmp = _xdmf + ".tmp";
+  {
+    std::ofstream f(tmp);
+    f << o.str();
+  }
+  std::filesystem::rename(tmp, _xdmf);
+}
+
+} // namespace capsule::io

@@ -1,0 +1,56 @@
+// Time series of surface fields for ParaView: XDMF 3 index + HDF5 data, deformed
+// geometry in every frame (no "Warp By Vector" needed).
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace capsule::io
+{
+
+/// Writes DIR/NAME.xdmf and DIR/NAME.h5. The .xdmf index is rewritten after each frame,
+/// so the file is valid even if the run stops.
+class XdmfWriter
+{
+public:
+  /// @p triangles: 3 node indices per triangle (written once).
+  XdmfWriter(const std::string& dir, const std::string& name,
+             std::span<const std::int32_t> triangles, std::size_t num_nodes);
+  ~XdmfWriter();
+  XdmfWriter(const XdmfWriter&) = delete;
+  XdmfWriter& operator=(const XdmfWriter&) = delete;
+
+  /// Start frame at time @p t with node positions @p x (3 per node).
+  void begin_frame(double t, std::span<const double> x);
+  /// Node field with @p components values per node.
+  void node_field(const std::string& name, std::span<const double> values, int components);
+  /// Cell field with @p components values per triangle.
+  void cell_field(const std::string& name, std::span<const double> values, int components);
+  /// Finish the frame and rewrite the index.
+  void end_frame();
+
+private:
+  struct Field
+  {
+    std::string name, dataset;
+    bool node;
+    int components;
+  };
+  struct Frame
+  {
+    double t;
+    std::string geometry;
+    std::vector<Field> fields;
+  };
+  std::string write_dataset(const std::string& path, std::span<const double> v, int cols);
+  void write_index() const;
+
+  std::string _xdmf, _h5name;
+  long long _h5 = -1;
+  std::size_t _nn, _nt;
+  std::vector<Frame> _frames;
+};
+
+} // namespace capsule::io

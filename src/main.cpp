@@ -1,0 +1,99 @@
+// capsule: elastic capsules in Stokes shear flow (Dupont et al., Phys. Fluids 2015).
+#include "driver/shear_run.h"
+#include "io/scene.h"
+#include "mesh/mesh_source.h"
+#include "wall/membrane_law_registry.h"
+
+#include <CLI/CLI.hpp>
+#include <dolfinx/common/log.h>
+#include <fmt/format.h>
+#include <iostream>
+#include <petscsys.h>
+
+namespace
+{
+/// PETSc/MPI for the lifetime of main.
+struct PetscSession
+{
+  PetscSession()
+  {
+    int argc = 0;
+    char** argv = nullptr;
+    PetscInitialize(&argc, &argv, nullptr, nullptr);
+  }
+  ~PetscSession() { PetscFinalize(); }
+};
+
+int list_laws()
+{
+  for (const auto& law : capsule::wall::membrane_laws())
+  {
+    std::string params;
+    for (const auto& [k, v] : law.parameters)
+      params += fmt::format("{}{} = {}", params.empty() ? "" : ", ", k, v);
+    std::cout << fmt::format("{:<14} {}\n", law.name, law.description);
+    if (!params.empty())
+      std::cout << fmt::format("{:<14} parameters (capsule.law_parameters): {}\n", "", params);
+  }
+  return 0;
+}
+
+int mesh_info(const std::string& spec, double radius)
+{
+  auto m = capsule::mesh::load_surface_mesh(spec, radius);
+  std::cout << fmt::format(
+      "{}: N_E = {}, N_N = {}, dx/ell = {:.4f} (Table I: sqrt(4 A / (sqrt(3) N_E))), "
+      "mean edge/ell = {:.4f}, area = {:.6f}, volume = {:.6f}\n",
+      m.source, m.num_triangles(), m.num_nodes(), capsule::mesh::table1_mesh_size(m) / radius,
+      capsule::mesh::mean_edge_length(m) / radius, capsule::mesh::surface_area(m),
+      capsule::mesh::enclosed_volume(m));
+  return 0;
+}
+} // namespace
+
+int main(int argc, char** argv)
+{
+  loguru::g_stderr_verbosity = loguru::Verbosity_WARNING;
+  CLI::App app{"capsule: an elastic capsule (drop in a thin elastic wall) in simple shear "
+               "Stokes flow,\nboundary integral fluid (Eq. 14) + DOLFINx wall "
+               "(Dupont et al., Phys. Fluids 27, 2015)."};
+  app.require_subcommand(1);
+
+  auto* run = app.add_subcommand("run", "Run a scene; writes history.csv, summary.json, "
+                                        "fields.xdmf/.h5. Exit 0 ok, 1 bad input, 3 unstable.");
+  std::string scene_path, out_dir;
+  std::vector<std::string> sets;
+  bool quiet = false;
+  run->add_option("scene", scene_path, "Scene file (TOML)")->required();
+  run->add_option("--set", sets, "Override a scene key: section.key=value (repeatable)");
+  run->add_option("--out", out_dir, "Output directory (overrides output.dir)");
+  run->add_flag("--no-progress", quiet, "No progress bar");
+  run->footer(capsule::io::scene_keys_help());
+
+  auto* laws = app.add_subcommand("laws", "List the membrane laws compiled from forms/laws/");
+  auto* minfo = app.add_subcommand("mesh", "Check a mesh and print N_E, N_N and dx/ell "
+                                           "(Table I)");
+  std::string spec;
+  double radius = 1.0;
+  minfo->add_option("spec", spec, "icosphere:N_E, octasphere:N_E or a .geo/.msh file")
+      ->required();
+  minfo->add_option("--radius", radius, "Sphere radius ell");
+
+  CLI11_PARSE(app, argc, argv);
+  try
+  {
+    if (laws->parsed())
+      return list_laws();
+    if (minfo->parsed())
+      return mesh_info(spec, radius);
+    capsule::io::Scene scene = capsule::io::load_scene(scene_path, sets);
+    PetscSession petsc;
+    return capsule::driver::run_shear(scene, out_dir.empty() ? scene.out_dir : out_dir,
+                                      std::cout, !quiet);
+  }
+  catch (const std::exception& e)
+  {
+    std::cerr << "capsule: error: " << e.what() << "\n";
+    return capsule::driver::ExitCode::bad_input;
+  }
+}

@@ -1,0 +1,64 @@
+// A triangulated closed surface: node positions and triangles, no DOLFINx types.
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace capsule::mesh
+{
+
+/// Node positions (x0,y0,z0,x1,...) and triangles (three node indices each).
+struct SurfaceMesh
+{
+  std::vector<double> x;                ///< 3 coordinates per node
+  std::vector<std::int32_t> triangles;  ///< 3 node indices per triangle
+  std::vector<std::int64_t> node_tags;  ///< label of each node in messages (file tags)
+  std::string source;                   ///< where the mesh came from (file or spec)
+
+  /// Number of nodes.
+  std::size_t num_nodes() const { return x.size() / 3; }
+  /// Number of triangles.
+  std::size_t num_triangles() const { return triangles.size() / 3; }
+  /// Label used for node @p i in error messages.
+  std::int64_t tag(std::int32_t i) const
+  {
+    return node_tags.empty() ? i : node_tags[i];
+  }
+};
+
+/// A mesh that cannot be used, with a message naming the source and the defect.
+class MeshError : public std::runtime_error
+{
+public:
+  using std::runtime_error::runtime_error;
+};
+
+/// What check_surface_mesh changed to make a mesh usable.
+struct MeshRepair
+{
+  std::size_t removed_unused_nodes = 0; ///< nodes referenced by no triangle
+  std::size_t flipped_triangles = 0;    ///< triangles reoriented (consistency or outward)
+};
+
+/// Check that @p m is a closed, connected, orientable 2-manifold without degenerate
+/// triangles, then orient every triangle outward (positive enclosed volume).
+/// Unused nodes are removed. Throws MeshError naming m.source and the first defect,
+/// e.g. "boundary edge between nodes 17 and 42".
+MeshRepair check_surface_mesh(SurfaceMesh& m);
+
+/// Mesh size of Table I of the paper: the edge of the equilateral triangle whose area
+/// is the mean triangle area, sqrt(4 A / (sqrt(3) N_E)).
+double table1_mesh_size(const SurfaceMesh& m);
+
+/// Mean edge length.
+double mean_edge_length(const SurfaceMesh& m);
+
+/// Total area of the flat triangles.
+double surface_area(const SurfaceMesh& m);
+
+/// Volume enclosed by the (outward oriented) triangles.
+double enclosed_volume(const SurfaceMesh& m);
+
+} // namespace capsule::mesh

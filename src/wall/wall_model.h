@@ -1,0 +1,30 @@
+// The interface shared by every wall model: deformed positions in, nodal load out.
+#pragma once
+
+#include <span>
+#include <string>
+#include <vector>
+
+namespace capsule::wall
+{
+
+/// A capsule wall. Node order is the order of the reference SurfaceMesh it was built on.
+class WallModel
+{
+public:
+  virtual ~WallModel() = default;
+
+  /// Nodal load q (3 per node) of Eq. 22-23, M q = R, for the deformed node positions
+  /// @p x (3 per node). q is the traction jump the wall balances; Eq. 14 turns it into
+  /// the velocity.
+  virtual void load(std::span<const double> x, std::span<double> q) = 0;
+
+  /// Principal Cauchy tensions (forces per unit deformed length), two per triangle in
+  /// the reference mesh order (larger first), at the positions of the last load() call.
+  virtual std::vector<double> principal_tensions() = 0;
+
+  /// Short description, e.g. "membrane/hooke".
+  virtual std::string name() const = 0;
+};
+
+} // namespace capsule::wall

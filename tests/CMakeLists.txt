@@ -1,0 +1,12 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Fast unit tests of the DOLFINx-free core.
+add_executable(test_core test_mesh.cpp test_stokeslet.cpp test_geometry.cpp test_scene.cpp)
+target_link_libraries(test_core PRIVATE capsule_core GTest::gtest GTest::gtest_main)
+gtest_discover_tests(test_core WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} PROPERTIES LABELS "unit")
+
+# Membrane laws assembled by DOLFINx.
+add_executable(test_laws test_laws.cpp)
+target_link_libraries(test_laws PRIVATE capsule_wall GTest::gtest)
+gtest_discover_tests(test_laws WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} PROPERTIES LABELS "unit")

@@ -1,0 +1,169 @@
+// Membrane laws (forms/laws/*.py) assembled by DOLFINx: rigid motions give no load,
+// uniform inflation gives the law's analytic isotropic tension (Laplace's law).
+#include "mesh/sphere_mesh.h"
+#include "wall/membrane_law_registry.h"
+#include "wall/membrane_wall.h"
+
+#include <cmath>
+#include <span>
+#include <dolfinx/common/log.h>
+#include <gtest/gtest.h>
+#include <petscsys.h>
+
+using namespace capsule;
+
+namespace
+{
+/// Cauchy tension of a uniform inflation with stretch lambda (lambda_1 = lambda_2),
+/// from each law's strain energy (see forms/laws/):
+///   Hooke (nu_s = 1/2):  tau = 3 G_s (lambda^2 - 1)
+///   neo-Hookean:         tau = G_s (1 - lambda^-6)
+///   Skalak:              tau = G_s ((lambda^2 - 1) + C lambda^2 (lambda^4 - 1))
+/// (Barthes-Biesel, Diaz & Dhenin 2002, J. Fluid Mech. 460, Eq. 2.6-2.8; tau_1 =
+/// (1/lambda_2) dW/dlambda_1.)
+double isotropic_tension(const std::string& law, double lambda, double G_s, double C = 1)
+{
+  double l2 = lambda * lambda;
+  if (law == "hooke")
+    return 3 * G_s * (l2 - 1);
+  if (law == "neo_hookean")
+    return G_s * (1 - 1 / (l2 * l2 * l2));
+  if (law == "skalak")
+    return G_s * ((l2 - 1) + C * l2 * (l2 * l2 - 1));
+  throw std::invalid_argument("no analytic tension for law " + law);
+}
+
+const char* kLaws[] = {"hooke", "neo_hookean", "skalak"};
+} // namespace
+
+TEST(MembraneLaws, RegistryHasTheThreeLaws)
+{
+  for (auto* l : kLaws)
+    EXPECT_NO_THROW(wall::find_membrane_law(l));
+  EXPECT_THROW(wall::find_membrane_law("mooney"), std::invalid_argument);
+}
+
+TEST(MembraneLaws, RigidMotionGivesZeroLoad)
+{
+  auto m = mesh::icosphere(3);
+  const std::size_t n = m.num_nodes();
+  // Finite rotation (Rodrigues, 40 degrees about an oblique axis) plus a translation.
+  const double ang = 40 * M_PI / 180, k[3] = {1 / std::sqrt(3.0), 1 / std::sqrt(3.0), 1 / std::sqrt(3.0)};
+  const double c = std::cos(ang), s = std::sin(ang);
+  std::vector<double> x(3 * n), q(3 * n);
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    const double* p = &m.x[3 * i];
+    double kd = k[0] * p[0] + k[1] * p[1] + k[2] * p[2];
+    double kx[3] = {k[1] * p[2] - k[2] * p[1], k[2] * p[0] - k[0] * p[2], k[0] * p[1] - k[1] * p[0]};
+    for (int d = 0; d < 3; ++d)
+      x[3 * i + d] = p[d] * c + kx[d] * s + k[d] * kd * (1 - c) + 0.3 * (d + 1);
+  }
+  for (auto* law : kLaws)
+  {
+    wall::MembraneWall w(m, law, 2.0);
+    w.load(x, q);
+    double qmax = 0;
+    for (double v : q)
+      qmax = std::max(qmax, std::abs(v));
+    // Load scale of a 1% strain: G_s * 0.01 / ell = 0.02.
+    EXPECT_LT(qmax, 1e-10) << law;
+  }
+}
+
+/// int q . y dS over the deformed flat triangles, P1 mass matrix A/12 (1 + delta_ij).
+double load_work(const mesh::SurfaceMesh& m, std::span<const double> x,
+                 std::span<const double> q, std::span<const double> y)
+{
+  double w = 0;
+  for (std::size_t t = 0; t < m.num_triangles(); ++t)
+  {
+    const auto* v = &m.triangles[3 * t];
+    double a[3], b[3];
+    for (int d = 0; d < 3; ++d)
+      a[d] = x[3 * v[1] + d] - x[3 * v[0] + d], b[d] = x[3 * v[2] + d] - x[3 * v[0] + d];
+    double area = 0.5 * std::sqrt(std::pow(a[1] * b[2] - a[2] * b[1], 2)
+                                  + std::pow(a[2] * b[0] - a[0] * b[2], 2)
+                                  + std::pow(a[0] * b[1] - a[1] * b[0], 2));
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        for (int d = 0; d < 3; ++d)
+          w += area / 12 * (1 + (i == j)) * q[3 * v[i] + d] * y[3 * v[j] + d];
+  }
+  return w;
+}
+
+TEST(MembraneLaws, InflationGivesAnalyticTensionAndLaplaceLoad)
+{
+  const double G_s = 1.5, lambda = 1.1;
+  for (auto* law : kLaws)
+  {
+    std::vector<double> h, mean_err;
+    double prev_tangential = INFINITY;
+    for (int level : {2, 3, 4})
+    {
+      auto m = mesh::icosphere(level);
+      const std::size_t n = m.num_nodes();
+      std::vector<double> x(m.x), q(3 * n);
+      for (double& v : x)
+        v *= lambda;
+      wall::MembraneWall w(m, law, G_s);
+      w.load(x, q);
+      const double tau = isotropic_tension(law, lambda, G_s);
+      // Every flat triangle is stretched by exactly lambda: tensions exact up to the
+      // sqrt(round-off) ~ 1e-8 of the principal values at a double root.
+      for (double t : w.principal_tensions())
+        ASSERT_NEAR(t, tau, 1e-7 * tau) << law;
+      // Virtual work of the radial virtual displacement y = x: the discrete energy of
+      // the scaled polyhedron is W(lambda) A_0, so int q.x dS = lambda dW/dlambda A_0
+      // = 2 tau A exactly (A = deformed polyhedron area).
+      double area = lambda * lambda * mesh::surface_area(m);
+      EXPECT_NEAR(load_work(m, x, q, x), 2 * tau * area, 1e-9 * tau * area) << law;
+      // Laplace's law q = 2 tau / (lambda a) n: the node mean of q.n converges as dx^2;
+      // pointwise the P1 (cotangent-type) load keeps an O(1) error at the 12 valence-5
+      // nodes (cf. Xu 2004, Math. Comp. 73: no pointwise convergence on irregular
+      // vertices), so the test uses the mean and the tangential part.
+      const double qn_exact = 2 * tau / lambda;
+      double mean = 0, tangential = 0;
+      for (std::size_t i = 0; i < n; ++i)
+      {
+        const double* p = &m.x[3 * i]; // unit normal of the sphere at node i
+        double qn = q[3 * i] * p[0] + q[3 * i + 1] * p[1] + q[3 * i + 2] * p[2];
+        double q2 = q[3 * i] * q[3 * i] + q[3 * i + 1] * q[3 * i + 1] + q[3 * i + 2] * q[3 * i + 2];
+        mean += qn / n;
+        tangential = std::max(tangential, std::sqrt(std::max(0.0, q2 - qn * qn)) / qn_exact);
+      }
+      h.push_back(mesh::table1_mesh_size(m));
+      mean_err.push_back(std::abs(mean - qn_exact) / qn_exact);
+      std::printf("%-12s N_E = %5zu: mean q.n rel. error %.3e, max tangential %.3e\n", law,
+                  m.num_triangles(), mean_err.back(), tangential);
+      EXPECT_LT(tangential, prev_tangential) << law;
+      prev_tangential = tangential;
+    }
+    double order = std::log(mean_err[1] / mean_err[2]) / std::log(h[1] / h[2]);
+    EXPECT_GT(order, 1.8) << law;
+    EXPECT_LT(mean_err[2], 3e-3) << law;
+  }
+}
+
+TEST(MembraneLaws, SkalakParameterChangesTensionAndUnknownParameterIsAnError)
+{
+  auto m = mesh::icosphere(2);
+  std::vector<double> x(m.x), q(x.size());
+  for (double& v : x)
+    v *= 1.05;
+  wall::MembraneWall w(m, "skalak", 1.0, {{"C", 3.0}});
+  w.load(x, q);
+  EXPECT_NEAR(w.principal_tensions()[0], isotropic_tension("skalak", 1.05, 1.0, 3.0), 1e-7);
+  EXPECT_THROW(wall::MembraneWall(m, "hooke", 1.0, {{"C", 3.0}}), std::invalid_argument);
+}
+
+int main(int argc, char** argv)
+{
+  ::testing::InitGoogleTest(&argc, argv);
+  loguru::g_stderr_verbosity = loguru::Verbosity_WARNING;
+  PetscInitialize(&argc, &argv, nullptr, nullptr);
+  int r = RUN_ALL_TESTS();
+  PetscFinalize();
+  return r;
+}

@@ -1,0 +1,142 @@
+// Sphere meshes (Table I of Dupont et al. 2015), gmsh meshes and the mesh checks.
+#include "mesh/gmsh_mesh.h"
+#include "mesh/mesh_source.h"
+#include "mesh/sphere_mesh.h"
+
+#include <cmath>
+#include <gtest/gtest.h>
+
+using namespace capsule::mesh;
+
+TEST(SphereMesh, CountsAndSizesOfTableI)
+{
+  // Table I: N_E, N_N, dx/ell (octahedron meshes: 512, 2048, 8192).
+  struct Row { const char* spec; std::size_t ne, nn; double dx; };
+  const Row rows[] = {{"icosphere:320", 320, 162, 0.3},    {"octasphere:512", 512, 258, 0.23},
+                      {"icosphere:1280", 1280, 642, 0.15}, {"octasphere:2048", 2048, 1026, 0.12},
+                      {"icosphere:5120", 5120, 2562, 0.075},
+                      {"octasphere:8192", 8192, 4098, 0.06},
+                      {"icosphere:20480", 20480, 10242, 0.037}};
+  for (const auto& r : rows)
+  {
+    SurfaceMesh m = load_surface_mesh(r.spec, 1.0);
+    EXPECT_EQ(m.num_triangles(), r.ne) << r.spec;
+    EXPECT_EQ(m.num_nodes(), r.nn) << r.spec;
+    EXPECT_NEAR(table1_mesh_size(m), r.dx, 0.05 * r.dx) << r.spec;
+    for (std::size_t i = 0; i < m.num_nodes(); ++i)
+      ASSERT_NEAR(std::hypot(m.x[3 * i], m.x[3 * i + 1], m.x[3 * i + 2]), 1.0, 1e-14);
+    EXPECT_GT(enclosed_volume(m), 0.0);
+  }
+}
+
+TEST(SphereMesh, BadSpecNamesValidCounts)
+{
+  try
+  {
+    load_surface_mesh("icosphere:1000", 1.0);
+    FAIL();
+  }
+  catch (const MeshError& e)
+  {
+    EXPECT_NE(std::string(e.what()).find("1280"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(load_surface_mesh("octasphere:abc", 1.0), MeshError);
+}
+
+namespace
+{
+std::string check_message(SurfaceMesh m)
+{
+  try
+  {
+    check_surface_mesh(m);
+  }
+  catch (const MeshError& e)
+  {
+    return e.what();
+  }
+  return "";
+}
+} // namespace
+
+TEST(MeshCheck, BoundaryEdgeIsNamed)
+{
+  SurfaceMesh m = icosphere(1);
+  m.source = "hole.msh";
+  m.triangles.resize(m.triangles.size() - 3); // remove one triangle
+  std::string msg = check_message(m);
+  EXPECT_NE(msg.find("hole.msh"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("boundary edge between nodes"), std::string::npos) << msg;
+}
+
+TEST(MeshCheck, DegenerateTriangleIsNamed)
+{
+  SurfaceMesh m = icosphere(1);
+  auto a = m.triangles[0], b = m.triangles[1];
+  for (int d = 0; d < 3; ++d)
+    m.x[3 * b + d] = m.x[3 * a + d]; // collapse an edge
+  EXPECT_NE(check_message(m).find("degenerate triangle"), std::string::npos);
+}
+
+TEST(MeshCheck, NonManifoldEdgeAndDisconnectedSurfaces)
+{
+  SurfaceMesh m = icosphere(1);
+  m.triangles.insert(m.triangles.end(), {m.triangles[0], m.triangles[1],
+                                          static_cast<std::int32_t>(m.num_nodes())});
+  m.x.insert(m.x.end(), {0.0, 0.0, 0.0});
+  EXPECT_NE(check_message(m).find("non-manifold edge"), std::string::npos);
+
+  SurfaceMesh two = icosphere(1);
+  SurfaceMesh other = icosphere(1);
+  auto off = static_cast<std::int32_t>(two.num_nodes());
+  for (std::size_t i = 0; i < other.num_nodes(); ++i)
+    other.x[3 * i] += 3.0;
+  two.x.insert(two.x.end(), other.x.begin(), other.x.end());
+  for (auto i : other.triangles)
+    two.triangles.push_back(i + off);
+  EXPECT_NE(check_message(two).find("disconnected"), std::string::npos);
+}
+
+TEST(MeshCheck, InconsistentAndInwardTrianglesAreReoriented)
+{
+  SurfaceMesh ref = icosphere(2);
+  SurfaceMesh m = ref;
+  for (std::size_t t = 0; t < m.num_triangles(); t += 3)
+    std::swap(m.triangles[3 * t + 1], m.triangles[3 * t + 2]);
+  auto rep = check_surface_mesh(m);
+  EXPECT_GT(rep.flipped_triangles, 0u);
+  EXPECT_NEAR(enclosed_volume(m), enclosed_volume(ref), 1e-12);
+
+  SurfaceMesh inward = ref;
+  for (std::size_t t = 0; t < inward.num_triangles(); ++t)
+    std::swap(inward.triangles[3 * t + 1], inward.triangles[3 * t + 2]);
+  check_surface_mesh(inward);
+  EXPECT_EQ(inward.triangles, ref.triangles);
+}
+
+TEST(GmshMesh, SphereAndSpheroidsFromGeo)
+{
+  // Volumes of the meshed surfaces against the exact ellipsoid volume 4/3 pi a b c.
+  struct Case { const char* file; double a, b, c; };
+  for (auto cs : {Case{"meshes/sphere.geo", 1, 1, 1}, Case{"meshes/prolate.geo", 1.5, 1, 1},
+                  Case{"meshes/oblate.geo", 1, 1, 0.5}})
+  {
+    SurfaceMesh m = load_surface_mesh(cs.file, 1.0);
+    double exact = 4.0 / 3.0 * M_PI * cs.a * cs.b * cs.c;
+    EXPECT_GT(m.num_triangles(), 500u) << cs.file;
+    EXPECT_NEAR(enclosed_volume(m), exact, 0.02 * exact) << cs.file;
+  }
+}
+
+TEST(GmshMesh, MissingFileIsNamed)
+{
+  try
+  {
+    load_surface_mesh("meshes/nope.msh", 1.0);
+    FAIL();
+  }
+  catch (const MeshError& e)
+  {
+    EXPECT_NE(std::string(e.what()).find("meshes/nope.msh"), std::string::npos);
+  }
+}

@@ -1,0 +1,69 @@
+// Scene files: defaults, overrides and errors that name the key.
+#include "io/scene.h"
+
+#include <filesystem>
+#include <fstream>
+#include <gtest/gtest.h>
+
+using namespace capsule::io;
+
+namespace
+{
+std::string write_scene(const std::string& text)
+{
+  auto p = std::filesystem::temp_directory_path() / "capsule_test_scene.toml";
+  std::ofstream(p) << text;
+  return p.string();
+}
+
+std::string error_of(const std::string& text, std::vector<std::string> sets = {})
+{
+  try
+  {
+    load_scene(write_scene(text), sets);
+  }
+  catch (const SceneError& e)
+  {
+    return e.what();
+  }
+  return "";
+}
+} // namespace
+
+TEST(Scene, ReadsKeysAndOverrides)
+{
+  auto s = load_scene(write_scene("[capsule]\nmesh = \"octasphere:512\"\nlaw = \"skalak\"\n"
+                                  "law_parameters = { C = 2.0 }\n[flow]\nCa_s = 0.2\n"),
+                      {"time.dt=0.001", "output.dir=elsewhere"});
+  EXPECT_EQ(s.mesh, "octasphere:512");
+  EXPECT_EQ(s.law, "skalak");
+  EXPECT_DOUBLE_EQ(s.law_parameters.at("C"), 2.0);
+  EXPECT_DOUBLE_EQ(s.Ca_s, 0.2);
+  ASSERT_TRUE(s.dt.has_value());
+  EXPECT_DOUBLE_EQ(*s.dt, 0.001);
+  EXPECT_EQ(s.out_dir, "elsewhere");
+}
+
+TEST(Scene, UnknownKeyIsNamed)
+{
+  auto msg = error_of("[flow]\nCa = 0.6\n");
+  EXPECT_NE(msg.find("unknown key 'flow.Ca'"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("capsule_test_scene.toml"), std::string::npos) << msg;
+  msg = error_of("", {"capsule.mesh_size=3"});
+  EXPECT_NE(msg.find("capsule.mesh_size"), std::string::npos) << msg;
+}
+
+TEST(Scene, OutOfRangeAndWrongTypeAreNamed)
+{
+  EXPECT_NE(error_of("[flow]\nCa_s = -1\n").find("'flow.Ca_s'"), std::string::npos);
+  EXPECT_NE(error_of("[time]\nt_end = 1\ndt = 2\n").find("'time.dt'"), std::string::npos);
+  EXPECT_NE(error_of("[capsule]\nradius = \"big\"\n").find("'capsule.radius' must be a number"),
+            std::string::npos);
+  EXPECT_NE(error_of("[time]\nscheme = \"rk9\"\n").find("time.scheme"), std::string::npos);
+}
+
+TEST(Scene, SyntaxErrorNamesFileAndLine)
+{
+  auto msg = error_of("[flow\nCa_s = 1\n");
+  EXPECT_NE(msg.find("capsule_test_scene.toml:1"), std::string::npos) << msg;
+}

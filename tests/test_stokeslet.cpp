@@ -1,0 +1,106 @@
+// Stokeslet single layer (Eq. 14) against analytic sphere solutions.
+#include "fluid/stokeslet.h"
+#include "mesh/sphere_mesh.h"
+
+#include <cmath>
+#include <gtest/gtest.h>
+#include <vector>
+
+using namespace capsule;
+
+namespace
+{
+/// Max over nodes of |v - v_exact| / |v_exact| for a uniform traction f = e_x on a sphere
+/// of radius a: the rigid translation U = 2 a f / (3 mu) (Stokes drag 6 pi mu a U =
+/// 4 pi a^2 f), with Eq. 14's sign v = -U. Reference: Pozrikidis, Boundary Integral and
+/// Singularity Methods for Linearized Viscous Flow (1992), Sec. 2.
+double uniform_traction_error(const mesh::SurfaceMesh& m, double a, double mu)
+{
+  const std::size_t n = m.num_nodes();
+  std::vector<double> q(3 * n, 0.0), v(3 * n);
+  for (std::size_t i = 0; i < n; ++i)
+    q[3 * i] = 1.0;
+  fluid::stokeslet_velocity(m.x, m.triangles, q, mu, v);
+  const double U = -2 * a / (3 * mu);
+  double err = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    err = std::max(err, std::hypot(v[3 * i] - U, v[3 * i + 1], v[3 * i + 2]) / std::abs(U));
+  return err;
+}
+} // namespace
+
+TEST(Stokeslet, UniformTractionTranslatesSphereWithSecondOrderConvergence)
+{
+  const double a = 1.3, mu = 0.7;
+  std::vector<double> h, e;
+  for (int level : {2, 3, 4}) // N_E = 320, 1280, 5120
+  {
+    auto m = mesh::icosphere(level, a);
+    h.push_back(mesh::table1_mesh_size(m));
+    e.push_back(uniform_traction_error(m, a, mu));
+  }
+  double p1 = std::log(e[0] / e[1]) / std::log(h[0] / h[1]);
+  double p2 = std::log(e[1] / e[2]) / std::log(h[1] / h[2]);
+  std::printf("uniform traction: dx/a = %.4f %.4f %.4f, max rel. error = %.3e %.3e %.3e, "
+              "order = %.2f %.2f\n",
+              h[0] / a, h[1] / a, h[2] / a, e[0], e[1], e[2], p1, p2);
+  EXPECT_LT(e[2], 5e-3);
+  EXPECT_GT(p2, 1.8);
+  EXPECT_LT(p2, 2.5);
+}
+
+TEST(Stokeslet, NormalDensityGivesNoVelocity)
+{
+  // int G . n dS = 0 on a closed surface (the Stokeslet is divergence free).
+  auto m = mesh::icosphere(3, 1.0);
+  const std::size_t n = m.num_nodes();
+  std::vector<double> q(m.x), v(3 * n); // q = x = n on the unit sphere
+  fluid::stokeslet_velocity(m.x, m.triangles, q, 1.0, v);
+  double vmax = 0;
+  for (double c : v)
+    vmax = std::max(vmax, std::abs(c));
+  // Compare to the velocity scale of a unit traction, 2/3.
+  EXPECT_LT(vmax, 0.02 * 2.0 / 3.0);
+}
+
+TEST(Stokeslet, ProductionKernelMatchesReferenceLoop)
+{
+  auto m = mesh::icosphere(2, 1.0);
+  const std::size_t n = m.num_nodes();
+  std::vector<double> q(3 * n), v(3 * n), vr(3 * n);
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    q[3 * i] = std::sin(3 * m.x[3 * i + 1]);
+    q[3 * i + 1] = m.x[3 * i] * m.x[3 * i + 2];
+    q[3 * i + 2] = 1 + m.x[3 * i];
+  }
+  fluid::stokeslet_velocity(m.x, m.triangles, q, 1.0, v);
+  fluid::stokeslet_velocity_reference(m.x, m.triangles, q, 1.0, vr);
+  double err = 0, scale = 0;
+  for (std::size_t k = 0; k < 3 * n; ++k)
+  {
+    err = std::max(err, std::abs(v[k] - vr[k]));
+    scale = std::max(scale, std::abs(vr[k]));
+  }
+  EXPECT_LT(err, 1e-12 * scale);
+}
+
+TEST(Stokeslet, SingularRuleConvergesWithGaussPoints)
+{
+  // The Duffy-transformed integral over the elements touching a node converges
+  // exponentially in the number of Gauss points: 8 points agree with 24 to 1e-6.
+  auto m = mesh::icosphere(2, 1.0);
+  const std::size_t n = m.num_nodes();
+  std::vector<double> q(3 * n, 0.0), v8(3 * n), v24(3 * n);
+  for (std::size_t i = 0; i < n; ++i)
+    q[3 * i + 2] = 1.0 + m.x[3 * i];
+  fluid::StokesletOptions o8, o24;
+  o8.singular_points = 8;
+  o24.singular_points = 24;
+  fluid::stokeslet_velocity(m.x, m.triangles, q, 1.0, v8, o8);
+  fluid::stokeslet_velocity(m.x, m.triangles, q, 1.0, v24, o24);
+  double err = 0;
+  for (std::size_t k = 0; k < 3 * n; ++k)
+    err = std::max(err, std::abs(v8[k] - v24[k]));
+  EXPECT_LT(err, 1e-6);
+}
