@@ -61,6 +61,7 @@ add_library(capsule_core STATIC
   src/fluid/stokeslet.cpp
   src/fluid/quadrature.cpp
   src/geometry/inertia_ellipsoid.cpp
+  src/geometry/plane_section.cpp
   src/io/scene.cpp
   src/io/output.cpp
   src/io/xdmf_writer.cpp

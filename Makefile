@@ -11,7 +11,7 @@ deps:
 	@bash scripts/install-deps.sh
 
 build: deps
-	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release > $(BUILD).cmake.log 2>&1 || (cat $(BUILD).cmake.log; exit 1)
+	@mkdir -p $(BUILD) && cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release > $(BUILD)/cmake.log 2>&1 || (cat $(BUILD)/cmake.log; exit 1)
 	@cmake --build $(BUILD) -j $(JOBS)
 
 demo: build
@@ -24,4 +24,4 @@ validate: build
 	@cd $(BUILD) && ctest --output-on-failure -L validation -j 1
 
 clean:
-	rm -rf $(BUILD) $(BUILD).cmake.log
+	rm -rf $(BUILD)

@@ -2,6 +2,7 @@
 
 #include "fluid/stokeslet.h"
 #include "geometry/inertia_ellipsoid.h"
+#include "geometry/plane_section.h"
 #include "io/output.h"
 #include "io/progress.h"
 #include "io/xdmf_writer.h"
@@ -12,6 +13,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fmt/format.h>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <ostream>
 
@@ -179,6 +181,17 @@ int run_shear(const io::Scene& sc, const std::string& out_dir, std::ostream& log
   {
     wall.load(x, q);
     write_frame(t);
+  }
+
+  // Profiles of the final shape in the shear plane (z = z_c) and the yz plane (x = x_c).
+  for (auto [axis, name, cols] : {std::tuple{2, "profile_xy.csv", "x0,y0,x1,y1"},
+                                  std::tuple{0, "profile_yz.csv", "y0,z0,y1,z1"}})
+  {
+    std::ofstream f(std::filesystem::path(out_dir) / name);
+    f << cols << "\n";
+    f.precision(10);
+    for (const auto& sg : geometry::plane_section(x, m.triangles, axis, shape.centroid[axis]))
+      f << sg[0] << ',' << sg[1] << ',' << sg[2] << ',' << sg[3] << '\n';
   }
 
   const double wall_seconds = seconds_since(t_start);

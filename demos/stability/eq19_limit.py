@@ -1,0 +1,82 @@
+#!/usr/bin/python3
+"""Measure the explicit-Euler stability limit dt_c of Eq. 19 by bisection.
+
+For each (mesh, Ca_s) runs `build/capsule run` from rest to t_end = 1.5 and bisects the
+time step between a stable and an unstable run (the driver stops an unstable run with
+exit code 3). Prints dt_c and C = dt_c ell / (dx Ca_s) per case, and writes a CSV.
+
+usage: demos/stability/eq19_limit.py [--law hooke] [--out docs/eq19_limit.csv]
+"""
+import argparse
+import csv
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+CAPSULE = os.path.join(ROOT, "build", "capsule")
+SCENE = os.path.join(ROOT, "demos", "shear_membrane", "scene.toml")
+
+
+def run(mesh, ca, dt, law, t_end):
+    with tempfile.TemporaryDirectory() as out:
+        r = subprocess.run([CAPSULE, "run", SCENE, "--no-progress", "--out", out,
+                            "--set", f"capsule.mesh={mesh}", "--set", f"capsule.law={law}",
+                            "--set", f"flow.Ca_s={ca}", "--set", f"time.dt={dt}",
+                            "--set", f"time.t_end={t_end}", "--set", "output.fields=false"],
+                           capture_output=True, text=True)
+        if r.returncode not in (0, 3):
+            sys.exit(f"capsule failed: {r.stderr}")
+        dx = json.load(open(os.path.join(out, "summary.json")))["dx_over_ell"]
+        return r.returncode == 0, dx
+
+
+def limit(mesh, ca, law, t_end, rel=0.05):
+    lo, hi = None, None
+    dt = 0.4 * 0.15 * ca
+    while lo is None or hi is None:
+        ok, dx = run(mesh, ca, dt, law, t_end)
+        if ok:
+            lo = dt
+            dt *= 2
+        else:
+            hi = dt
+            dt /= 2
+        if lo is not None and hi is not None:
+            break
+    while hi / lo > 1 + rel:
+        mid = (lo * hi) ** 0.5
+        ok, dx = run(mesh, ca, mid, law, t_end)
+        lo, hi = (mid, hi) if ok else (lo, mid)
+    return lo, hi, dx
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--law", default="hooke")
+    ap.add_argument("--meshes", default="icosphere:320,icosphere:1280,icosphere:5120")
+    ap.add_argument("--ca", default="0.05,0.2,0.6")
+    ap.add_argument("--t-end", type=float, default=1.5)
+    ap.add_argument("--out", default=os.path.join(ROOT, "docs", "eq19_limit.csv"))
+    a = ap.parse_args()
+    rows = []
+    print(f"{'mesh':>16} {'Ca_s':>6} {'dx/ell':>7} {'dt stable':>10} {'dt unstable':>11} {'C':>6}")
+    for mesh in a.meshes.split(","):
+        for ca in map(float, a.ca.split(",")):
+            lo, hi, dx = limit(mesh, ca, a.law, a.t_end)
+            c = lo / (dx * ca)
+            rows.append(dict(mesh=mesh, law=a.law, Ca_s=ca, dx_over_ell=dx, dt_stable=lo,
+                             dt_unstable=hi, C=c))
+            print(f"{mesh:>16} {ca:6.3f} {dx:7.4f} {lo:10.4g} {hi:11.4g} {c:6.3f}", flush=True)
+    with open(a.out, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    print(f"wrote {a.out}; C ranges {min(r['C'] for r in rows):.3f} .. "
+          f"{max(r['C'] for r in rows):.3f}")
+
+
+if __name__ == "__main__":
+    main()
