@@ -10,3 +10,11 @@ gtest_discover_tests(test_core WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} PROPERTIES 
 add_executable(test_laws test_laws.cpp)
 target_link_libraries(test_laws PRIVATE capsule_wall GTest::gtest)
 gtest_discover_tests(test_laws WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} PROPERTIES LABELS "unit")
+
+# End-to-end checks of the capsule binary (tests/cli_checks.py).
+foreach(check bad_input laws_listed unstable_run gmsh_scene volume_conservation small_deformation)
+  add_test(NAME cli.${check}
+           COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/cli_checks.py $<TARGET_FILE:capsule> ${check}
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  set_tests_properties(cli.${check} PROPERTIES LABELS "short" TIMEOUT 600)
+endforeach()

@@ -1,9 +1,9 @@
 #!/usr/bin/python3
 """Measure the explicit-Euler stability limit dt_c of Eq. 19 by bisection.
 
-For each (mesh, Ca_s) runs `build/capsule run` from rest to t_end = 1.5 and bisects the
-time step between a stable and an unstable run (the driver stops an unstable run with
-exit code 3). Prints dt_c and C = dt_c ell / (dx Ca_s) per case, and writes a CSV.
+For each (mesh, Ca_s) runs `build/capsule run` from rest to t_end = max(1.5, 60 dt) and
+bisects the time step between a stable and an unstable run (the driver stops an
+unstable run with exit code 3). Prints dt_c and C = dt_c ell / (dx Ca_s) per case, and writes a CSV.
 
 usage: demos/stability/eq19_limit.py [--law hooke] [--out docs/eq19_limit.csv]
 """
@@ -11,6 +11,7 @@ import argparse
 import csv
 import json
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -21,6 +22,8 @@ SCENE = os.path.join(ROOT, "demos", "shear_membrane", "scene.toml")
 
 
 def run(mesh, ca, dt, law, t_end):
+    # At least 60 steps, so that a growing mode has time to show.
+    t_end = max(t_end, 60 * dt)
     with tempfile.TemporaryDirectory() as out:
         r = subprocess.run([CAPSULE, "run", SCENE, "--no-progress", "--out", out,
                             "--set", f"capsule.mesh={mesh}", "--set", f"capsule.law={law}",
@@ -54,6 +57,11 @@ def limit(mesh, ca, law, t_end, rel=0.05):
 
 
 def main():
+    global CAPSULE
+    # Work on a private copy of the binary so that a rebuild cannot disturb the runs.
+    tmp = tempfile.mkdtemp(prefix="eq19_")
+    shutil.copy2(CAPSULE, os.path.join(tmp, "capsule"))
+    CAPSULE = os.path.join(tmp, "capsule")
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--law", default="hooke")
     ap.add_argument("--meshes", default="icosphere:320,icosphere:1280,icosphere:5120")

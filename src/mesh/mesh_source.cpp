@@ -52,7 +52,17 @@ SurfaceMesh load_surface_mesh(const std::string& spec, double radius,
   }
   std::filesystem::path path(spec);
   if (path.is_relative())
-    path = (std::filesystem::path(base_dir) / path).lexically_normal();
+  {
+    // Relative to the scene file first, then to the working directory.
+    auto from_scene = (std::filesystem::path(base_dir) / path).lexically_normal();
+    if (std::filesystem::exists(from_scene) || !std::filesystem::exists(path))
+    {
+      if (!std::filesystem::exists(from_scene))
+        throw MeshError("mesh file '" + spec + "' does not exist (looked for '"
+                        + from_scene.string() + "' and '" + path.string() + "')");
+      path = from_scene;
+    }
+  }
   m = read_gmsh_surface(path.string());
   check_surface_mesh(m);
   return m;

@@ -12,7 +12,8 @@ namespace capsule::mesh
 ///  - "icosphere:N_E" with N_E = 20 * 4^k (Table I: 320, 1280, 5120, 20480),
 ///  - "octasphere:N_E" with N_E = 8 * 4^k (Table I: 512, 2048, 8192),
 ///    both of radius @p radius centred at the origin,
-///  - a path to a gmsh .geo or .msh file (relative paths are taken from @p base_dir),
+///  - a path to a gmsh .geo or .msh file (a relative path is looked up in @p base_dir,
+///    then in the working directory),
 ///    used at its own size.
 /// The mesh is checked (check_surface_mesh) and oriented outward. Throws MeshError.
 SurfaceMesh load_surface_mesh(const std::string& spec, double radius,
