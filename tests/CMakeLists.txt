@@ -18,3 +18,11 @@ foreach(check bad_input laws_listed unstable_run gmsh_scene volume_conservation 
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(cli.${check} PROPERTIES LABELS "short" TIMEOUT 600)
 endforeach()
+
+# Long validations (make validate): ctest label "validation".
+foreach(check small_deformation_fine mesh_convergence)
+  add_test(NAME validation.${check}
+           COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/cli_checks.py $<TARGET_FILE:capsule> ${check}
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  set_tests_properties(validation.${check} PROPERTIES LABELS "validation" TIMEOUT 3600)
+endforeach()

@@ -133,6 +133,35 @@ def check_gmsh_scene():
         expect(abs(s["L1"] - 1.5) < 0.1, f"initial prolate shape: L1 = {s['L1']:.3f} ~ 1.5")
 
 
+def check_small_deformation_fine():
+    """As small_deformation on icosphere:5120 (validation): within 1.5 % of (25/12) Ca_s."""
+    with tempfile.TemporaryDirectory() as d:
+        r = run("--out", d, *sets(capsule__mesh="icosphere:5120", flow__Ca_s=0.01,
+                                  time__t_end=0.3, output__fields="false"))
+        expect(r.returncode == 0, "run succeeds")
+        s = summary(d)
+        ref = 25 / 12 * 0.01
+        err = abs(s["D12"] - ref) / ref
+        expect(err < 0.015, f"D12 = {s['D12']:.5f} vs {ref:.5f}: error {100*err:.2f} % < 1.5 %")
+        expect(abs(s["theta_over_pi"] - 0.25) < 0.01, f"theta/pi = {s['theta_over_pi']:.4f}")
+
+
+def check_mesh_convergence():
+    """Ca_s = 0.6, Hooke, gamma_dot t = 4, dt = 0.003 on icosphere 320/1280/5120: the
+    observed spatial order p = log2((D_320 - D_1280)/(D_1280 - D_5120)) is about 2, as
+    the paper reports (Fig. 3a)."""
+    D = []
+    for mesh in ("icosphere:320", "icosphere:1280", "icosphere:5120"):
+        with tempfile.TemporaryDirectory() as d:
+            r = run("--out", d, *sets(capsule__mesh=mesh, time__dt=0.003,
+                                      output__fields="false"))
+            expect(r.returncode == 0, f"{mesh} run succeeds")
+            D.append(summary(d)["D12"])
+    p = math.log2(abs(D[0] - D[1]) / abs(D[1] - D[2]))
+    print(f"D12 = {D}, observed order {p:.2f}")
+    expect(1.5 < p < 2.7, f"observed spatial order {p:.2f} in (1.5, 2.7)")
+
+
 if __name__ == "__main__":
     CAPSULE = os.path.abspath(sys.argv[1])
     globals()["check_" + sys.argv[2]]()

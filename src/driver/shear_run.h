@@ -11,7 +11,7 @@ namespace capsule::driver
 
 /// Constant C of the explicit-Euler stability bound gamma_dot dt < C dx Ca_s / ell
 /// (Eq. 19; dx = Table I mesh size). See docs/stability.md for how it was measured.
-inline constexpr double eq19_constant = 0.4;
+inline constexpr double eq19_constant = 0.3;
 /// Fraction of the Eq. 19 bound used when the scene gives no time.dt.
 inline constexpr double eq19_safety = 0.5;
 

@@ -233,7 +233,7 @@ std::string scene_keys_help()
   capsule.law_parameters  table of the law's constants, e.g. { C = 1.0 }
   flow.Ca_s               surface capillary number mu gamma_dot ell / G_s   [0.6]
   time.t_end              end time, in 1/gamma_dot                          [4]
-  time.dt                 time step; unset: Eq. 19, dt = 0.5 * 0.4 Dx Ca_s / ell
+  time.dt                 time step; unset: Eq. 19, dt = 0.5 * 0.3 dx Ca_s / ell
   time.scheme             euler (explicit Euler, Eq. 15)                    [euler]
   fluid.near_factor       accurate quadrature within this many element
                           diameters of the target                          [2]
