@@ -49,6 +49,20 @@ add_custom_command(
           ${CMAKE_SOURCE_DIR}/forms/membrane_kinematics.py
   COMMENT "Registry of membrane laws"
   VERBATIM)
+# Shell forms (forms/shell/): static problem (MITC3 and untied) and the capsule wall.
+file(GLOB SHELL_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/forms/shell/*.py)
+list(REMOVE_ITEM SHELL_FILES ${CMAKE_SOURCE_DIR}/forms/shell/shell_kinematics.py)
+foreach(shell_file ${SHELL_FILES})
+  get_filename_component(name ${shell_file} NAME_WE)
+  add_custom_command(
+    OUTPUT ${FORMS_OUT}/${name}.c ${FORMS_OUT}/${name}.h
+    COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_SOURCE_DIR}/forms/shell
+            ${FFCX} -o ${FORMS_OUT} ${shell_file}
+    DEPENDS ${shell_file} ${CMAKE_SOURCE_DIR}/forms/shell/shell_kinematics.py
+    COMMENT "FFCx: forms/shell/${name}.py"
+    VERBATIM)
+  list(APPEND GENERATED_FORMS_C ${FORMS_OUT}/${name}.c)
+endforeach()
 set_source_files_properties(${GENERATED_FORMS_C} PROPERTIES COMPILE_OPTIONS "-Wno-unused-variable")
 
 # ---------------------------------------------------------------------------
@@ -63,6 +77,7 @@ add_library(capsule_core STATIC
   src/geometry/inertia_ellipsoid.cpp
   src/geometry/plane_section.cpp
   src/io/scene.cpp
+  src/io/toml_reader.cpp
   src/io/output.cpp
   src/io/xdmf_writer.cpp
   src/io/progress.cpp)
@@ -75,12 +90,15 @@ target_compile_options(capsule_core PRIVATE -Wall -Wextra -O3 -march=native)
 add_library(capsule_wall STATIC
   src/wall/membrane_wall.cpp
   src/wall/membrane_law_lookup.cpp
+  src/wall/dolfinx_surface.cpp
+  src/wall/shell_static.cpp
+  src/wall/nodal_frames.cpp
   ${FORMS_OUT}/membrane_law_registry.cpp
   ${GENERATED_FORMS_C})
 target_include_directories(capsule_wall PUBLIC ${CMAKE_SOURCE_DIR}/src ${FORMS_OUT})
 target_link_libraries(capsule_wall PUBLIC capsule_core dolfinx)
 
-add_library(capsule_driver STATIC src/driver/shear_run.cpp)
+add_library(capsule_driver STATIC src/driver/shear_run.cpp src/driver/static_run.cpp)
 target_link_libraries(capsule_driver PUBLIC capsule_wall)
 
 add_executable(capsule src/main.cpp)

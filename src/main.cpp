@@ -1,5 +1,6 @@
 // capsule: elastic capsules in Stokes shear flow (Dupont et al., Phys. Fluids 2015).
 #include "driver/shear_run.h"
+#include "driver/static_run.h"
 #include "io/scene.h"
 #include "mesh/mesh_source.h"
 #include "wall/membrane_law_registry.h"
@@ -70,6 +71,15 @@ int main(int argc, char** argv)
   run->add_flag("--no-progress", quiet, "No progress bar");
   run->footer(capsule::io::scene_keys_help());
 
+  auto* stat = app.add_subcommand("static", "Static shell solve (MITC3 or untied) of a "
+                                            "scene with constraints, loads and probes");
+  std::string static_path, static_out;
+  std::vector<std::string> static_sets;
+  stat->add_option("scene", static_path, "Static scene file (TOML)")->required();
+  stat->add_option("--set", static_sets, "Override a scene key: section.key=value");
+  stat->add_option("--out", static_out, "Output directory (overrides output.dir)");
+  stat->footer(capsule::driver::static_scene_help());
+
   auto* laws = app.add_subcommand("laws", "List the membrane laws compiled from forms/laws/");
   auto* minfo = app.add_subcommand("mesh", "Check a mesh and print N_E, N_N and dx/ell "
                                            "(Table I)");
@@ -86,6 +96,11 @@ int main(int argc, char** argv)
       return list_laws();
     if (minfo->parsed())
       return mesh_info(spec, radius);
+    if (stat->parsed())
+    {
+      PetscSession petsc;
+      return capsule::driver::run_static(static_path, static_sets, static_out, std::cout);
+    }
     capsule::io::Scene scene = capsule::io::load_scene(scene_path, sets);
     PetscSession petsc;
     return capsule::driver::run_shear(scene, out_dir.empty() ? scene.out_dir : out_dir,

@@ -28,6 +28,7 @@ SCENE = os.path.join(ROOT, "demos", "shear_membrane", "scene.toml")
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--capsule", default=CAPSULE, help="capsule binary")
     ap.add_argument("--mesh", default="icosphere:1280")
     ap.add_argument("--ca", default="0.05,0.2,0.6,1.2")
     ap.add_argument("--laws", default="hooke,neo_hookean,skalak")
@@ -40,7 +41,7 @@ def main():
     for law in a.laws.split(","):
         for ca in map(float, a.ca.split(",")):
             out = os.path.join(a.out_dir, f"{law}_Ca{ca:g}")
-            cmd = [CAPSULE, "run", SCENE, "--no-progress", "--out", out,
+            cmd = [a.capsule, "run", SCENE, "--no-progress", "--out", out,
                    "--set", f"capsule.mesh={a.mesh}", "--set", f"capsule.law={law}",
                    "--set", f"flow.Ca_s={ca}", "--set", f"time.t_end={a.t_end}",
                    "--set", "output.fields=false"]

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Measure the explicit-Euler stability limit dt_c of Eq. 19 by bisection.
 
-For each (mesh, Ca_s) runs `build/capsule run` from rest to t_end = max(1.5, 60 dt) and
+For each (mesh, Ca_s) runs `build/capsule run` from rest to t_end = max(1.5, 100 dt) and
 bisects the time step between a stable and an unstable run (the driver stops an
 unstable run with exit code 3). Prints dt_c and C = dt_c ell / (dx Ca_s) per case, and writes a CSV.
 
@@ -22,8 +22,8 @@ SCENE = os.path.join(ROOT, "demos", "shear_membrane", "scene.toml")
 
 
 def run(mesh, ca, dt, law, t_end):
-    # At least 60 steps, so that a growing mode has time to show.
-    t_end = max(t_end, 60 * dt)
+    # At least 100 steps, so that a growing mode has time to show.
+    t_end = max(t_end, 100 * dt)
     with tempfile.TemporaryDirectory() as out:
         r = subprocess.run([CAPSULE, "run", SCENE, "--no-progress", "--out", out,
                             "--set", f"capsule.mesh={mesh}", "--set", f"capsule.law={law}",

@@ -57,9 +57,14 @@ std::vector<double> node_normals(std::span<const double> x, std::span<const std:
 }
 } // namespace
 
+double stability_time_step(double dx, double ell, double Ca_s)
+{
+  return eq19_constant * dx * Ca_s / (ell * (1 + Ca_s));
+}
+
 double default_time_step(double dx, double ell, double Ca_s)
 {
-  return eq19_safety * eq19_constant * dx * Ca_s / ell;
+  return eq19_safety * stability_time_step(dx, ell, Ca_s);
 }
 
 int run_shear(const io::Scene& sc, const std::string& out_dir, std::ostream& log,
@@ -230,10 +235,12 @@ int run_shear(const io::Scene& sc, const std::string& out_dir, std::ostream& log
     double dt19 = default_time_step(dx, ell, sc.Ca_s);
     log << fmt::format(
         "capsule: the run went unstable at t = {:.4g} (step {}): {}.\n"
-        "  Explicit Euler is stable only for dt < ~{} dx Ca_s / ell (Eq. 19); here dt = {:.4g}.\n"
+        "  Explicit Euler is stable only for dt < ~{} dx Ca_s / (ell (1 + Ca_s)) = {:.3g} "
+        "(Eq. 19, measured); here dt = {:.4g}.\n"
         "  Try time.dt = {:.3g} (or leave time.dt unset for the default {:.3g}).\n"
         "  The output in {} stops at the last good step.\n",
-        t, step + 1, failure, eq19_constant, dt, std::min(dt / 4, dt19), dt19, out_dir);
+        t, step + 1, failure, eq19_constant, stability_time_step(dx, ell, sc.Ca_s), dt,
+        std::min(dt / 4, dt19), dt19, out_dir);
     return ExitCode::unstable;
   }
   log << fmt::format("capsule: t = {:.4g}: D12 = {:.5f}, theta/pi = {:.4f}, L1/ell = {:.4f}, "

@@ -9,13 +9,19 @@
 namespace capsule::driver
 {
 
-/// Constant C of the explicit-Euler stability bound gamma_dot dt < C dx Ca_s / ell
-/// (Eq. 19; dx = Table I mesh size). See docs/stability.md for how it was measured.
-inline constexpr double eq19_constant = 0.3;
+/// Explicit-Euler stability bound (Eq. 19) as measured for the membrane capsule:
+///   gamma_dot dt_c = C dx Ca_s / (ell (1 + Ca_s)),  C = eq19_constant,
+/// dx the Table I mesh size. The 1/(1 + Ca_s) factor is the measured stiffening at large
+/// deformation (dt_c grows slower than Ca_s); see docs/stability.md and
+/// demos/stability/eq19_limit.py for the measurements (C = 0.36 is below all of them).
+inline constexpr double eq19_constant = 0.36;
 /// Fraction of the Eq. 19 bound used when the scene gives no time.dt.
 inline constexpr double eq19_safety = 0.5;
 
-/// Default time step: eq19_safety * eq19_constant * dx * Ca_s / ell, in 1/gamma_dot.
+/// Measured stability bound dt_c of Eq. 19 (see eq19_constant), in 1/gamma_dot.
+double stability_time_step(double dx, double ell, double Ca_s);
+
+/// Default time step: eq19_safety * stability_time_step(...).
 double default_time_step(double dx, double ell, double Ca_s);
 
 /// Exit codes of `capsule run`.

@@ -7,7 +7,8 @@
 namespace capsule::mesh
 {
 
-SurfaceMesh read_gmsh_surface(const std::string& path)
+SurfaceMesh read_gmsh_surface(const std::string& path,
+                              const std::map<std::string, double>& parameters)
 {
   if (!std::filesystem::exists(path))
     throw MeshError("mesh file '" + path + "' does not exist");
@@ -22,6 +23,8 @@ SurfaceMesh read_gmsh_surface(const std::string& path)
   {
     gmsh::option::setNumber("General.Terminal", 0);
     gmsh::option::setNumber("General.Verbosity", 1);
+    for (const auto& [k, v] : parameters)
+      gmsh::onelab::setNumber("Parameters/" + k, {v});
     gmsh::open(path);
     if (ext == ".geo")
     {
@@ -64,6 +67,22 @@ SurfaceMesh read_gmsh_surface(const std::string& path)
         throw MeshError("mesh file '" + path + "': triangle refers to unknown node "
                         + std::to_string(t));
       m.triangles.push_back(it->second);
+    }
+    gmsh::vectorpair groups;
+    gmsh::model::getPhysicalGroups(groups);
+    for (const auto& [dim, tag] : groups)
+    {
+      std::string name;
+      gmsh::model::getPhysicalName(dim, tag, name);
+      if (name.empty())
+        name = std::to_string(dim) + ":" + std::to_string(tag);
+      std::vector<std::size_t> gnodes;
+      std::vector<double> gcoord;
+      gmsh::model::mesh::getNodesForPhysicalGroup(dim, tag, gnodes, gcoord);
+      auto& dst = m.node_groups[name];
+      for (auto t : gnodes)
+        if (auto it = index.find(t); it != index.end())
+          dst.push_back(it->second);
     }
   }
   catch (const MeshError&)

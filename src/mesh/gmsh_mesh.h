@@ -3,14 +3,19 @@
 
 #include "mesh/surface_mesh.h"
 
+#include <map>
 #include <string>
 
 namespace capsule::mesh
 {
 
-/// Read the 3-node triangles of @p path (.geo: meshed in 2D by gmsh; .msh: read).
+/// Read the 3-node triangles of @p path (.geo: meshed in 2D by gmsh; .msh: read), and
+/// the nodes of every named physical group into SurfaceMesh::node_groups.
+/// @p parameters are set as ONELAB numbers "Parameters/NAME" before the file is read,
+/// so a .geo can say `N = DefineNumber[8, Name "Parameters/N"];`.
 /// Throws MeshError naming the file when it has no triangles, higher-order or
 /// quadrilateral surface elements, or gmsh cannot read it. The mesh is not checked.
-SurfaceMesh read_gmsh_surface(const std::string& path);
+SurfaceMesh read_gmsh_surface(const std::string& path,
+                              const std::map<std::string, double>& parameters = {});
 
 } // namespace capsule::mesh

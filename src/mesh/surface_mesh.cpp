@@ -51,7 +51,7 @@ void flip(SurfaceMesh& m, std::size_t t)
 }
 } // namespace
 
-MeshRepair check_surface_mesh(SurfaceMesh& m)
+MeshRepair check_surface_mesh(SurfaceMesh& m, bool closed)
 {
   MeshRepair rep;
   const std::size_t nn = m.num_nodes(), nt = m.num_triangles();
@@ -98,6 +98,14 @@ MeshRepair check_surface_mesh(SurfaceMesh& m)
     }
     for (auto& i : m.triangles)
       i = newid[i];
+    for (auto& [name, nodes] : m.node_groups)
+    {
+      std::vector<std::int32_t> kept;
+      for (auto i : nodes)
+        if (newid[i] >= 0)
+          kept.push_back(newid[i]);
+      nodes = std::move(kept);
+    }
     rep.removed_unused_nodes = nn - count;
     m.x = std::move(x);
     m.node_tags = std::move(tags);
@@ -126,7 +134,8 @@ MeshRepair check_surface_mesh(SurfaceMesh& m)
   for (bool pass_boundary : {false, true})
     for (const auto& [key, tris] : edges)
     {
-      if (tris.size() == 2 || (tris.size() == 1) != pass_boundary)
+      if (tris.size() == 2 || (tris.size() == 1) != pass_boundary
+          || (tris.size() == 1 && !closed))
         continue;
       auto a = static_cast<std::int32_t>(key >> 32);
       auto b = static_cast<std::int32_t>(key & 0xffffffffu);
@@ -201,6 +210,8 @@ MeshRepair check_surface_mesh(SurfaceMesh& m)
       {
         auto a = m.triangles[3 * t + k], b = m.triangles[3 * t + (k + 1) % 3];
         const auto& tris = edges[edge_key(a, b)];
+        if (tris.size() < 2)
+          continue; // boundary edge of an open surface
         std::size_t s = tris[0] == static_cast<std::int32_t>(t) ? tris[1] : tris[0];
         // Consistent neighbour traverses the edge as b -> a.
         bool same_dir = false;
@@ -229,7 +240,7 @@ MeshRepair check_surface_mesh(SurfaceMesh& m)
                 + " disconnected surfaces; a capsule is one closed surface");
 
   // Outward: positive enclosed volume.
-  if (enclosed_volume(m) < 0)
+  if (closed && enclosed_volume(m) < 0)
   {
     for (std::size_t t = 0; t < nt; ++t)
       flip(m, t);

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -16,6 +17,8 @@ struct SurfaceMesh
   std::vector<std::int32_t> triangles;  ///< 3 node indices per triangle
   std::vector<std::int64_t> node_tags;  ///< label of each node in messages (file tags)
   std::string source;                   ///< where the mesh came from (file or spec)
+  /// Named node sets (gmsh physical groups of any dimension), node indices.
+  std::map<std::string, std::vector<std::int32_t>> node_groups;
 
   /// Number of nodes.
   std::size_t num_nodes() const { return x.size() / 3; }
@@ -44,9 +47,11 @@ struct MeshRepair
 
 /// Check that @p m is a closed, connected, orientable 2-manifold without degenerate
 /// triangles, then orient every triangle outward (positive enclosed volume).
-/// Unused nodes are removed. Throws MeshError naming m.source and the first defect,
-/// e.g. "boundary edge between nodes 17 and 42".
-MeshRepair check_surface_mesh(SurfaceMesh& m);
+/// Unused nodes are removed (node_groups follow). Throws MeshError naming m.source and
+/// the first defect, e.g. "boundary edge between nodes 17 and 42".
+/// With @p closed = false (open shells) boundary edges are allowed and the triangles
+/// are only made consistent with the first one.
+MeshRepair check_surface_mesh(SurfaceMesh& m, bool closed = true);
 
 /// Mesh size of Table I of the paper: the edge of the equilateral triangle whose area
 /// is the mean triangle area, sqrt(4 A / (sqrt(3) N_E)).

@@ -1,5 +1,6 @@
 #include "wall/membrane_wall.h"
 
+#include "wall/dolfinx_surface.h"
 #include "wall/membrane_law_registry.h"
 
 #include <dolfinx.h>
@@ -39,22 +40,6 @@ struct MembraneWall::Impl
   Impl(std::shared_ptr<const common::IndexMap> map, int bs) : b(map, bs) {}
 };
 
-namespace
-{
-std::shared_ptr<dolfinx::mesh::Mesh> make_dolfinx_mesh(const capsule::mesh::SurfaceMesh& m)
-{
-  const std::size_t nt = m.num_triangles();
-  std::vector<std::int64_t> cells(m.triangles.begin(), m.triangles.end());
-  std::vector<std::int32_t> offsets(nt + 1);
-  for (std::size_t t = 0; t <= nt; ++t)
-    offsets[t] = static_cast<std::int32_t>(3 * t);
-  graph::AdjacencyList<std::int64_t> adj(std::move(cells), std::move(offsets));
-  fem::CoordinateElement element(dolfinx::mesh::CellType::triangle, 1);
-  return std::make_shared<dolfinx::mesh::Mesh>(
-      dolfinx::mesh::create_mesh(MPI_COMM_WORLD, adj, element, m.x, {m.num_nodes(), 3},
-                        dolfinx::mesh::GhostMode::none));
-}
-} // namespace
 
 MembraneWall::MembraneWall(const capsule::mesh::SurfaceMesh& reference,
                            const std::string& law_name, double G_s,
@@ -81,7 +66,7 @@ MembraneWall::MembraneWall(const capsule::mesh::SurfaceMesh& reference,
     }
   }
 
-  auto dmesh = make_dolfinx_mesh(reference);
+  auto dmesh = create_dolfinx_surface(reference);
   auto V = std::make_shared<fem::FunctionSpace>(
       fem::create_functionspace(info.function_space, "u", dmesh));
   _impl = std::make_unique<Impl>(V->dofmap()->index_map, V->dofmap()->index_map_bs());
@@ -113,40 +98,9 @@ MembraneWall::MembraneWall(const capsule::mesh::SurfaceMesh& reference,
   s.tensions = std::make_shared<fem::Expression<double>>(
       fem::create_expression<double>(*info.tensions(), coeffs, s.constants, dmesh));
 
-  // Reference node -> dof, through the geometry's input indices and the dofmaps.
-  const auto& geom = dmesh->geometry();
-  const auto& input = geom.input_global_indices();
-  const auto& gdofmap = geom.dofmap();
-  const auto& dofmap = *V->dofmap();
-  const std::int32_t ncells = dmesh->topology().index_map(2)->size_local();
-  s.node_to_dof.assign(s.num_nodes, -1);
-  for (std::int32_t c = 0; c < ncells; ++c)
-  {
-    auto gn = gdofmap.links(c);
-    auto dn = dofmap.cell_dofs(c);
-    for (std::size_t k = 0; k < 3; ++k)
-      s.node_to_dof[input[gn[k]]] = dn[k];
-  }
-  if (std::find(s.node_to_dof.begin(), s.node_to_dof.end(), -1) != s.node_to_dof.end())
-    throw std::runtime_error("MembraneWall: a reference node has no dof");
-
-  // DOLFINx cell -> reference triangle (by node triple).
-  std::map<std::array<std::int64_t, 3>, std::int32_t> by_nodes;
-  for (std::size_t t = 0; t < s.num_triangles; ++t)
-  {
-    std::array<std::int64_t, 3> k{reference.triangles[3 * t], reference.triangles[3 * t + 1],
-                                  reference.triangles[3 * t + 2]};
-    std::sort(k.begin(), k.end());
-    by_nodes[k] = static_cast<std::int32_t>(t);
-  }
-  s.cell_to_tri.resize(ncells);
-  for (std::int32_t c = 0; c < ncells; ++c)
-  {
-    auto gn = gdofmap.links(c);
-    std::array<std::int64_t, 3> k{input[gn[0]], input[gn[1]], input[gn[2]]};
-    std::sort(k.begin(), k.end());
-    s.cell_to_tri[c] = by_nodes.at(k);
-  }
+  // Reference node -> dof, and DOLFINx cell -> reference triangle.
+  s.node_to_dof = node_dofs(*dmesh, *V, s.num_nodes);
+  s.cell_to_tri = cell_to_triangle(*dmesh, reference);
 
   // Mass matrix and its solver (CG + Jacobi: M is an SPD mass matrix).
   s.A = std::make_unique<la::petsc::Matrix>(fem::petsc::create_matrix(*s.M, "baij"), false);

@@ -1,0 +1,31 @@
+// DOLFINx side of a SurfaceMesh: the manifold mesh and the maps between the reference
+// node/triangle order and DOLFINx's. Included only by wall .cpp files (DOLFINx heavy).
+#pragma once
+
+#include "mesh/surface_mesh.h"
+
+#include <dolfinx/fem/FunctionSpace.h>
+#include <dolfinx/mesh/Mesh.h>
+
+#include <memory>
+#include <vector>
+
+namespace capsule::wall
+{
+
+/// Triangle mesh with gdim 3 built from @p m (node and vertex order kept per cell), with
+/// edges, edge-cell connectivity and entity permutations created for dS/ds integrals.
+std::shared_ptr<dolfinx::mesh::Mesh> create_dolfinx_surface(const mesh::SurfaceMesh& m);
+
+/// For a P1 space (or a P1 sub-space of a mixed space) @p V on @p dmesh: the entry of
+/// V's cell dofmap that sits on each reference node (size num_nodes). For a blocked
+/// space this is a block index; for a sub-space, an index into the parent's array.
+std::vector<std::int32_t> node_dofs(const dolfinx::mesh::Mesh& dmesh,
+                                    const dolfinx::fem::FunctionSpace& V,
+                                    std::size_t num_nodes);
+
+/// Reference triangle of every local DOLFINx cell.
+std::vector<std::int32_t> cell_to_triangle(const dolfinx::mesh::Mesh& dmesh,
+                                           const mesh::SurfaceMesh& m);
+
+} // namespace capsule::wall

@@ -1,0 +1,47 @@
+// Nodal frames for shell rotations: the director increment theta is a P1 vector field
+// whose nodal values are kept orthogonal to the nodal director, theta_i = T1_i a_i +
+// T2_i b_i. The full (3 per node) system is reduced by a sparse Q: K_red = Q^T K Q.
+#pragma once
+
+#include <petscmat.h>
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace capsule::wall
+{
+
+/// The map Q from reduced unknowns (every non-rotation dof, then two frame parameters
+/// per node) to the full dof vector, as a PETSc matrix.
+class FrameReduction
+{
+public:
+  /// @param n_full      size of the full dof vector
+  /// @param theta_dofs  the three full dofs of theta at each node
+  /// @param frames      (T1, T2) at each node, 6 numbers per node, unit and orthogonal
+  FrameReduction(std::size_t n_full, const std::vector<std::array<std::int32_t, 3>>& theta_dofs,
+                 const std::vector<double>& frames);
+  ~FrameReduction();
+  FrameReduction(const FrameReduction&) = delete;
+  FrameReduction& operator=(const FrameReduction&) = delete;
+
+  /// Q (n_full x n_reduced).
+  Mat Q() const { return _Q; }
+  /// Number of reduced unknowns.
+  PetscInt size() const { return _n_red; }
+  /// Reduced index of the full dof @p k (which must not be a rotation dof).
+  PetscInt reduced(std::int32_t k) const { return _red[k]; }
+  /// Reduced index of frame parameter @p a (0: T1, 1: T2) of node @p i.
+  PetscInt frame_parameter(std::size_t i, int a) const
+  {
+    return _n_other + 2 * static_cast<PetscInt>(i) + a;
+  }
+
+private:
+  Mat _Q = nullptr;
+  PetscInt _n_red = 0, _n_other = 0;
+  std::vector<PetscInt> _red;
+};
+
+} // namespace capsule::wall

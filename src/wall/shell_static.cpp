@@ -1,0 +1,273 @@
+#include "wall/shell_static.h"
+
+#include "wall/dolfinx_surface.h"
+#include "wall/nodal_frames.h"
+
+#include "mitc3_static.h"
+#include "untied_static.h"
+
+#include <dolfinx.h>
+#include <dolfinx/fem/petsc.h>
+#include <dolfinx/la/petsc.h>
+#include <petscksp.h>
+
+#include <cmath>
+#include <set>
+#include <stdexcept>
+
+using namespace dolfinx;
+
+namespace capsule::wall
+{
+namespace
+{
+using Vec3 = std::array<double, 3>;
+Vec3 cross(const Vec3& a, const Vec3& b)
+{
+  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+Vec3 normalized(Vec3 a)
+{
+  double l = std::sqrt(dot(a, a));
+  return {a[0] / l, a[1] / l, a[2] / l};
+}
+} // namespace
+
+std::vector<double> shell_node_normals(const mesh::SurfaceMesh& m,
+                                       const std::vector<NodeConstraint>& constraints)
+{
+  std::vector<double> n(m.x.size(), 0.0);
+  for (std::size_t e = 0; e < m.num_triangles(); ++e)
+  {
+    const auto* v = &m.triangles[3 * e];
+    Vec3 a, b;
+    for (int d = 0; d < 3; ++d)
+      a[d] = m.x[3 * v[1] + d] - m.x[3 * v[0] + d], b[d] = m.x[3 * v[2] + d] - m.x[3 * v[0] + d];
+    Vec3 c = cross(a, b);
+    for (int k = 0; k < 3; ++k)
+      for (int d = 0; d < 3; ++d)
+        n[3 * v[k] + d] += c[d];
+  }
+  for (const auto& c : constraints)
+    if (c.symmetry_axis)
+      for (auto i : c.nodes)
+        n[3 * i + *c.symmetry_axis] = 0;
+  for (std::size_t i = 0; i < m.num_nodes(); ++i)
+  {
+    Vec3 v = normalized({n[3 * i], n[3 * i + 1], n[3 * i + 2]});
+    for (int d = 0; d < 3; ++d)
+      n[3 * i + d] = v[d];
+  }
+  return n;
+}
+
+StaticResult solve_shell_static(const mesh::SurfaceMesh& m, ShellTying tying,
+                                const ShellMaterial& mat,
+                                const std::vector<NodeConstraint>& constraints,
+                                const StaticLoads& loads, int max_newton, double newton_rtol)
+{
+  const std::size_t nn = m.num_nodes();
+  auto dmesh = create_dolfinx_surface(m);
+  const bool tied = tying == ShellTying::mitc3;
+  auto fs = tied ? functionspace_form_mitc3_static_F_res
+                 : functionspace_form_untied_static_F_res;
+  auto V = std::make_shared<fem::FunctionSpace>(fem::create_functionspace(fs, "w", dmesh));
+  auto Vc = std::make_shared<fem::FunctionSpace>(fem::create_functionspace(fs, "N_h", dmesh));
+
+  // Director fields: nodal normal N_h = d_n and tangent basis (T1, T2).
+  std::vector<double> normal = shell_node_normals(m, constraints);
+  std::vector<std::vector<Vec3>> sym_axes(nn);
+  for (const auto& c : constraints)
+    if (c.symmetry_axis)
+      for (auto i : c.nodes)
+      {
+        Vec3 e{0, 0, 0};
+        e[*c.symmetry_axis] = 1;
+        sym_axes[i].push_back(e);
+      }
+  auto N_h = std::make_shared<fem::Function<double>>(Vc);
+  const auto cdof = node_dofs(*dmesh, *Vc, nn);
+  std::vector<char> t1_fixed(nn, 0), t2_fixed(nn, 0);
+  std::vector<double> frames(6 * nn);
+  {
+    auto an = N_h->x()->mutable_array();
+    for (std::size_t i = 0; i < nn; ++i)
+    {
+      Vec3 nv{normal[3 * i], normal[3 * i + 1], normal[3 * i + 2]};
+      Vec3 t1;
+      if (!sym_axes[i].empty())
+      {
+        // Symmetry plane: T1 along its normal, so that fixing a keeps d in the plane.
+        const Vec3& e = sym_axes[i][0];
+        double en = dot(e, nv);
+        t1 = normalized({e[0] - en * nv[0], e[1] - en * nv[1], e[2] - en * nv[2]});
+        t1_fixed[i] = 1;
+        t2_fixed[i] = sym_axes[i].size() > 1;
+      }
+      else
+      {
+        int k = 0;
+        for (int d = 1; d < 3; ++d)
+          if (std::abs(nv[d]) < std::abs(nv[k]))
+            k = d;
+        Vec3 e{0, 0, 0};
+        e[k] = 1;
+        t1 = normalized(cross(e, nv));
+      }
+      Vec3 t2 = cross(nv, t1);
+      for (int d = 0; d < 3; ++d)
+      {
+        an[3 * cdof[i] + d] = nv[d];
+        frames[6 * i + d] = t1[d];
+        frames[6 * i + 3 + d] = t2[d];
+      }
+    }
+  }
+
+  auto w = std::make_shared<fem::Function<double>>(V);
+  const double G = mat.E / (2 * (1 + mat.nu));
+  std::map<std::string, std::shared_ptr<const fem::Constant<double>>> consts
+      = {{"G", std::make_shared<fem::Constant<double>>(G)},
+         {"nu", std::make_shared<fem::Constant<double>>(mat.nu)},
+         {"h", std::make_shared<fem::Constant<double>>(mat.thickness)},
+         {"kappa", std::make_shared<fem::Constant<double>>(mat.shear_factor)},
+         {"f_area", std::make_shared<fem::Constant<double>>(
+                        std::span<const double>(loads.area_force.data(), 3))},
+         {"pressure", std::make_shared<fem::Constant<double>>(loads.pressure)}};
+  std::map<std::string, std::shared_ptr<const fem::Function<double>>> coeffs;
+  coeffs["w"] = w;
+  coeffs["N_h"] = N_h;
+  coeffs["d_n"] = N_h;
+  const std::map<fem::IntegralType, const dolfinx::mesh::MeshTags<int>*> no_sub;
+  auto F = std::make_shared<fem::Form<double>>(fem::create_form<double>(
+      tied ? *form_mitc3_static_F_res : *form_untied_static_F_res, {V}, coeffs, consts,
+      no_sub));
+  auto J = std::make_shared<fem::Form<double>>(fem::create_form<double>(
+      tied ? *form_mitc3_static_J : *form_untied_static_J, {V, V}, coeffs, consts,
+      no_sub));
+
+  // Dofs of u_k and th_k at every node (indices into w's array).
+  std::array<std::vector<std::int32_t>, 3> udof;
+  std::array<std::vector<std::int32_t>, 3> tdof;
+  for (int k = 0; k < 3; ++k)
+  {
+    udof[k] = node_dofs(*dmesh, *V->sub({0})->sub({k}), nn);
+    tdof[k] = node_dofs(*dmesh, *V->sub({1})->sub({k}), nn);
+  }
+  const auto& map = V->dofmap()->index_map;
+  const int bs = V->dofmap()->index_map_bs();
+  const std::size_t n_full = static_cast<std::size_t>(map->size_local() * bs);
+  std::vector<std::array<std::int32_t, 3>> theta_dofs(nn);
+  for (std::size_t i = 0; i < nn; ++i)
+    theta_dofs[i] = {tdof[0][i], tdof[1][i], tdof[2][i]};
+  FrameReduction red(n_full, theta_dofs, frames);
+
+  std::set<PetscInt> fixed;
+  for (const auto& c : constraints)
+    for (auto i : c.nodes)
+    {
+      for (int k = 0; k < 3; ++k)
+        if (c.fix_u[k] || (c.symmetry_axis && *c.symmetry_axis == k))
+          fixed.insert(red.reduced(udof[k][i]));
+      if (c.fix_rotations)
+        fixed.insert({red.frame_parameter(i, 0), red.frame_parameter(i, 1)});
+    }
+  for (std::size_t i = 0; i < nn; ++i)
+  {
+    if (t1_fixed[i])
+      fixed.insert(red.frame_parameter(i, 0));
+    if (t2_fixed[i])
+      fixed.insert(red.frame_parameter(i, 1));
+  }
+  std::vector<PetscInt> rows(fixed.begin(), fixed.end());
+
+  la::Vector<double> b(map, bs), point(map, bs);
+  {
+    auto pa = point.mutable_array();
+    for (const auto& pl : loads.points)
+      for (auto i : pl.nodes)
+        for (int k = 0; k < 3; ++k)
+          pa[udof[k][i]] += pl.force[k];
+  }
+  la::petsc::Matrix A(fem::petsc::create_matrix(*J), false);
+  Vec b_p = la::petsc::create_vector_wrap(b);
+  la::Vector<double> dw(map, bs);
+  Vec dw_p = la::petsc::create_vector_wrap(dw);
+  Vec r_red, d_red;
+  VecCreateSeq(PETSC_COMM_SELF, red.size(), &r_red);
+  VecDuplicate(r_red, &d_red);
+  Mat K_red = nullptr;
+  KSP ksp;
+  KSPCreate(MPI_COMM_WORLD, &ksp);
+  KSPSetType(ksp, KSPPREONLY);
+  PC pc;
+  KSPGetPC(ksp, &pc);
+  PCSetType(pc, PCLU);
+  PCFactorSetMatSolverType(pc, MATSOLVERMUMPS);
+
+  StaticResult res;
+  res.num_dofs = static_cast<std::size_t>(red.size());
+  double r0 = 0;
+  for (int it = 0; it < max_newton; ++it)
+  {
+    // Right side -(R - P) in the full space, then reduced: Q^T.
+    auto ba = b.mutable_array();
+    std::fill(ba.begin(), ba.end(), 0.0);
+    fem::assemble_vector<double>(ba, *F);
+    auto pa = point.array();
+    for (std::size_t k = 0; k < ba.size(); ++k)
+      ba[k] = -(ba[k] - pa[k]);
+    MatMultTranspose(red.Q(), b_p, r_red);
+    for (auto r : rows)
+      VecSetValue(r_red, r, 0.0, INSERT_VALUES);
+    VecAssemblyBegin(r_red);
+    VecAssemblyEnd(r_red);
+    double rn = 0;
+    VecNorm(r_red, NORM_2, &rn);
+    if (it == 0)
+      r0 = rn;
+    res.residual_norm = rn;
+    if (it > 0 && rn <= newton_rtol * r0)
+      break;
+    MatZeroEntries(A.mat());
+    fem::assemble_matrix(la::petsc::Matrix::set_block_fn(A.mat(), ADD_VALUES), *J, {});
+    MatAssemblyBegin(A.mat(), MAT_FINAL_ASSEMBLY);
+    MatAssemblyEnd(A.mat(), MAT_FINAL_ASSEMBLY);
+    if (!K_red)
+      MatPtAP(A.mat(), red.Q(), MAT_INITIAL_MATRIX, 2.0, &K_red);
+    else
+      MatPtAP(A.mat(), red.Q(), MAT_REUSE_MATRIX, 2.0, &K_red);
+    MatZeroRowsColumns(K_red, static_cast<PetscInt>(rows.size()), rows.data(), 1.0, nullptr,
+                       nullptr);
+    KSPSetOperators(ksp, K_red, K_red);
+    KSPSolve(ksp, r_red, d_red);
+    KSPConvergedReason reason;
+    KSPGetConvergedReason(ksp, &reason);
+    if (reason < 0)
+      throw std::runtime_error("shell static: linear solve failed (PETSc reason "
+                               + std::to_string(reason) + ")");
+    MatMult(red.Q(), d_red, dw_p);
+    auto wa = w->x()->mutable_array();
+    auto da = dw.array();
+    for (std::size_t k = 0; k < wa.size(); ++k)
+      wa[k] += da[k];
+    res.newton_iterations = it + 1;
+  }
+  KSPDestroy(&ksp);
+  if (K_red)
+    MatDestroy(&K_red);
+  VecDestroy(&r_red);
+  VecDestroy(&d_red);
+  VecDestroy(&b_p);
+  VecDestroy(&dw_p);
+
+  res.displacement.resize(3 * nn);
+  auto wa = w->x()->array();
+  for (std::size_t i = 0; i < nn; ++i)
+    for (int k = 0; k < 3; ++k)
+      res.displacement[3 * i + k] = wa[udof[k][i]];
+  return res;
+}
+
+} // namespace capsule::wall
