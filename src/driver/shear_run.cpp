@@ -8,6 +8,7 @@
 #include "io/xdmf_writer.h"
 #include "mesh/mesh_source.h"
 #include "wall/membrane_wall.h"
+#include "wall/shell_wall.h"
 
 #include <chrono>
 #include <cmath>
@@ -75,7 +76,13 @@ int run_shear(const io::Scene& sc, const std::string& out_dir, std::ostream& log
   mesh::SurfaceMesh m = mesh::load_surface_mesh(sc.mesh, sc.radius, sc.base_dir);
   const double ell = sc.radius, mu = 1.0, gamma_dot = 1.0;
   const double G_s = mu * gamma_dot * ell / sc.Ca_s; // Eq. 17
-  wall::MembraneWall wall(m, sc.law, G_s, sc.law_parameters);
+  std::unique_ptr<wall::WallModel> wall_model;
+  if (sc.wall == "shell")
+    wall_model = std::make_unique<wall::ShellWall>(m, G_s / (*sc.thickness * ell),
+                                                   *sc.thickness * ell, 0.5);
+  else
+    wall_model = std::make_unique<wall::MembraneWall>(m, sc.law, G_s, sc.law_parameters);
+  wall::WallModel& wall = *wall_model;
   const double dx = mesh::table1_mesh_size(m);
   const double dt = sc.dt ? *sc.dt : default_time_step(dx, ell, sc.Ca_s);
   const auto nsteps = static_cast<std::size_t>(std::ceil(sc.t_end / dt - 1e-9));
@@ -174,6 +181,7 @@ int run_shear(const io::Scene& sc, const std::string& out_dir, std::ostream& log
                             sc.max_area_ratio);
     if (!failure.empty())
       break;
+    wall.accept();
     x.swap(xn);
     t += h;
     shape = sn;
@@ -219,9 +227,18 @@ int run_shear(const io::Scene& sc, const std::string& out_dir, std::ostream& log
   j["n_nodes"] = nn;
   j["mesh"] = m.source;
   j["dx_over_ell"] = dx / ell;
-  j["wall"] = "membrane";
-  j["law"] = sc.law;
+  j["wall"] = sc.wall;
+  j["model"] = wall.name();
+  j["law"] = sc.wall == "shell" ? "hooke (3D, nu = 1/2)" : sc.law;
   j["Ca_s"] = sc.Ca_s;
+  if (sc.thickness)
+  {
+    j["thickness"] = *sc.thickness;
+    j["Ca_v"] = sc.Ca_s * *sc.thickness;
+    j["K_b"] = *sc.thickness * *sc.thickness / 3; // Eq. 18 for nu = 1/2
+  }
+  for (const auto& [k, v] : wall.diagnostics())
+    j[k] = v;
   j["wall_seconds"] = wall_seconds;
   j["seconds_per_step"] = step ? (t_wall + t_fluid) / step : 0.0;
   j["wall_model_seconds"] = t_wall;

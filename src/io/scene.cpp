@@ -29,6 +29,15 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
   const double inf = INFINITY;
   r.string("capsule.mesh", s.mesh);
   r.number("capsule.radius", s.radius, 0, inf, true);
+  r.string("capsule.wall", s.wall);
+  if (s.wall != "membrane" && s.wall != "shell")
+    r.fail("capsule.wall", "= \"" + s.wall + "\": expected \"membrane\" or \"shell\"");
+  if (root.at_path("capsule.thickness").node())
+  {
+    double a = 0;
+    r.number("capsule.thickness", a, 0, 0.5, true);
+    s.thickness = a;
+  }
   r.string("capsule.law", s.law);
   if (const toml::node* n = root.at_path("capsule.law_parameters").node())
   {
@@ -44,6 +53,27 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     }
   }
   r.number("flow.Ca_s", s.Ca_s, 0, inf, true);
+  if (root.at_path("flow.Ca_v").node())
+  {
+    double cv = 0;
+    r.number("flow.Ca_v", cv, 0, inf, true);
+    s.Ca_v = cv;
+    if (root.at_path("flow.Ca_s").node())
+      r.fail("flow.Ca_v", "and 'flow.Ca_s' are both given; give one (Ca_s = Ca_v / alpha, Eq. 17)");
+    if (!s.thickness)
+      r.fail("flow.Ca_v", "needs 'capsule.thickness' (alpha) to define Ca_s = Ca_v / alpha");
+    s.Ca_s = cv / *s.thickness;
+  }
+  if (s.wall == "shell")
+  {
+    if (!s.thickness)
+      r.fail("capsule.wall", "= \"shell\" needs 'capsule.thickness' (alpha = thickness / ell)");
+    if (root.at_path("capsule.law").node() && s.law != "hooke")
+      r.fail("capsule.law", "= \"" + s.law + "\" applies to the membrane wall; the shell wall is "
+             "the generalized Hooke material of forms/shell/shell_kinematics.py");
+    if (root.at_path("capsule.law_parameters").node())
+      r.fail("capsule.law_parameters", "applies to the membrane wall only");
+  }
   r.number("time.t_end", s.t_end, 0, inf, true);
   if (root.at_path("time.dt").node())
   {
@@ -68,6 +98,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
   r.number("stop.max_area_ratio", s.max_area_ratio, 1, inf, true);
 
   r.reject_unknown("capsule run --help");
+  s.given = r.used;
   return s;
 }
 
@@ -78,9 +109,13 @@ std::string scene_keys_help()
                           "octasphere:N_E" (512, 2048, 8192, ...), or a gmsh
                           .geo/.msh path relative to the scene     [icosphere:1280]
   capsule.radius          radius ell of the sphere meshes (length unit)     [1]
+  capsule.wall            membrane | shell (Reissner-Mindlin MITC3)   [membrane]
+  capsule.thickness       alpha = wall thickness / ell (needed by shell, Ca_v)
   capsule.law             membrane law, see 'capsule laws'                 [hooke]
   capsule.law_parameters  table of the law's constants, e.g. { C = 1.0 }
   flow.Ca_s               surface capillary number mu gamma_dot ell / G_s   [0.6]
+  flow.Ca_v               bulk capillary number mu gamma_dot / G (Eq. 16), instead
+                          of Ca_s: Ca_s = Ca_v / alpha (Eq. 17)
   time.t_end              end time, in 1/gamma_dot                          [4]
   time.dt                 time step; unset: half the measured Eq. 19 bound,
                           dt = 0.5 * 0.36 dx Ca_s / (ell (1 + Ca_s))

@@ -3,6 +3,7 @@
 
 #include <map>
 #include <optional>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -28,11 +29,15 @@ struct Scene
   // [capsule]
   std::string mesh = "icosphere:1280"; ///< capsule.mesh
   double radius = 1.0;                 ///< capsule.radius (sphere meshes; length unit)
-  std::string law = "hooke";           ///< capsule.law (a file of forms/laws/)
+  std::string wall = "membrane";       ///< capsule.wall: membrane | shell
+  std::optional<double> thickness;     ///< capsule.thickness alpha (wall thickness / ell)
+  std::string law = "hooke";           ///< capsule.law (a file of forms/laws/; membrane)
   std::map<std::string, double> law_parameters; ///< capsule.law_parameters.*
 
   // [flow]
   double Ca_s = 0.6; ///< flow.Ca_s = mu gamma_dot ell / G_s (Eq. 17)
+  /// flow.Ca_v = mu gamma_dot / G (Eq. 16), given instead of Ca_s: Ca_s = Ca_v / alpha.
+  std::optional<double> Ca_v;
 
   // [time]
   double t_end = 4.0;          ///< time.t_end in 1/gamma_dot
@@ -51,6 +56,8 @@ struct Scene
   // [stop] run-away detection
   double max_volume_change = 0.05; ///< stop.max_volume_change (relative)
   double max_area_ratio = 4.0;     ///< stop.max_area_ratio (area / initial area)
+
+  std::set<std::string> given; ///< keys present in the file or --set
 };
 
 /// Read @p path (may be "" for defaults) and apply @p overrides of the form

@@ -1,5 +1,6 @@
 #include "wall/nodal_frames.h"
 
+#include <cmath>
 #include <stdexcept>
 
 namespace capsule::wall
@@ -41,6 +42,32 @@ FrameReduction::~FrameReduction()
 {
   if (_Q)
     MatDestroy(&_Q);
+}
+
+std::vector<double> tangent_frames(const std::vector<double>& directors)
+{
+  const std::size_t nn = directors.size() / 3;
+  std::vector<double> f(6 * nn);
+  for (std::size_t i = 0; i < nn; ++i)
+  {
+    const double* d = &directors[3 * i];
+    int k = 0;
+    for (int j = 1; j < 3; ++j)
+      if (std::abs(d[j]) < std::abs(d[k]))
+        k = j;
+    double e[3] = {0, 0, 0};
+    e[k] = 1;
+    double t1[3] = {e[1] * d[2] - e[2] * d[1], e[2] * d[0] - e[0] * d[2],
+                    e[0] * d[1] - e[1] * d[0]};
+    double l = std::sqrt(t1[0] * t1[0] + t1[1] * t1[1] + t1[2] * t1[2]);
+    for (double& c : t1)
+      c /= l;
+    double t2[3] = {d[1] * t1[2] - d[2] * t1[1], d[2] * t1[0] - d[0] * t1[2],
+                    d[0] * t1[1] - d[1] * t1[0]};
+    for (int c = 0; c < 3; ++c)
+      f[6 * i + c] = t1[c], f[6 * i + 3 + c] = t2[c];
+  }
+  return f;
 }
 
 } // namespace capsule::wall

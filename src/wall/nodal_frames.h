@@ -44,4 +44,10 @@ private:
   std::vector<PetscInt> _red;
 };
 
+/// Unit tangent frames (T1, T2), 6 numbers per node, orthogonal to the unit vectors
+/// @p directors (3 per node): T1 = e_k x d / |e_k x d| with e_k the coordinate axis
+/// least aligned with d, T2 = d x T1. (Frames may jump between nodes: theta is
+/// interpolated as a vector field, so only the nodal constraint theta_i . d_i = 0 counts.)
+std::vector<double> tangent_frames(const std::vector<double>& directors);
+
 } // namespace capsule::wall

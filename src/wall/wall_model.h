@@ -1,6 +1,7 @@
 // The interface shared by every wall model: deformed positions in, nodal load out.
 #pragma once
 
+#include <map>
 #include <span>
 #include <string>
 #include <vector>
@@ -25,6 +26,13 @@ public:
 
   /// Short description, e.g. "membrane/hooke".
   virtual std::string name() const = 0;
+
+  /// Called by the driver when the time step that used the last load() is accepted:
+  /// a wall with internal state (the shell's directors) commits it here.
+  virtual void accept() {}
+
+  /// Solver statistics accumulated over all load() calls (e.g. Newton iterations).
+  virtual std::map<std::string, double> diagnostics() const { return {}; }
 };
 
 } // namespace capsule::wall

@@ -1,0 +1,294 @@
+#include "wall/shell_wall.h"
+
+#include "wall/dolfinx_surface.h"
+#include "wall/nodal_frames.h"
+#include "wall/shell_static.h"
+
+#include "mitc3_capsule.h"
+
+#include <dolfinx.h>
+#include <dolfinx/fem/petsc.h>
+#include <dolfinx/la/petsc.h>
+#include <petscksp.h>
+
+#include <cmath>
+#include <stdexcept>
+
+using namespace dolfinx;
+
+namespace capsule::wall
+{
+
+struct ShellWall::Impl
+{
+  std::size_t nn = 0;
+  double G = 0, h = 0, G_s = 0;
+  std::vector<double> X, director;         // reference positions, nodal directors d_n
+  std::shared_ptr<dolfinx::mesh::Mesh> dmesh;
+  std::shared_ptr<fem::FunctionSpace> W, Vu;
+  std::shared_ptr<fem::Function<double>> w, u, q, N_h, d_n;
+  std::shared_ptr<fem::Form<double>> R_w, J_w, R_s, M;
+  std::shared_ptr<fem::Expression<double>> tensions;
+  std::vector<std::int32_t> udof, cell_to_tri;     // node -> P1v3 block dof
+  std::vector<std::array<std::int32_t, 3>> theta_dofs; // node -> 3 full dofs of theta
+  std::unique_ptr<la::Vector<double>> rw, dw, rs;
+  std::unique_ptr<la::petsc::Matrix> Jmat, Mmat;
+  Vec rw_p = nullptr, dw_p = nullptr, rs_p = nullptr, q_p = nullptr;
+  KSP newton_ksp = nullptr, mass_ksp = nullptr;
+  int last_iterations = 0;
+  long total_iterations = 0, solves = 0;
+  int max_iterations = 0;
+
+  void set_directors()
+  {
+    auto a = d_n->x()->mutable_array();
+    for (std::size_t i = 0; i < nn; ++i)
+      for (int k = 0; k < 3; ++k)
+        a[3 * udof[i] + k] = director[3 * i + k];
+  }
+};
+
+ShellWall::ShellWall(const mesh::SurfaceMesh& reference, double G, double thickness,
+                     double nu, double shear_factor)
+    : _impl(std::make_unique<Impl>())
+{
+  int size = 1;
+  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  if (size != 1)
+    throw std::runtime_error("ShellWall: MPI runs with more than one rank are not supported");
+  Impl& s = *_impl;
+  s.nn = reference.num_nodes();
+  s.G = G;
+  s.h = thickness;
+  s.G_s = G * thickness;
+  s.X = reference.x;
+  s.dmesh = create_dolfinx_surface(reference);
+  s.W = std::make_shared<fem::FunctionSpace>(
+      fem::create_functionspace(functionspace_form_mitc3_capsule_R_w, "w", s.dmesh));
+  s.Vu = std::make_shared<fem::FunctionSpace>(
+      fem::create_functionspace(functionspace_form_mitc3_capsule_R_s, "v", s.dmesh));
+  s.w = std::make_shared<fem::Function<double>>(s.W);
+  s.u = std::make_shared<fem::Function<double>>(s.Vu);
+  s.q = std::make_shared<fem::Function<double>>(s.Vu);
+  s.N_h = std::make_shared<fem::Function<double>>(s.Vu);
+  s.d_n = std::make_shared<fem::Function<double>>(s.Vu);
+  s.udof = node_dofs(*s.dmesh, *s.Vu, s.nn);
+  s.cell_to_tri = cell_to_triangle(*s.dmesh, reference);
+  std::array<std::vector<std::int32_t>, 3> td;
+  for (int k = 0; k < 3; ++k)
+    td[k] = node_dofs(*s.dmesh, *s.W->sub({0})->sub({k}), s.nn);
+  s.theta_dofs.resize(s.nn);
+  for (std::size_t i = 0; i < s.nn; ++i)
+    s.theta_dofs[i] = {td[0][i], td[1][i], td[2][i]};
+
+  // Reference nodal normal (Eq. 20) = initial director.
+  s.director = shell_node_normals(reference, {});
+  {
+    auto a = s.N_h->x()->mutable_array();
+    for (std::size_t i = 0; i < s.nn; ++i)
+      for (int k = 0; k < 3; ++k)
+        a[3 * s.udof[i] + k] = s.director[3 * i + k];
+  }
+  s.set_directors();
+
+  std::map<std::string, std::shared_ptr<const fem::Constant<double>>> consts
+      = {{"G", std::make_shared<fem::Constant<double>>(G)},
+         {"nu", std::make_shared<fem::Constant<double>>(nu)},
+         {"h", std::make_shared<fem::Constant<double>>(thickness)},
+         {"kappa", std::make_shared<fem::Constant<double>>(shear_factor)}};
+  std::map<std::string, std::shared_ptr<const fem::Function<double>>> coeffs;
+  coeffs["w"] = s.w;
+  coeffs["u"] = s.u;
+  coeffs["N_h"] = s.N_h;
+  coeffs["d_n"] = s.d_n;
+  const std::map<fem::IntegralType, const dolfinx::mesh::MeshTags<int>*> no_sub;
+  const std::map<std::string, std::shared_ptr<const fem::Constant<double>>> no_consts;
+  s.R_w = std::make_shared<fem::Form<double>>(
+      fem::create_form<double>(*form_mitc3_capsule_R_w, {s.W}, coeffs, consts, no_sub));
+  s.J_w = std::make_shared<fem::Form<double>>(
+      fem::create_form<double>(*form_mitc3_capsule_J_w, {s.W, s.W}, coeffs, consts, no_sub));
+  s.R_s = std::make_shared<fem::Form<double>>(
+      fem::create_form<double>(*form_mitc3_capsule_R_s, {s.Vu}, coeffs, consts, no_sub));
+  s.M = std::make_shared<fem::Form<double>>(
+      fem::create_form<double>(*form_mitc3_capsule_M, {s.Vu, s.Vu}, coeffs, no_consts, no_sub));
+  s.tensions = std::make_shared<fem::Expression<double>>(
+      fem::create_expression<double>(*expression_mitc3_capsule_tensions, coeffs, consts, s.dmesh));
+
+  const auto& wmap = s.W->dofmap()->index_map;
+  const int wbs = s.W->dofmap()->index_map_bs();
+  s.rw = std::make_unique<la::Vector<double>>(wmap, wbs);
+  s.dw = std::make_unique<la::Vector<double>>(wmap, wbs);
+  s.rs = std::make_unique<la::Vector<double>>(s.Vu->dofmap()->index_map,
+                                              s.Vu->dofmap()->index_map_bs());
+  s.Jmat = std::make_unique<la::petsc::Matrix>(fem::petsc::create_matrix(*s.J_w), false);
+  s.Mmat = std::make_unique<la::petsc::Matrix>(fem::petsc::create_matrix(*s.M, "baij"), false);
+  s.rw_p = la::petsc::create_vector_wrap(*s.rw);
+  s.dw_p = la::petsc::create_vector_wrap(*s.dw);
+  s.rs_p = la::petsc::create_vector_wrap(*s.rs);
+  s.q_p = la::petsc::create_vector_wrap(*s.q->x());
+  PC pc;
+  KSPCreate(MPI_COMM_WORLD, &s.newton_ksp);
+  KSPSetType(s.newton_ksp, KSPPREONLY);
+  KSPGetPC(s.newton_ksp, &pc);
+  PCSetType(pc, PCLU);
+  PCFactorSetMatSolverType(pc, MATSOLVERMUMPS);
+  KSPCreate(MPI_COMM_WORLD, &s.mass_ksp);
+  KSPSetType(s.mass_ksp, KSPCG);
+  KSPGetPC(s.mass_ksp, &pc);
+  PCSetType(pc, PCJACOBI);
+  KSPSetTolerances(s.mass_ksp, 1e-13, 1e-300, PETSC_DEFAULT, 500);
+  KSPSetInitialGuessNonzero(s.mass_ksp, PETSC_TRUE);
+}
+
+ShellWall::~ShellWall()
+{
+  Impl& s = *_impl;
+  KSPDestroy(&s.newton_ksp);
+  KSPDestroy(&s.mass_ksp);
+  for (Vec* v : {&s.rw_p, &s.dw_p, &s.rs_p, &s.q_p})
+    if (*v)
+      VecDestroy(v);
+}
+
+void ShellWall::load(std::span<const double> x, std::span<double> q)
+{
+  Impl& s = *_impl;
+  if (x.size() != 3 * s.nn || q.size() != 3 * s.nn)
+    throw std::invalid_argument("ShellWall::load: expected 3 values per node");
+  auto ua = s.u->x()->mutable_array();
+  for (std::size_t i = 0; i < s.nn; ++i)
+    for (int k = 0; k < 3; ++k)
+      ua[3 * s.udof[i] + k] = x[3 * i + k] - s.X[3 * i + k];
+
+  // Newton on Eq. 24b with theta restricted to the tangent planes of d_n at the nodes.
+  FrameReduction red(s.rw->array().size(), s.theta_dofs, tangent_frames(s.director));
+  Vec r_red, d_red;
+  VecCreateSeq(PETSC_COMM_SELF, red.size(), &r_red);
+  VecDuplicate(r_red, &d_red);
+  Mat K = nullptr;
+  const double atol = 1e-11 * s.G_s;
+  double r0 = 0, rn = 0;
+  int it = 0;
+  for (;; ++it)
+  {
+    auto ra = s.rw->mutable_array();
+    std::fill(ra.begin(), ra.end(), 0.0);
+    fem::assemble_vector<double>(ra, *s.R_w);
+    MatMultTranspose(red.Q(), s.rw_p, r_red);
+    VecNorm(r_red, NORM_2, &rn);
+    if (it == 0)
+      r0 = rn;
+    if (rn <= atol || (it > 0 && rn <= 1e-10 * r0))
+      break;
+    if (it == 25)
+    {
+      VecDestroy(&r_red);
+      VecDestroy(&d_red);
+      if (K)
+        MatDestroy(&K);
+      throw std::runtime_error("ShellWall: Newton on Eq. 24b did not converge in 25 "
+                               "iterations (residual "
+                               + std::to_string(rn) + ")");
+    }
+    Mat J = s.Jmat->mat();
+    MatZeroEntries(J);
+    fem::assemble_matrix(la::petsc::Matrix::set_block_fn(J, ADD_VALUES), *s.J_w, {});
+    MatAssemblyBegin(J, MAT_FINAL_ASSEMBLY);
+    MatAssemblyEnd(J, MAT_FINAL_ASSEMBLY);
+    if (!K)
+      MatPtAP(J, red.Q(), MAT_INITIAL_MATRIX, 2.0, &K);
+    else
+      MatPtAP(J, red.Q(), MAT_REUSE_MATRIX, 2.0, &K);
+    KSPSetOperators(s.newton_ksp, K, K);
+    KSPSolve(s.newton_ksp, r_red, d_red);
+    MatMult(red.Q(), d_red, s.dw_p);
+    auto wa = s.w->x()->mutable_array();
+    auto da = s.dw->array();
+    for (std::size_t k = 0; k < wa.size(); ++k)
+      wa[k] -= da[k];
+  }
+  VecDestroy(&r_red);
+  VecDestroy(&d_red);
+  if (K)
+    MatDestroy(&K);
+  s.last_iterations = it;
+  s.total_iterations += it;
+  s.max_iterations = std::max(s.max_iterations, it);
+  ++s.solves;
+
+  // Load: M q = R_s (Eq. 24a), on the deformed surface.
+  auto rsa = s.rs->mutable_array();
+  std::fill(rsa.begin(), rsa.end(), 0.0);
+  fem::assemble_vector<double>(rsa, *s.R_s);
+  Mat Mm = s.Mmat->mat();
+  MatZeroEntries(Mm);
+  fem::assemble_matrix(la::petsc::Matrix::set_block_fn(Mm, ADD_VALUES), *s.M, {});
+  MatAssemblyBegin(Mm, MAT_FINAL_ASSEMBLY);
+  MatAssemblyEnd(Mm, MAT_FINAL_ASSEMBLY);
+  KSPSetOperators(s.mass_ksp, Mm, Mm);
+  KSPSolve(s.mass_ksp, s.rs_p, s.q_p);
+  KSPConvergedReason reason;
+  KSPGetConvergedReason(s.mass_ksp, &reason);
+  if (reason < 0)
+    throw std::runtime_error("ShellWall: mass-matrix solve did not converge");
+  auto qa = s.q->x()->array();
+  for (std::size_t i = 0; i < s.nn; ++i)
+    for (int k = 0; k < 3; ++k)
+      q[3 * i + k] = qa[3 * s.udof[i] + k];
+}
+
+void ShellWall::accept()
+{
+  // Fold the converged increment into the nodal directors and restart theta from 0.
+  Impl& s = *_impl;
+  auto wa = s.w->x()->mutable_array();
+  for (std::size_t i = 0; i < s.nn; ++i)
+  {
+    double d[3], l = 0;
+    for (int k = 0; k < 3; ++k)
+    {
+      d[k] = s.director[3 * i + k] + wa[s.theta_dofs[i][k]];
+      l += d[k] * d[k];
+    }
+    l = std::sqrt(l);
+    for (int k = 0; k < 3; ++k)
+    {
+      s.director[3 * i + k] = d[k] / l;
+      wa[s.theta_dofs[i][k]] = 0;
+    }
+  }
+  s.set_directors();
+}
+
+std::vector<double> ShellWall::principal_tensions()
+{
+  Impl& s = *_impl;
+  const auto ncells = static_cast<std::int32_t>(s.cell_to_tri.size());
+  std::vector<std::int32_t> cells(ncells);
+  for (std::int32_t c = 0; c < ncells; ++c)
+    cells[c] = c;
+  xt::xtensor<double, 2> values = xt::zeros<double>({std::size_t(ncells), std::size_t(2)});
+  s.tensions->eval(std::span<const std::int32_t>(cells), values);
+  std::vector<double> out(2 * s.cell_to_tri.size());
+  for (std::int32_t c = 0; c < ncells; ++c)
+  {
+    out[2 * s.cell_to_tri[c]] = values(c, 0);
+    out[2 * s.cell_to_tri[c] + 1] = values(c, 1);
+  }
+  return out;
+}
+
+std::string ShellWall::name() const { return "shell/mitc3"; }
+
+std::map<std::string, double> ShellWall::diagnostics() const
+{
+  const Impl& s = *_impl;
+  return {{"newton_iterations_mean",
+           s.solves ? double(s.total_iterations) / double(s.solves) : 0.0},
+          {"newton_iterations_max", double(s.max_iterations)},
+          {"wall_solves", double(s.solves)}};
+}
+
+int ShellWall::last_newton_iterations() const { return _impl->last_iterations; }
+
+} // namespace capsule::wall
