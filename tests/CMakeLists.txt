@@ -11,8 +11,14 @@ add_executable(test_laws test_laws.cpp)
 target_link_libraries(test_laws PRIVATE capsule_wall GTest::gtest)
 gtest_discover_tests(test_laws WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} PROPERTIES LABELS "unit")
 
+# Shell wall of the capsule.
+add_executable(test_shell test_shell.cpp)
+target_link_libraries(test_shell PRIVATE capsule_wall GTest::gtest)
+gtest_discover_tests(test_shell WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} PROPERTIES LABELS "unit")
+
 # End-to-end checks of the capsule binary (tests/cli_checks.py).
-foreach(check bad_input laws_listed unstable_run gmsh_scene volume_conservation small_deformation)
+foreach(check bad_input laws_listed unstable_run gmsh_scene volume_conservation small_deformation
+              shell_benchmarks shell_locking shell_capsule_short)
   add_test(NAME cli.${check}
            COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/cli_checks.py $<TARGET_FILE:capsule> ${check}
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
@@ -20,7 +26,7 @@ foreach(check bad_input laws_listed unstable_run gmsh_scene volume_conservation 
 endforeach()
 
 # Long validations (make validate): ctest label "validation".
-foreach(check small_deformation_fine mesh_convergence)
+foreach(check small_deformation_fine mesh_convergence shell_membrane_limit)
   add_test(NAME validation.${check}
            COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/cli_checks.py $<TARGET_FILE:capsule> ${check}
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})

@@ -133,6 +133,68 @@ def check_gmsh_scene():
         expect(abs(s["L1"] - 1.5) < 0.1, f"initial prolate shape: L1 = {s['L1']:.3f} ~ 1.5")
 
 
+def static(case, n, tying, *extra):
+    with tempfile.TemporaryDirectory() as d:
+        cmd = [CAPSULE, "static", os.path.join(ROOT, "demos", "shell_benchmarks", case, "scene.toml"),
+               "--out", d, "--set", f"mesh.parameters.N={n}", "--set", f"shell.tying={tying}", *extra]
+        r = subprocess.run(cmd, capture_output=True, text=True)
+        print("$", " ".join(cmd), "->", r.returncode)
+        print(r.stdout, r.stderr, sep="")
+        expect(r.returncode == 0, f"{case} N={n} {tying} runs")
+        (name, p), = summary(d)["probes"].items()
+        return p["ratio"]
+
+
+def check_shell_benchmarks():
+    """Classical linear shell benchmarks (references in each scene.toml: MacNeal & Harder
+    1985, Belytschko et al. 1985, Timoshenko): MITC3 within 5 % on the finest mesh
+    (32 x 32; pressurized sphere N = 16), the Duran-Liberman variant as well."""
+    for case, n in (("scordelis_lo", 32), ("pinched_cylinder", 32),
+                    ("pinched_hemisphere", 32), ("pressurized_sphere", 16)):
+        for tying in ("mitc3", "duran_liberman"):
+            ratio = static(case, n, tying)
+            expect(abs(ratio - 1) < 0.05, f"{case} {tying} N={n}: ratio {ratio:.4f} within 5 %")
+
+
+def check_shell_locking():
+    """Clamped plate, q = t^3, Kirchhoff reference (Timoshenko & Woinowsky-Krieger):
+    at t/a = 1e-4 on 16 x 16 the untied form locks (< 1 % of the reference), the
+    Duran-Liberman element does not (within 5 %); MITC3 at t/a = 1e-2 on 32 x 32 is
+    within 1 % (it locks at 1e-4 on coarse meshes: docs/shell.md)."""
+    t = 1e-4
+    load = ["--set", f"shell.thickness={t}", "--set", f"loads.area_force=[0, 0, {-t**3!r}]"]
+    r_untied = static("clamped_plate", 16, "untied", *load)
+    r_dl = static("clamped_plate", 16, "duran_liberman", *load)
+    expect(r_untied < 0.01, f"untied locks: ratio {r_untied:.2e} < 0.01")
+    expect(abs(r_dl - 1) < 0.05, f"Duran-Liberman does not lock: ratio {r_dl:.4f}")
+    t = 1e-2
+    r_mitc = static("clamped_plate", 32, "mitc3", "--set", f"shell.thickness={t}",
+                    "--set", f"loads.area_force=[0, 0, {-t**3!r}]")
+    expect(abs(r_mitc - 1) < 0.01, f"MITC3 t/a = 1e-2, 32 x 32: ratio {r_mitc:.4f}")
+
+
+def check_shell_capsule_short():
+    """Shell wall, alpha = 0.01, Ca_s = 0.6, icosphere:1280 to gamma_dot t = 0.5: D12 within
+    1 % of the Hooke membrane at the same Ca_s (the alpha -> 0 limit, Fig. 6b), and the
+    Ca_v route gives the same run (Ca_s = Ca_v / alpha, Eq. 17)."""
+    with tempfile.TemporaryDirectory() as d1, tempfile.TemporaryDirectory() as d2:
+        r = run("--out", d1, *sets(capsule__wall="shell", capsule__thickness=0.01,
+                                   time__t_end=0.5, time__dt=0.01, output__fields="false"))
+        expect(r.returncode == 0, "shell run succeeds")
+        r = run("--out", d2, *sets(time__t_end=0.5, time__dt=0.01, output__fields="false"))
+        expect(r.returncode == 0, "membrane run succeeds")
+        s, m = summary(d1), summary(d2)
+        rel = abs(s["D12"] - m["D12"]) / m["D12"]
+        expect(rel < 0.01, f"shell D12 {s['D12']:.5f} vs membrane {m['D12']:.5f}: {100*rel:.3f} %")
+        expect(s["newton_iterations_max"] <= 5, f"Newton iterations max {s['newton_iterations_max']}")
+    with tempfile.TemporaryDirectory() as d:
+        scene = os.path.join(d, "s.toml")
+        with open(scene, "w") as f:
+            f.write('[capsule]\nwall = "shell"\nthickness = 0.01\n[flow]\nCa_s = 0.6\nCa_v = 0.006\n')
+        r = run(scene=scene)
+        expect(r.returncode == 1 and "flow.Ca_v" in r.stderr, "Ca_s and Ca_v together are an error")
+
+
 def check_small_deformation_fine():
     """As small_deformation on icosphere:5120 (validation): within 1.5 % of (25/12) Ca_s."""
     with tempfile.TemporaryDirectory() as d:
@@ -160,6 +222,20 @@ def check_mesh_convergence():
     p = math.log2(abs(D[0] - D[1]) / abs(D[1] - D[2]))
     print(f"D12 = {D}, observed order {p:.2f}")
     expect(1.5 < p < 2.7, f"observed spatial order {p:.2f} in (1.5, 2.7)")
+
+
+def check_shell_membrane_limit():
+    """alpha = 0.01, Ca_s = 0.6, icosphere:1280, gamma_dot t = 4 (Fig. 6b, Sec. IV.B): the
+    shell and the Hooke membrane D12 agree within 1 %."""
+    with tempfile.TemporaryDirectory() as d1, tempfile.TemporaryDirectory() as d2:
+        r = run("--out", d1, *sets(capsule__wall="shell", capsule__thickness=0.01,
+                                   output__fields="false"))
+        expect(r.returncode == 0, "shell run succeeds")
+        r = run("--out", d2, *sets(time__dt=summary(d1)["dt"], output__fields="false"))
+        expect(r.returncode == 0, "membrane run succeeds")
+        s, m = summary(d1), summary(d2)
+        rel = abs(s["D12"] - m["D12"]) / m["D12"]
+        expect(rel < 0.01, f"shell D12 {s['D12']:.5f} vs membrane {m['D12']:.5f}: {100*rel:.3f} %")
 
 
 if __name__ == "__main__":

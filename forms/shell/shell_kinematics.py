@@ -2,17 +2,17 @@
 
 Reference configuration: the DOLFINx mesh (flat P1 triangles). Unknowns:
   u      mid-surface displacement u_s (P1, 3 components),
-  th     director increment theta (P1, 3 components); the C++ side keeps its nodal
-         values orthogonal to d_n (two parameters per node, a nodal frame reduction
-         K_red = Q^T K Q), so theta is the linear interpolant of nodal tangent vectors,
+  d      the deformed director (P1, or P2 for Duran-Liberman, 3 components). The C++
+         Newton keeps it a unit vector at the nodes: every increment is orthogonal to
+         the current nodal director (two parameters per node, K_red = Q^T K Q) and the
+         nodal values are renormalized after each update (a retraction on the unit
+         sphere). So a rigid rotation is represented exactly (d_i = R N_i), however
+         large, as the wall tank-treads,
   gamma_s, p  MITC3 tying (lowest-order N1curl shear strain and multiplier).
-Given fields:
+Given field:
   N_h    reference nodal unit normal interpolated linearly (Eq. 20), so that grad(N_h)
-         carries the curvature of the faceted surface,
-  d_n    director at the start of the solve (= N_h in a static solve; the capsule
-         updates it every time step, so theta stays a small increment even when the
-         wall tank-treads through large rotations).
-Kinematics (x = X + u + xi3 (d - N_h), Eq. 6): deformed director d = d_n + theta and
+         carries the curvature of the faceted surface (the initial director).
+Kinematics (x = X + u + xi3 (d - N_h), Eq. 6, with d - N_h the rotation vector theta):
   gamma = 1/2 (F^T F - P)                          membrane strain,    Eq. A5
   chi   = sym(F^T grad d) - sym(P grad N_h)        bending strain,     Eq. A6
   zeta  = 1/2 (F^T d - P N_h)                      transverse shear,   Eq. A7
@@ -31,7 +31,7 @@ from ufl import (CellNormal, Coefficient, Constant, FacetNormal, FiniteElement,
 
 cell = ufl.Cell("triangle", geometric_dimension=3)
 P1v3 = VectorElement("Lagrange", cell, 1, dim=3)
-P1v2 = VectorElement("Lagrange", cell, 1, dim=2)
+P2v3 = VectorElement("Lagrange", cell, 2, dim=3)  # Duran-Liberman rotations (P1 + edge bubbles)
 N1 = FiniteElement("N1curl", cell, 1)
 
 # Material and thickness.
@@ -40,9 +40,8 @@ nu = Constant(cell)     # Poisson ratio (1/2 for the capsule)
 h = Constant(cell)      # wall thickness alpha * ell
 kappa = Constant(cell)  # transverse shear correction factor (5/6)
 
-# Given nodal fields.
+# Given nodal field.
 N_h = Coefficient(P1v3)
-d_n = Coefficient(P1v3)
 
 N = CellNormal(cell)
 P = Identity(3) - outer(N, N)
@@ -50,9 +49,12 @@ P = Identity(3) - outer(N, N)
 tau = cross(N, FacetNormal(cell))
 
 dx_s = dx(metadata={"quadrature_degree": 2})
-# One Gauss point on each edge, at its midpoint: the MITC3 tying points.
+# One Gauss point on each edge, at its midpoint: the MITC3 tying points. With quadratic
+# (Duran-Liberman) rotations the tying is the exact edge moment (two Gauss points).
 dS_tie = dS(metadata={"quadrature_degree": 1})
 ds_tie = ds(metadata={"quadrature_degree": 1})
+dS_moment = dS(metadata={"quadrature_degree": 3})
+ds_moment = ds(metadata={"quadrature_degree": 3})
 
 # Through-thickness Gauss points (reference coordinate z in [-1, 1]).
 _z = 1.0 / 3.0 ** 0.5
@@ -65,23 +67,24 @@ def strain_energy(e, zeta):
     return G * (inner(e, e) + nu / (1 - nu) * tr(e) ** 2) + 2 * kappa * G * inner(zeta, zeta)
 
 
-def kinematics(u, th):
+def kinematics(u, d):
     F = P + grad(u)
-    d = d_n + th
     gamma = 0.5 * (F.T * F - P)                       # Eq. A5
     chi = sym(F.T * grad(d)) - sym(P * grad(N_h))     # Eq. A6
     zeta = 0.5 * (F.T * d - P * N_h)                  # Eq. A7
     return F, gamma, chi, zeta
 
 
-def shell_energy(u, th, gamma_s=None, p=None):
+def shell_energy(u, d, gamma_s=None, p=None, edge_moment=False):
     """Strain energy of the wall (Eq. 12 right side) plus the MITC3 tying terms.
 
     With gamma_s and p (N1curl), the transverse shear energy uses the tied strain gamma_s
     and p enforces gamma_s . tau = zeta . tau at every edge midpoint (Lee & Bathe 2004,
     MITC3). Without them the shear energy uses zeta directly (the untied, locking form).
+    With edge_moment (quadratic rotations, Duran & Liberman 1992) the tying is the edge
+    integral of (zeta - gamma_s) . tau, i.e. the exact N1curl interpolant.
     """
-    F, gamma, chi, zeta = kinematics(u, th)
+    F, gamma, chi, zeta = kinematics(u, d)
     shear = zeta if gamma_s is None else gamma_s
     W = 0
     for z, w in thickness_points:
@@ -90,14 +93,17 @@ def shell_energy(u, th, gamma_s=None, p=None):
     Pi = W * dx_s
     if gamma_s is not None:
         tie = inner(zeta - gamma_s, tau) * inner(p, tau)
-        Pi = Pi + tie("+") * dS_tie + tie * ds_tie
+        if edge_moment:
+            Pi = Pi + tie("+") * dS_moment + tie * ds_moment
+        else:
+            Pi = Pi + tie("+") * dS_tie + tie * ds_tie
     return Pi
 
 
-def membrane_tensions(u, th, gamma_s=None):
+def membrane_tensions(u, d, gamma_s=None):
     """Principal Cauchy tension resultants of the wall (forces per deformed length):
     int Sigma dxi3 pushed forward by F (Eq. 8), from the same strain_energy."""
-    F, gamma, chi, zeta = kinematics(u, th)
+    F, gamma, chi, zeta = kinematics(u, d)
     shear = zeta if gamma_s is None else gamma_s
     Js = sqrt(0.5 * (tr(F.T * F) ** 2 - tr((F.T * F) * (F.T * F))))
     S = 0

@@ -83,7 +83,7 @@ std::string static_scene_help()
   mesh.file             gmsh .geo/.msh with physical groups (relative to the scene)
   mesh.parameters       table of ONELAB numbers for the .geo, e.g. { N = 16 }
   mesh.closed           the surface is closed (checked, oriented outward)   [false]
-  shell.tying           mitc3 | untied                                     [mitc3]
+  shell.tying           mitc3 | duran_liberman | untied                     [mitc3]
   shell.thickness, shell.E, shell.nu, shell.shear_factor (kappa)   [-, -, 0.3, 5/6]
   loads.area_force      force per unit area [fx, fy, fz]                 [0, 0, 0]
   loads.pressure        pressure along the triangle normals                   [0]
@@ -130,8 +130,9 @@ int run_static(const std::string& path, const std::vector<std::string>& override
   mat.thickness = -1;
   mat.E = -1;
   r.string("shell.tying", tying);
-  if (tying != "mitc3" && tying != "untied")
-    r.fail("shell.tying", "= \"" + tying + "\": expected \"mitc3\" or \"untied\"");
+  if (tying != "mitc3" && tying != "untied" && tying != "duran_liberman")
+    r.fail("shell.tying",
+           "= \"" + tying + "\": expected \"mitc3\", \"duran_liberman\" or \"untied\"");
   r.number("shell.thickness", mat.thickness, 0, INFINITY, true);
   r.number("shell.E", mat.E, 0, INFINITY, true);
   r.number("shell.nu", mat.nu, -1, 0.5, true);
@@ -222,7 +223,11 @@ int run_static(const std::string& path, const std::vector<std::string>& override
 
   // Solve.
   auto res = wall::solve_shell_static(
-      m, tying == "mitc3" ? wall::ShellTying::mitc3 : wall::ShellTying::untied, mat,
+      m,
+      tying == "mitc3"    ? wall::ShellTying::mitc3
+      : tying == "untied" ? wall::ShellTying::untied
+                          : wall::ShellTying::duran_liberman,
+      mat,
       constraints, loads, newton);
   double seconds
       = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

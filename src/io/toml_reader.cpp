@@ -95,7 +95,7 @@ void TomlReader::vector3(const std::string& key, std::array<double, 3>& out)
   if (!n)
     return;
   const auto* a = n->as_array();
-  if (!a || a->size() != 3 || !a->is_homogeneous<double>() && !(*a)[0].is_number())
+  if (!a || a->size() != 3)
     fail(key, "must be an array of three numbers");
   for (std::size_t i = 0; i < 3; ++i)
   {

@@ -82,4 +82,45 @@ std::vector<std::int32_t> cell_to_triangle(const dolfinx::mesh::Mesh& dmesh,
   return out;
 }
 
+RotationPoints rotation_points(const dolfinx::mesh::Mesh& dmesh,
+                               const dolfinx::fem::FunctionSpace& Vtheta)
+{
+  const auto& input = dmesh.geometry().input_global_indices();
+  const auto& gdofmap = dmesh.geometry().dofmap();
+  const std::int32_t ncells = dmesh.topology().index_map(2)->size_local();
+  std::array<std::shared_ptr<dolfinx::fem::FunctionSpace>, 3> comp;
+  for (int k = 0; k < 3; ++k)
+    comp[k] = Vtheta.sub({k});
+  // Local edge e of a triangle joins the two vertices other than e (basix numbering).
+  const int edge_vertices[3][2] = {{1, 2}, {0, 2}, {0, 1}};
+  RotationPoints rp;
+  std::map<std::int32_t, std::size_t> seen;
+  for (std::int32_t c = 0; c < ncells; ++c)
+  {
+    auto gn = gdofmap.links(c);
+    std::array<std::span<const std::int32_t>, 3> d;
+    for (int k = 0; k < 3; ++k)
+      d[k] = comp[k]->dofmap()->cell_dofs(c);
+    for (std::size_t j = 0; j < d[0].size(); ++j)
+    {
+      if (seen.count(d[0][j]))
+        continue;
+      seen[d[0][j]] = rp.dofs.size();
+      rp.dofs.push_back({d[0][j], d[1][j], d[2][j]});
+      std::int32_t a, b;
+      if (j < 3)
+        a = b = static_cast<std::int32_t>(input[gn[j]]);
+      else if (j < 6)
+      {
+        a = static_cast<std::int32_t>(input[gn[edge_vertices[j - 3][0]]]);
+        b = static_cast<std::int32_t>(input[gn[edge_vertices[j - 3][1]]]);
+      }
+      else
+        throw std::logic_error("rotation_points: only P1 and P2 rotation spaces");
+      rp.nodes.push_back({a, b});
+    }
+  }
+  return rp;
+}
+
 } // namespace capsule::wall

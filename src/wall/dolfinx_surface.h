@@ -7,6 +7,7 @@
 #include <dolfinx/fem/FunctionSpace.h>
 #include <dolfinx/mesh/Mesh.h>
 
+#include <array>
 #include <memory>
 #include <vector>
 
@@ -27,5 +28,18 @@ std::vector<std::int32_t> node_dofs(const dolfinx::mesh::Mesh& dmesh,
 /// Reference triangle of every local DOLFINx cell.
 std::vector<std::int32_t> cell_to_triangle(const dolfinx::mesh::Mesh& dmesh,
                                            const mesh::SurfaceMesh& m);
+
+/// Interpolation points of a (P1 or P2) vector rotation space: the three full dofs of
+/// each point and the reference nodes it sits on ((a, a) at node a, (a, b) at the
+/// midpoint of edge ab).
+struct RotationPoints
+{
+  std::vector<std::array<std::int32_t, 3>> dofs;
+  std::vector<std::array<std::int32_t, 2>> nodes;
+};
+
+/// Rotation points of the vector sub-space @p Vtheta (3 components) of a mixed space.
+RotationPoints rotation_points(const dolfinx::mesh::Mesh& dmesh,
+                               const dolfinx::fem::FunctionSpace& Vtheta);
 
 } // namespace capsule::wall

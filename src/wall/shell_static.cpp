@@ -5,6 +5,7 @@
 
 #include "mitc3_static.h"
 #include "untied_static.h"
+#include "dl_static.h"
 
 #include <dolfinx.h>
 #include <dolfinx/fem/petsc.h>
@@ -69,63 +70,35 @@ StaticResult solve_shell_static(const mesh::SurfaceMesh& m, ShellTying tying,
 {
   const std::size_t nn = m.num_nodes();
   auto dmesh = create_dolfinx_surface(m);
-  const bool tied = tying == ShellTying::mitc3;
-  auto fs = tied ? functionspace_form_mitc3_static_F_res
-                 : functionspace_form_untied_static_F_res;
+  ufcx_function_space* (*fs)(const char*) = functionspace_form_mitc3_static_F_res;
+  ufcx_form *F_ufcx = form_mitc3_static_F_res, *J_ufcx = form_mitc3_static_J;
+  if (tying == ShellTying::untied)
+  {
+    fs = functionspace_form_untied_static_F_res;
+    F_ufcx = form_untied_static_F_res;
+    J_ufcx = form_untied_static_J;
+  }
+  else if (tying == ShellTying::duran_liberman)
+  {
+    fs = functionspace_form_dl_static_F_res;
+    F_ufcx = form_dl_static_F_res;
+    J_ufcx = form_dl_static_J;
+  }
   auto V = std::make_shared<fem::FunctionSpace>(fem::create_functionspace(fs, "w", dmesh));
   auto Vc = std::make_shared<fem::FunctionSpace>(fem::create_functionspace(fs, "N_h", dmesh));
 
-  // Director fields: nodal normal N_h = d_n and tangent basis (T1, T2).
+  // Director field: nodal normal N_h = d_n (a static solve starts from the reference).
   std::vector<double> normal = shell_node_normals(m, constraints);
-  std::vector<std::vector<Vec3>> sym_axes(nn);
-  for (const auto& c : constraints)
-    if (c.symmetry_axis)
-      for (auto i : c.nodes)
-      {
-        Vec3 e{0, 0, 0};
-        e[*c.symmetry_axis] = 1;
-        sym_axes[i].push_back(e);
-      }
+  auto w = std::make_shared<fem::Function<double>>(V);
   auto N_h = std::make_shared<fem::Function<double>>(Vc);
   const auto cdof = node_dofs(*dmesh, *Vc, nn);
-  std::vector<char> t1_fixed(nn, 0), t2_fixed(nn, 0);
-  std::vector<double> frames(6 * nn);
   {
     auto an = N_h->x()->mutable_array();
     for (std::size_t i = 0; i < nn; ++i)
-    {
-      Vec3 nv{normal[3 * i], normal[3 * i + 1], normal[3 * i + 2]};
-      Vec3 t1;
-      if (!sym_axes[i].empty())
-      {
-        // Symmetry plane: T1 along its normal, so that fixing a keeps d in the plane.
-        const Vec3& e = sym_axes[i][0];
-        double en = dot(e, nv);
-        t1 = normalized({e[0] - en * nv[0], e[1] - en * nv[1], e[2] - en * nv[2]});
-        t1_fixed[i] = 1;
-        t2_fixed[i] = sym_axes[i].size() > 1;
-      }
-      else
-      {
-        int k = 0;
-        for (int d = 1; d < 3; ++d)
-          if (std::abs(nv[d]) < std::abs(nv[k]))
-            k = d;
-        Vec3 e{0, 0, 0};
-        e[k] = 1;
-        t1 = normalized(cross(e, nv));
-      }
-      Vec3 t2 = cross(nv, t1);
       for (int d = 0; d < 3; ++d)
-      {
-        an[3 * cdof[i] + d] = nv[d];
-        frames[6 * i + d] = t1[d];
-        frames[6 * i + 3 + d] = t2[d];
-      }
-    }
+        an[3 * cdof[i] + d] = normal[3 * i + d];
   }
 
-  auto w = std::make_shared<fem::Function<double>>(V);
   const double G = mat.E / (2 * (1 + mat.nu));
   std::map<std::string, std::shared_ptr<const fem::Constant<double>>> consts
       = {{"G", std::make_shared<fem::Constant<double>>(G)},
@@ -138,30 +111,85 @@ StaticResult solve_shell_static(const mesh::SurfaceMesh& m, ShellTying tying,
   std::map<std::string, std::shared_ptr<const fem::Function<double>>> coeffs;
   coeffs["w"] = w;
   coeffs["N_h"] = N_h;
-  coeffs["d_n"] = N_h;
   const std::map<fem::IntegralType, const dolfinx::mesh::MeshTags<int>*> no_sub;
   auto F = std::make_shared<fem::Form<double>>(fem::create_form<double>(
-      tied ? *form_mitc3_static_F_res : *form_untied_static_F_res, {V}, coeffs, consts,
-      no_sub));
+      *F_ufcx, {V}, coeffs, consts, no_sub));
   auto J = std::make_shared<fem::Form<double>>(fem::create_form<double>(
-      tied ? *form_mitc3_static_J : *form_untied_static_J, {V, V}, coeffs, consts,
-      no_sub));
+      *J_ufcx, {V, V}, coeffs, consts, no_sub));
 
-  // Dofs of u_k and th_k at every node (indices into w's array).
+  // Dofs of u_k at every node; rotation points (nodes, and edge midpoints for P2).
   std::array<std::vector<std::int32_t>, 3> udof;
-  std::array<std::vector<std::int32_t>, 3> tdof;
   for (int k = 0; k < 3; ++k)
-  {
     udof[k] = node_dofs(*dmesh, *V->sub({0})->sub({k}), nn);
-    tdof[k] = node_dofs(*dmesh, *V->sub({1})->sub({k}), nn);
+  const RotationPoints rp = rotation_points(*dmesh, *V->sub({1}));
+  const std::size_t np = rp.dofs.size();
+  // Frames at the rotation points: orthogonal to the interpolated director; on a
+  // symmetry plane T1 is the plane normal (fixing its parameter keeps d in the plane).
+  std::vector<std::vector<Vec3>> node_sym(nn);
+  std::vector<char> node_clamped(nn, 0);
+  for (const auto& c : constraints)
+    for (auto i : c.nodes)
+    {
+      if (c.symmetry_axis)
+      {
+        Vec3 e{0, 0, 0};
+        e[*c.symmetry_axis] = 1;
+        node_sym[i].push_back(e);
+      }
+      if (c.fix_rotations)
+        node_clamped[i] = 1;
+    }
+  // Initial director: the P1 (or P2) interpolant of N_h, (N_a + N_b)/2 at each point.
+  {
+    auto wa = w->x()->mutable_array();
+    for (std::size_t j = 0; j < np; ++j)
+    {
+      auto [a, b] = rp.nodes[j];
+      for (int d = 0; d < 3; ++d)
+        wa[rp.dofs[j][d]] = 0.5 * (normal[3 * a + d] + normal[3 * b + d]);
+    }
+  }
+  std::vector<double> frames(6 * np);
+  std::vector<char> t1_fixed(np, 0), t2_fixed(np, 0), p_clamped(np, 0);
+  for (std::size_t j = 0; j < np; ++j)
+  {
+    auto [a, b] = rp.nodes[j];
+    Vec3 nv = normalized({normal[3 * a] + normal[3 * b], normal[3 * a + 1] + normal[3 * b + 1],
+                          normal[3 * a + 2] + normal[3 * b + 2]});
+    // Symmetry planes shared by both end nodes.
+    std::vector<Vec3> sym;
+    for (const auto& e : node_sym[a])
+      for (const auto& f : node_sym[b])
+        if (e == f)
+          sym.push_back(e);
+    p_clamped[j] = node_clamped[a] && node_clamped[b];
+    Vec3 t1;
+    if (!sym.empty())
+    {
+      const Vec3& e = sym[0];
+      double en = dot(e, nv);
+      t1 = normalized({e[0] - en * nv[0], e[1] - en * nv[1], e[2] - en * nv[2]});
+      t1_fixed[j] = 1;
+      t2_fixed[j] = sym.size() > 1;
+    }
+    else
+    {
+      int k = 0;
+      for (int d = 1; d < 3; ++d)
+        if (std::abs(nv[d]) < std::abs(nv[k]))
+          k = d;
+      Vec3 e{0, 0, 0};
+      e[k] = 1;
+      t1 = normalized(cross(e, nv));
+    }
+    Vec3 t2 = cross(nv, t1);
+    for (int d = 0; d < 3; ++d)
+      frames[6 * j + d] = t1[d], frames[6 * j + 3 + d] = t2[d];
   }
   const auto& map = V->dofmap()->index_map;
   const int bs = V->dofmap()->index_map_bs();
   const std::size_t n_full = static_cast<std::size_t>(map->size_local() * bs);
-  std::vector<std::array<std::int32_t, 3>> theta_dofs(nn);
-  for (std::size_t i = 0; i < nn; ++i)
-    theta_dofs[i] = {tdof[0][i], tdof[1][i], tdof[2][i]};
-  FrameReduction red(n_full, theta_dofs, frames);
+  FrameReduction red(n_full, rp.dofs, frames);
 
   std::set<PetscInt> fixed;
   for (const auto& c : constraints)
@@ -170,15 +198,13 @@ StaticResult solve_shell_static(const mesh::SurfaceMesh& m, ShellTying tying,
       for (int k = 0; k < 3; ++k)
         if (c.fix_u[k] || (c.symmetry_axis && *c.symmetry_axis == k))
           fixed.insert(red.reduced(udof[k][i]));
-      if (c.fix_rotations)
-        fixed.insert({red.frame_parameter(i, 0), red.frame_parameter(i, 1)});
     }
-  for (std::size_t i = 0; i < nn; ++i)
+  for (std::size_t j = 0; j < np; ++j)
   {
-    if (t1_fixed[i])
-      fixed.insert(red.frame_parameter(i, 0));
-    if (t2_fixed[i])
-      fixed.insert(red.frame_parameter(i, 1));
+    if (t1_fixed[j] || p_clamped[j])
+      fixed.insert(red.frame_parameter(j, 0));
+    if (t2_fixed[j] || p_clamped[j])
+      fixed.insert(red.frame_parameter(j, 1));
   }
   std::vector<PetscInt> rows(fixed.begin(), fixed.end());
 
@@ -198,6 +224,8 @@ StaticResult solve_shell_static(const mesh::SurfaceMesh& m, ShellTying tying,
   VecCreateSeq(PETSC_COMM_SELF, red.size(), &r_red);
   VecDuplicate(r_red, &d_red);
   Mat K_red = nullptr;
+  // MUMPS: more workspace for the saddle-point systems of very thin shells.
+  PetscOptionsSetValue(nullptr, "-mat_mumps_icntl_14", "200");
   KSP ksp;
   KSPCreate(MPI_COMM_WORLD, &ksp);
   KSPSetType(ksp, KSPPREONLY);
@@ -245,8 +273,13 @@ StaticResult solve_shell_static(const mesh::SurfaceMesh& m, ShellTying tying,
     KSPConvergedReason reason;
     KSPGetConvergedReason(ksp, &reason);
     if (reason < 0)
-      throw std::runtime_error("shell static: linear solve failed (PETSc reason "
-                               + std::to_string(reason) + ")");
+    {
+      PCFailedReason pcr;
+      PCGetFailedReason(pc, &pcr);
+      throw std::runtime_error("shell static: linear solve failed (PETSc KSP reason "
+                               + std::to_string(reason) + ", PC reason "
+                               + std::to_string(pcr) + ")");
+    }
     MatMult(red.Q(), d_red, dw_p);
     auto wa = w->x()->mutable_array();
     auto da = dw.array();

@@ -16,7 +16,9 @@ namespace capsule::wall
 enum class ShellTying
 {
   mitc3,  ///< covariant shear tied at edge midpoints (N1curl interpolation), Lee & Bathe 2004
-  untied  ///< shear strain taken directly from the kinematics (locks when thin)
+  untied, ///< shear strain taken directly from the kinematics (locks when thin)
+  duran_liberman ///< P2 rotations, edge-moment tying (Duran & Liberman 1992): locking free
+
 };
 
 /// Linear isotropic wall material (generalized Hooke, Eq. 7) and thickness.

@@ -23,10 +23,10 @@ struct ShellWall::Impl
 {
   std::size_t nn = 0;
   double G = 0, h = 0, G_s = 0;
-  std::vector<double> X, director;         // reference positions, nodal directors d_n
+  std::vector<double> X;                   // reference positions
   std::shared_ptr<dolfinx::mesh::Mesh> dmesh;
   std::shared_ptr<fem::FunctionSpace> W, Vu;
-  std::shared_ptr<fem::Function<double>> w, u, q, N_h, d_n;
+  std::shared_ptr<fem::Function<double>> w, u, q, N_h;
   std::shared_ptr<fem::Form<double>> R_w, J_w, R_s, M;
   std::shared_ptr<fem::Expression<double>> tensions;
   std::vector<std::int32_t> udof, cell_to_tri;     // node -> P1v3 block dof
@@ -39,12 +39,30 @@ struct ShellWall::Impl
   long total_iterations = 0, solves = 0;
   int max_iterations = 0;
 
-  void set_directors()
+  /// Current nodal directors (3 per node), read from w.
+  std::vector<double> directors() const
   {
-    auto a = d_n->x()->mutable_array();
+    std::vector<double> d(3 * nn);
+    auto wa = w->x()->array();
     for (std::size_t i = 0; i < nn; ++i)
       for (int k = 0; k < 3; ++k)
-        a[3 * udof[i] + k] = director[3 * i + k];
+        d[3 * i + k] = wa[theta_dofs[i][k]];
+    return d;
+  }
+
+  /// Renormalize the nodal directors in w (retraction on the unit sphere).
+  void normalize_directors()
+  {
+    auto wa = w->x()->mutable_array();
+    for (std::size_t i = 0; i < nn; ++i)
+    {
+      double l = 0;
+      for (int k = 0; k < 3; ++k)
+        l += wa[theta_dofs[i][k]] * wa[theta_dofs[i][k]];
+      l = std::sqrt(l);
+      for (int k = 0; k < 3; ++k)
+        wa[theta_dofs[i][k]] /= l;
+    }
   }
 };
 
@@ -71,7 +89,6 @@ ShellWall::ShellWall(const mesh::SurfaceMesh& reference, double G, double thickn
   s.u = std::make_shared<fem::Function<double>>(s.Vu);
   s.q = std::make_shared<fem::Function<double>>(s.Vu);
   s.N_h = std::make_shared<fem::Function<double>>(s.Vu);
-  s.d_n = std::make_shared<fem::Function<double>>(s.Vu);
   s.udof = node_dofs(*s.dmesh, *s.Vu, s.nn);
   s.cell_to_tri = cell_to_triangle(*s.dmesh, reference);
   std::array<std::vector<std::int32_t>, 3> td;
@@ -82,14 +99,17 @@ ShellWall::ShellWall(const mesh::SurfaceMesh& reference, double G, double thickn
     s.theta_dofs[i] = {td[0][i], td[1][i], td[2][i]};
 
   // Reference nodal normal (Eq. 20) = initial director.
-  s.director = shell_node_normals(reference, {});
+  const std::vector<double> normal = shell_node_normals(reference, {});
   {
     auto a = s.N_h->x()->mutable_array();
+    auto wa = s.w->x()->mutable_array();
     for (std::size_t i = 0; i < s.nn; ++i)
       for (int k = 0; k < 3; ++k)
-        a[3 * s.udof[i] + k] = s.director[3 * i + k];
+      {
+        a[3 * s.udof[i] + k] = normal[3 * i + k];
+        wa[s.theta_dofs[i][k]] = normal[3 * i + k];
+      }
   }
-  s.set_directors();
 
   std::map<std::string, std::shared_ptr<const fem::Constant<double>>> consts
       = {{"G", std::make_shared<fem::Constant<double>>(G)},
@@ -100,7 +120,6 @@ ShellWall::ShellWall(const mesh::SurfaceMesh& reference, double G, double thickn
   coeffs["w"] = s.w;
   coeffs["u"] = s.u;
   coeffs["N_h"] = s.N_h;
-  coeffs["d_n"] = s.d_n;
   const std::map<fem::IntegralType, const dolfinx::mesh::MeshTags<int>*> no_sub;
   const std::map<std::string, std::shared_ptr<const fem::Constant<double>>> no_consts;
   s.R_w = std::make_shared<fem::Form<double>>(
@@ -160,10 +179,12 @@ void ShellWall::load(std::span<const double> x, std::span<double> q)
     for (int k = 0; k < 3; ++k)
       ua[3 * s.udof[i] + k] = x[3 * i + k] - s.X[3 * i + k];
 
-  // Newton on Eq. 24b with theta restricted to the tangent planes of d_n at the nodes.
-  FrameReduction red(s.rw->array().size(), s.theta_dofs, tangent_frames(s.director));
+  // Newton on Eq. 24b, warm-started from the last directors and tying fields; each
+  // director increment is tangent to the current nodal director, then renormalized.
+  const std::size_t n_full = s.rw->array().size();
+  auto red = std::make_unique<FrameReduction>(n_full, s.theta_dofs, tangent_frames(s.directors()));
   Vec r_red, d_red;
-  VecCreateSeq(PETSC_COMM_SELF, red.size(), &r_red);
+  VecCreateSeq(PETSC_COMM_SELF, red->size(), &r_red);
   VecDuplicate(r_red, &d_red);
   Mat K = nullptr;
   const double atol = 1e-11 * s.G_s;
@@ -174,7 +195,7 @@ void ShellWall::load(std::span<const double> x, std::span<double> q)
     auto ra = s.rw->mutable_array();
     std::fill(ra.begin(), ra.end(), 0.0);
     fem::assemble_vector<double>(ra, *s.R_w);
-    MatMultTranspose(red.Q(), s.rw_p, r_red);
+    MatMultTranspose(red->Q(), s.rw_p, r_red);
     VecNorm(r_red, NORM_2, &rn);
     if (it == 0)
       r0 = rn;
@@ -196,16 +217,18 @@ void ShellWall::load(std::span<const double> x, std::span<double> q)
     MatAssemblyBegin(J, MAT_FINAL_ASSEMBLY);
     MatAssemblyEnd(J, MAT_FINAL_ASSEMBLY);
     if (!K)
-      MatPtAP(J, red.Q(), MAT_INITIAL_MATRIX, 2.0, &K);
+      MatPtAP(J, red->Q(), MAT_INITIAL_MATRIX, 2.0, &K);
     else
-      MatPtAP(J, red.Q(), MAT_REUSE_MATRIX, 2.0, &K);
+      MatPtAP(J, red->Q(), MAT_REUSE_MATRIX, 2.0, &K);
     KSPSetOperators(s.newton_ksp, K, K);
     KSPSolve(s.newton_ksp, r_red, d_red);
-    MatMult(red.Q(), d_red, s.dw_p);
+    MatMult(red->Q(), d_red, s.dw_p);
     auto wa = s.w->x()->mutable_array();
     auto da = s.dw->array();
     for (std::size_t k = 0; k < wa.size(); ++k)
       wa[k] -= da[k];
+    s.normalize_directors();
+    red = std::make_unique<FrameReduction>(n_full, s.theta_dofs, tangent_frames(s.directors()));
   }
   VecDestroy(&r_red);
   VecDestroy(&d_red);
@@ -239,25 +262,7 @@ void ShellWall::load(std::span<const double> x, std::span<double> q)
 
 void ShellWall::accept()
 {
-  // Fold the converged increment into the nodal directors and restart theta from 0.
-  Impl& s = *_impl;
-  auto wa = s.w->x()->mutable_array();
-  for (std::size_t i = 0; i < s.nn; ++i)
-  {
-    double d[3], l = 0;
-    for (int k = 0; k < 3; ++k)
-    {
-      d[k] = s.director[3 * i + k] + wa[s.theta_dofs[i][k]];
-      l += d[k] * d[k];
-    }
-    l = std::sqrt(l);
-    for (int k = 0; k < 3; ++k)
-    {
-      s.director[3 * i + k] = d[k] / l;
-      wa[s.theta_dofs[i][k]] = 0;
-    }
-  }
-  s.set_directors();
+  // The state (directors, tying fields) lives in w and is warm-started as it is.
 }
 
 std::vector<double> ShellWall::principal_tensions()

@@ -11,8 +11,8 @@ namespace capsule::wall
 
 /// Shell wall of thickness h = alpha ell of a generalized Hooke material (Eq. 7) with
 /// bulk shear modulus G and Poisson ratio nu. Each load() solves Eq. 24b by Newton for
-/// the director increment and tying fields, warm-started from the previous call, then
-/// Eq. 24a for q; after the solve the nodal directors are updated (normalized).
+/// the unit nodal directors and tying fields, warm-started from the previous call, then
+/// Eq. 24a for q.
 class ShellWall : public WallModel
 {
 public:
@@ -24,7 +24,7 @@ public:
   std::vector<double> principal_tensions() override;
   std::string name() const override;
   std::map<std::string, double> diagnostics() const override;
-  /// Fold the converged director increment into the nodal directors.
+  /// Nothing to commit: the directors are warm-started as they are.
   void accept() override;
 
   /// Newton iterations of the last load().
