@@ -195,6 +195,23 @@ def check_shell_capsule_short():
         expect(r.returncode == 1 and "flow.Ca_v" in r.stderr, "Ca_s and Ca_v together are an error")
 
 
+def check_time_convergence():
+    """Temporal order of D12 at gamma_dot t = 1 (icosphere:320, Ca_s = 0.6): explicit
+    Euler is first order (the paper's Fig. 3b), Heun second order; observed orders
+    p = log2(|D(dt) - D(dt/2)| / |D(dt/2) - D(dt/4)|) for dt = 0.04, 0.02, 0.01."""
+    for scheme, lo, hi in (("euler", 0.8, 1.3), ("heun", 1.7, 2.4)):
+        D = []
+        for dt in (0.04, 0.02, 0.01):
+            with tempfile.TemporaryDirectory() as d:
+                r = run("--out", d, *sets(capsule__mesh="icosphere:320", time__t_end=1,
+                                          time__dt=dt, time__scheme=scheme,
+                                          output__fields="false"))
+                expect(r.returncode == 0, f"{scheme} dt={dt} runs")
+                D.append(summary(d)["D12"])
+        p = math.log2(abs(D[0] - D[1]) / abs(D[1] - D[2]))
+        expect(lo < p < hi, f"{scheme}: D12 = {D}, observed order {p:.2f} in ({lo}, {hi})")
+
+
 def check_small_deformation_fine():
     """As small_deformation on icosphere:5120 (validation): within 1.5 % of (25/12) Ca_s."""
     with tempfile.TemporaryDirectory() as d:

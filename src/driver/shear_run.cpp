@@ -103,7 +103,10 @@ int run_shear(const io::Scene& sc, const std::string& out_dir, std::ostream& log
                      sc.Ca_s, dt, nsteps, sc.t_end);
 
   const std::size_t nn = m.num_nodes();
-  std::vector<double> x = m.x, q(3 * nn), v(3 * nn), xn(3 * nn);
+  std::vector<double> x = m.x, q(3 * nn), v(3 * nn), xn(3 * nn), q2, v2;
+  const bool heun = sc.scheme == "heun";
+  if (heun)
+    q2.resize(3 * nn), v2.resize(3 * nn);
   const auto shape0 = geometry::inertia_ellipsoid(x, m.triangles);
   auto shape = shape0;
   history.write(0.0, shape);
@@ -143,29 +146,45 @@ int run_shear(const io::Scene& sc, const std::string& out_dir, std::ostream& log
   for (; step < nsteps; ++step)
   {
     const double h = std::min(dt, sc.t_end - t);
-    auto t0 = clock::now();
-    wall.load(x, q); // M q = R_s (Eq. 22-24a)
-    t_wall += seconds_since(t0);
-    if (t >= next_frame - 1e-12)
-    {
-      write_frame(t);
-      next_frame += fields_dt;
-    }
-    t0 = clock::now();
-    fluid::stokeslet_velocity(x, m.triangles, q, mu, v, fopt); // Eq. 14
-    t_fluid += seconds_since(t0);
+    // Velocity of the nodes at positions pos: wall load (Eq. 22-24a), Stokeslet
+    // integral (Eq. 14) and the undisturbed flow (Eq. 1).
     double vmax = 0, ymax = 0;
     bool finite = true;
-    for (std::size_t i = 0; i < nn; ++i)
+    auto velocity = [&](const std::vector<double>& pos, std::vector<double>& qv,
+                        std::vector<double>& vel, bool frame)
     {
-      v[3 * i] += gamma_dot * x[3 * i + 1]; // Eq. 1
-      double s2 = v[3 * i] * v[3 * i] + v[3 * i + 1] * v[3 * i + 1] + v[3 * i + 2] * v[3 * i + 2];
-      finite = finite && std::isfinite(s2);
-      vmax = std::max(vmax, std::sqrt(s2));
-      ymax = std::max(ymax, std::abs(x[3 * i + 1]));
-    }
+      auto t0 = clock::now();
+      wall.load(pos, qv);
+      t_wall += seconds_since(t0);
+      if (frame && t >= next_frame - 1e-12)
+      {
+        write_frame(t);
+        next_frame += fields_dt;
+      }
+      t0 = clock::now();
+      fluid::stokeslet_velocity(pos, m.triangles, qv, mu, vel, fopt);
+      t_fluid += seconds_since(t0);
+      for (std::size_t i = 0; i < nn; ++i)
+      {
+        vel[3 * i] += gamma_dot * pos[3 * i + 1];
+        double s2 = vel[3 * i] * vel[3 * i] + vel[3 * i + 1] * vel[3 * i + 1]
+                    + vel[3 * i + 2] * vel[3 * i + 2];
+        finite = finite && std::isfinite(s2);
+        vmax = std::max(vmax, std::sqrt(s2));
+        ymax = std::max(ymax, std::abs(pos[3 * i + 1]));
+      }
+    };
+    velocity(x, q, v, true);
     for (std::size_t k = 0; k < 3 * nn; ++k)
       xn[k] = x[k] + h * v[k]; // explicit Euler (Eq. 15)
+    if (heun && finite)
+    {
+      // Heun (explicit trapezoidal rule): average the velocities at x and at the
+      // Euler predictor; second order in dt, same real stability interval as Euler.
+      velocity(xn, q2, v2, false);
+      for (std::size_t k = 0; k < 3 * nn; ++k)
+        xn[k] = x[k] + 0.5 * h * (v[k] + v2[k]);
+    }
     auto sn = geometry::inertia_ellipsoid(xn, m.triangles);
     const double dv = sn.volume / shape0.volume - 1, ar = sn.area / shape0.area;
     if (!finite || !std::isfinite(sn.volume) || !std::isfinite(sn.area))

@@ -82,8 +82,9 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     s.dt = dt;
   }
   r.string("time.scheme", s.scheme);
-  if (s.scheme != "euler")
-    r.fail("time.scheme", "= \"" + s.scheme + "\" is not a known scheme (available: euler)");
+  if (s.scheme != "euler" && s.scheme != "heun")
+    r.fail("time.scheme",
+           "= \"" + s.scheme + "\" is not a known scheme (available: euler, heun)");
   r.number("fluid.near_factor", s.near_factor, 0.5, 100, false);
   r.integer("fluid.singular_points", s.singular_points, 1, 64);
   r.string("output.dir", s.out_dir);
@@ -119,7 +120,8 @@ std::string scene_keys_help()
   time.t_end              end time, in 1/gamma_dot                          [4]
   time.dt                 time step; unset: half the measured Eq. 19 bound,
                           dt = 0.5 * 0.36 dx Ca_s / (ell (1 + Ca_s))
-  time.scheme             euler (explicit Euler, Eq. 15)                    [euler]
+  time.scheme             euler (explicit Euler, Eq. 15) | heun (2nd order,
+                          two wall+fluid evaluations per step)               [euler]
   fluid.near_factor       accurate quadrature within this many element
                           diameters of the target                          [2]
   fluid.singular_points   Gauss points on elements touching the target      [8]

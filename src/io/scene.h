@@ -42,7 +42,7 @@ struct Scene
   // [time]
   double t_end = 4.0;          ///< time.t_end in 1/gamma_dot
   std::optional<double> dt;    ///< time.dt; unset: Eq. 19 (see default_time_step)
-  std::string scheme = "euler"; ///< time.scheme (explicit Euler, Eq. 15)
+  std::string scheme = "euler"; ///< time.scheme: euler (Eq. 15) | heun (2nd order)
 
   // [fluid]
   double near_factor = 2.0; ///< fluid.near_factor (see StokesletOptions)
