@@ -4,6 +4,8 @@
 #include "mesh/sphere_mesh.h"
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <gtest/gtest.h>
 
 using namespace capsule::mesh;
@@ -138,5 +140,45 @@ TEST(GmshMesh, MissingFileIsNamed)
   catch (const MeshError& e)
   {
     EXPECT_NE(std::string(e.what()).find("meshes/nope.msh"), std::string::npos);
+  }
+}
+
+namespace
+{
+/// An octahedron surface in MSH 2.2 ASCII (some triangles inward); with @p drop_last
+/// the surface has a hole.
+std::string write_octa_msh(const std::string& name, bool drop_last)
+{
+  auto p = std::filesystem::temp_directory_path() / name;
+  std::ofstream f(p);
+  f << "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n6\n"
+    << "1 1 0 0\n2 -1 0 0\n3 0 1 0\n4 0 -1 0\n5 0 0 1\n6 0 0 -1\n$EndNodes\n"
+    << "$Elements\n" << (drop_last ? 7 : 8) << "\n";
+  const int tri[8][3] = {{1, 3, 5}, {3, 2, 5}, {2, 4, 5}, {4, 1, 5},
+                         {3, 1, 6}, {2, 3, 6}, {6, 4, 2}, {1, 4, 6}};
+  for (int t = 0; t < (drop_last ? 7 : 8); ++t)
+    f << t + 1 << " 2 2 1 1 " << tri[t][0] << " " << tri[t][1] << " " << tri[t][2] << "\n";
+  f << "$EndElements\n";
+  return p.string();
+}
+} // namespace
+
+TEST(GmshMesh, ReadsMshFileAndNamesItsDefects)
+{
+  auto good = write_octa_msh("capsule_octa.msh", false);
+  SurfaceMesh m = load_surface_mesh(good, 1.0);
+  EXPECT_EQ(m.num_triangles(), 8u);
+  EXPECT_NEAR(enclosed_volume(m), 4.0 / 3.0, 1e-14); // reoriented outward
+  auto bad = write_octa_msh("capsule_octa_hole.msh", true);
+  try
+  {
+    load_surface_mesh(bad, 1.0);
+    FAIL();
+  }
+  catch (const MeshError& e)
+  {
+    std::string msg = e.what();
+    EXPECT_NE(msg.find("capsule_octa_hole.msh"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("boundary edge between nodes"), std::string::npos) << msg;
   }
 }
