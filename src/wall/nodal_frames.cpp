@@ -9,7 +9,7 @@ namespace capsule::wall
 FrameReduction::FrameReduction(std::size_t n_full,
                                const std::vector<std::array<std::int32_t, 3>>& theta_dofs,
                                const std::vector<double>& frames)
-    : _red(n_full, 0)
+    : _red(n_full, 0), _theta_dofs(theta_dofs)
 {
   const std::size_t nn = theta_dofs.size();
   if (frames.size() != 6 * nn)
@@ -26,10 +26,18 @@ FrameReduction::FrameReduction(std::size_t n_full,
   for (std::size_t k = 0; k < n_full; ++k)
     if (_red[k] >= 0)
       MatSetValue(_Q, static_cast<PetscInt>(k), _red[k], 1.0, INSERT_VALUES);
+  update(frames);
+}
+
+void FrameReduction::update(const std::vector<double>& frames)
+{
+  const std::size_t nn = _theta_dofs.size();
+  if (frames.size() != 6 * nn)
+    throw std::invalid_argument("FrameReduction: 6 frame numbers per node expected");
   for (std::size_t i = 0; i < nn; ++i)
     for (int d = 0; d < 3; ++d)
     {
-      PetscInt row = theta_dofs[i][d];
+      PetscInt row = _theta_dofs[i][d];
       PetscInt cols[2] = {frame_parameter(i, 0), frame_parameter(i, 1)};
       PetscScalar vals[2] = {frames[6 * i + d], frames[6 * i + 3 + d]};
       MatSetValues(_Q, 1, &row, 2, cols, vals, INSERT_VALUES);

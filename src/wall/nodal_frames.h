@@ -26,6 +26,9 @@ public:
   FrameReduction(const FrameReduction&) = delete;
   FrameReduction& operator=(const FrameReduction&) = delete;
 
+  /// Replace the frames (same points), keeping Q's nonzero pattern.
+  void update(const std::vector<double>& frames);
+
   /// Q (n_full x n_reduced).
   Mat Q() const { return _Q; }
   /// Number of reduced unknowns.
@@ -39,6 +42,7 @@ public:
   }
 
 private:
+  std::vector<std::array<std::int32_t, 3>> _theta_dofs;
   Mat _Q = nullptr;
   PetscInt _n_red = 0, _n_other = 0;
   std::vector<PetscInt> _red;

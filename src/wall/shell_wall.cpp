@@ -11,6 +11,7 @@
 #include <dolfinx/la/petsc.h>
 #include <petscksp.h>
 
+#include <chrono>
 #include <cmath>
 #include <stdexcept>
 
@@ -35,9 +36,13 @@ struct ShellWall::Impl
   std::unique_ptr<la::petsc::Matrix> Jmat, Mmat;
   Vec rw_p = nullptr, dw_p = nullptr, rs_p = nullptr, q_p = nullptr;
   KSP newton_ksp = nullptr, mass_ksp = nullptr;
+  std::unique_ptr<FrameReduction> red; // persistent: same pattern, frames updated
+  Mat K = nullptr;                     // reduced Jacobian, reused (same pattern)
+  Vec r_red = nullptr, d_red = nullptr;
   int last_iterations = 0;
   long total_iterations = 0, solves = 0;
   int max_iterations = 0;
+  double t_assemble = 0, t_solve = 0, t_load = 0, t_ptap = 0; // seconds, accumulated
 
   /// Current nodal directors (3 per node), read from w.
   std::vector<double> directors() const
@@ -164,9 +169,12 @@ ShellWall::~ShellWall()
   Impl& s = *_impl;
   KSPDestroy(&s.newton_ksp);
   KSPDestroy(&s.mass_ksp);
-  for (Vec* v : {&s.rw_p, &s.dw_p, &s.rs_p, &s.q_p})
+  for (Vec* v : {&s.rw_p, &s.dw_p, &s.rs_p, &s.q_p, &s.r_red, &s.d_red})
     if (*v)
       VecDestroy(v);
+  if (s.K)
+    MatDestroy(&s.K);
+  s.red.reset();
 }
 
 void ShellWall::load(std::span<const double> x, std::span<double> q)
@@ -182,16 +190,26 @@ void ShellWall::load(std::span<const double> x, std::span<double> q)
   // Newton on Eq. 24b, warm-started from the last directors and tying fields; each
   // director increment is tangent to the current nodal director, then renormalized.
   const std::size_t n_full = s.rw->array().size();
-  auto red = std::make_unique<FrameReduction>(n_full, s.theta_dofs, tangent_frames(s.directors()));
-  Vec r_red, d_red;
-  VecCreateSeq(PETSC_COMM_SELF, red->size(), &r_red);
-  VecDuplicate(r_red, &d_red);
-  Mat K = nullptr;
+  if (!s.red)
+  {
+    s.red = std::make_unique<FrameReduction>(n_full, s.theta_dofs, tangent_frames(s.directors()));
+    VecCreateSeq(PETSC_COMM_SELF, s.red->size(), &s.r_red);
+    VecDuplicate(s.r_red, &s.d_red);
+  }
+  else
+    s.red->update(tangent_frames(s.directors()));
+  FrameReduction* red = s.red.get();
+  Vec r_red = s.r_red, d_red = s.d_red;
+  Mat& K = s.K;
   const double atol = 1e-11 * s.G_s;
   double r0 = 0, rn = 0;
   int it = 0;
+  using clk = std::chrono::steady_clock;
+  auto since = [](clk::time_point t0)
+  { return std::chrono::duration<double>(clk::now() - t0).count(); };
   for (;; ++it)
   {
+    auto t0 = clk::now();
     auto ra = s.rw->mutable_array();
     std::fill(ra.begin(), ra.end(), 0.0);
     fem::assemble_vector<double>(ra, *s.R_w);
@@ -203,10 +221,6 @@ void ShellWall::load(std::span<const double> x, std::span<double> q)
       break;
     if (it == 25)
     {
-      VecDestroy(&r_red);
-      VecDestroy(&d_red);
-      if (K)
-        MatDestroy(&K);
       throw std::runtime_error("ShellWall: Newton on Eq. 24b did not converge in 25 "
                                "iterations (residual "
                                + std::to_string(rn) + ")");
@@ -216,10 +230,15 @@ void ShellWall::load(std::span<const double> x, std::span<double> q)
     fem::assemble_matrix(la::petsc::Matrix::set_block_fn(J, ADD_VALUES), *s.J_w, {});
     MatAssemblyBegin(J, MAT_FINAL_ASSEMBLY);
     MatAssemblyEnd(J, MAT_FINAL_ASSEMBLY);
+    s.t_assemble += since(t0);
+    t0 = clk::now();
     if (!K)
+    {
       MatPtAP(J, red->Q(), MAT_INITIAL_MATRIX, 2.0, &K);
+    }
     else
       MatPtAP(J, red->Q(), MAT_REUSE_MATRIX, 2.0, &K);
+    s.t_ptap += since(t0);
     KSPSetOperators(s.newton_ksp, K, K);
     KSPSolve(s.newton_ksp, r_red, d_red);
     MatMult(red->Q(), d_red, s.dw_p);
@@ -228,12 +247,10 @@ void ShellWall::load(std::span<const double> x, std::span<double> q)
     for (std::size_t k = 0; k < wa.size(); ++k)
       wa[k] -= da[k];
     s.normalize_directors();
-    red = std::make_unique<FrameReduction>(n_full, s.theta_dofs, tangent_frames(s.directors()));
+    red->update(tangent_frames(s.directors()));
+    s.t_solve += since(t0);
   }
-  VecDestroy(&r_red);
-  VecDestroy(&d_red);
-  if (K)
-    MatDestroy(&K);
+  auto t_load0 = clk::now();
   s.last_iterations = it;
   s.total_iterations += it;
   s.max_iterations = std::max(s.max_iterations, it);
@@ -258,6 +275,7 @@ void ShellWall::load(std::span<const double> x, std::span<double> q)
   for (std::size_t i = 0; i < s.nn; ++i)
     for (int k = 0; k < 3; ++k)
       q[3 * i + k] = qa[3 * s.udof[i] + k];
+  s.t_load += since(t_load0);
 }
 
 void ShellWall::accept()
@@ -291,7 +309,11 @@ std::map<std::string, double> ShellWall::diagnostics() const
   return {{"newton_iterations_mean",
            s.solves ? double(s.total_iterations) / double(s.solves) : 0.0},
           {"newton_iterations_max", double(s.max_iterations)},
-          {"wall_solves", double(s.solves)}};
+          {"wall_solves", double(s.solves)},
+          {"shell_seconds_newton_assembly", s.t_assemble},
+          {"shell_seconds_newton_solve", s.t_solve},
+          {"shell_seconds_newton_reduction", s.t_ptap},
+          {"shell_seconds_load_and_mass", s.t_load}};
 }
 
 int ShellWall::last_newton_iterations() const { return _impl->last_iterations; }
