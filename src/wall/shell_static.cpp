@@ -87,7 +87,7 @@ StaticResult solve_shell_static(const mesh::SurfaceMesh& m, ShellTying tying,
   auto V = std::make_shared<fem::FunctionSpace>(fem::create_functionspace(fs, "w", dmesh));
   auto Vc = std::make_shared<fem::FunctionSpace>(fem::create_functionspace(fs, "N_h", dmesh));
 
-  // Director field: nodal normal N_h = d_n (a static solve starts from the reference).
+  // Reference nodal normals N_h (Eq. 20): also the initial director.
   std::vector<double> normal = shell_node_normals(m, constraints);
   auto w = std::make_shared<fem::Function<double>>(V);
   auto N_h = std::make_shared<fem::Function<double>>(Vc);
