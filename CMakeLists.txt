@@ -108,3 +108,4 @@ target_link_libraries(capsule PRIVATE capsule_driver CLI11::CLI11)
 # ---------------------------------------------------------------------------
 enable_testing()
 add_subdirectory(tests)
+add_subdirectory(bench)
