@@ -78,7 +78,7 @@ def main():
         if bad:
             ax.plot([r["Ca_s"] for r in bad], [r["D12"] for r in bad], "rx",
                     label=f"{law}: stopped (unstable)")
-    cas = [0, 0.3]
+    cas = [0, 0.15]
     ax.plot(cas, [25 / 12 * c for c in cas], "k--", lw=1, label=r"$\frac{25}{12}Ca_s$ (Eq. 29)")
     ax.set_xlabel(r"$Ca_s$")
     ax.set_ylabel(r"$D_{12}$ at $\dot\gamma t$ = %g" % a.t_end)
