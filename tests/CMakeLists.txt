@@ -7,12 +7,12 @@ target_link_libraries(test_core PRIVATE capsule_core GTest::gtest GTest::gtest_m
 gtest_discover_tests(test_core WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} PROPERTIES LABELS "unit")
 
 # Membrane laws assembled by DOLFINx.
-add_executable(test_laws test_laws.cpp)
+add_executable(test_laws test_laws.cpp petsc_test_main.cpp)
 target_link_libraries(test_laws PRIVATE capsule_wall GTest::gtest)
 gtest_discover_tests(test_laws WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} PROPERTIES LABELS "unit")
 
 # Shell wall of the capsule.
-add_executable(test_shell test_shell.cpp)
+add_executable(test_shell test_shell.cpp petsc_test_main.cpp)
 target_link_libraries(test_shell PRIVATE capsule_wall GTest::gtest)
 gtest_discover_tests(test_shell WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} PROPERTIES LABELS "unit")
 

@@ -6,9 +6,7 @@
 
 #include <cmath>
 #include <span>
-#include <dolfinx/common/log.h>
 #include <gtest/gtest.h>
-#include <petscsys.h>
 
 using namespace capsule;
 
@@ -156,14 +154,4 @@ TEST(MembraneLaws, SkalakParameterChangesTensionAndUnknownParameterIsAnError)
   w.load(x, q);
   EXPECT_NEAR(w.principal_tensions()[0], isotropic_tension("skalak", 1.05, 1.0, 3.0), 1e-7);
   EXPECT_THROW(wall::MembraneWall(m, "hooke", 1.0, {{"C", 3.0}}), std::invalid_argument);
-}
-
-int main(int argc, char** argv)
-{
-  ::testing::InitGoogleTest(&argc, argv);
-  loguru::g_stderr_verbosity = loguru::Verbosity_WARNING;
-  PetscInitialize(&argc, &argv, nullptr, nullptr);
-  int r = RUN_ALL_TESTS();
-  PetscFinalize();
-  return r;
 }

@@ -5,9 +5,7 @@
 #include "wall/shell_wall.h"
 
 #include <cmath>
-#include <dolfinx/common/log.h>
 #include <gtest/gtest.h>
-#include <petscsys.h>
 
 using namespace capsule;
 
@@ -79,14 +77,4 @@ TEST(ShellWall, ThinLimitIsTheHookeMembrane)
     EXPECT_LT(diff, prev);
     prev = diff;
   }
-}
-
-int main(int argc, char** argv)
-{
-  ::testing::InitGoogleTest(&argc, argv);
-  loguru::g_stderr_verbosity = loguru::Verbosity_WARNING;
-  PetscInitialize(&argc, &argv, nullptr, nullptr);
-  int r = RUN_ALL_TESTS();
-  PetscFinalize();
-  return r;
 }

@@ -2,6 +2,7 @@
 
 #include "wall/dolfinx_surface.h"
 #include "wall/membrane_law_registry.h"
+#include "wall/nodal_load.h"
 
 #include <dolfinx.h>
 #include <dolfinx/fem/petsc.h>
@@ -31,13 +32,8 @@ struct MembraneWall::Impl
   std::shared_ptr<fem::Expression<double>> tensions;
   std::vector<std::int32_t> node_to_dof;  // reference node -> P1 dof (block)
   std::vector<std::int32_t> cell_to_tri;  // DOLFINx cell -> reference triangle
-  la::Vector<double> b;
-  Vec b_petsc = nullptr, q_petsc = nullptr;
-  std::unique_ptr<la::petsc::Matrix> A;
-  KSP ksp = nullptr;
+  std::unique_ptr<NodalLoadSolver> load_solver;
   int iterations = 0;
-
-  Impl(std::shared_ptr<const common::IndexMap> map, int bs) : b(map, bs) {}
 };
 
 
@@ -69,7 +65,7 @@ MembraneWall::MembraneWall(const capsule::mesh::SurfaceMesh& reference,
   auto dmesh = create_dolfinx_surface(reference);
   auto V = std::make_shared<fem::FunctionSpace>(
       fem::create_functionspace(info.function_space, "u", dmesh));
-  _impl = std::make_unique<Impl>(V->dofmap()->index_map, V->dofmap()->index_map_bs());
+  _impl = std::make_unique<Impl>();
   Impl& s = *_impl;
   s.law = law_name;
   s.dmesh = dmesh;
@@ -102,31 +98,10 @@ MembraneWall::MembraneWall(const capsule::mesh::SurfaceMesh& reference,
   s.node_to_dof = node_dofs(*dmesh, *V, s.num_nodes);
   s.cell_to_tri = cell_to_triangle(*dmesh, reference);
 
-  // Mass matrix and its solver (CG + Jacobi: M is an SPD mass matrix).
-  s.A = std::make_unique<la::petsc::Matrix>(fem::petsc::create_matrix(*s.M, "baij"), false);
-  s.b_petsc = la::petsc::create_vector_wrap(s.b);
-  s.q_petsc = la::petsc::create_vector_wrap(*s.q->x());
-  KSPCreate(MPI_COMM_WORLD, &s.ksp);
-  KSPSetType(s.ksp, KSPCG);
-  PC pc;
-  KSPGetPC(s.ksp, &pc);
-  PCSetType(pc, PCJACOBI);
-  KSPSetTolerances(s.ksp, 1e-13, 1e-300, PETSC_DEFAULT, 500);
-  KSPSetInitialGuessNonzero(s.ksp, PETSC_TRUE);
+  s.load_solver = std::make_unique<NodalLoadSolver>(s.R, s.M, s.q);
 }
 
-MembraneWall::~MembraneWall()
-{
-  if (_impl)
-  {
-    if (_impl->ksp)
-      KSPDestroy(&_impl->ksp);
-    if (_impl->b_petsc)
-      VecDestroy(&_impl->b_petsc);
-    if (_impl->q_petsc)
-      VecDestroy(&_impl->q_petsc);
-  }
-}
+MembraneWall::~MembraneWall() = default;
 
 void MembraneWall::load(std::span<const double> x, std::span<double> q)
 {
@@ -139,29 +114,8 @@ void MembraneWall::load(std::span<const double> x, std::span<double> q)
       ua[3 * s.node_to_dof[i] + d] = x[3 * i + d] - s.X[3 * i + d];
   s.u->x()->scatter_fwd();
 
-  // R_s (Eq. 23 right side) and the mass matrix on the deformed surface (Eq. 22).
-  std::span<double> ba = s.b.mutable_array();
-  std::fill(ba.begin(), ba.end(), 0.0);
-  fem::assemble_vector<double>(ba, *s.R);
-  s.b.scatter_rev(std::plus<double>());
-  Mat A = s.A->mat();
-  MatZeroEntries(A);
-  fem::assemble_matrix(la::petsc::Matrix::set_block_fn(A, ADD_VALUES), *s.M, {});
-  MatAssemblyBegin(A, MAT_FINAL_ASSEMBLY);
-  MatAssemblyEnd(A, MAT_FINAL_ASSEMBLY);
-
-  // M q = R_s (Eq. 24a).
-  KSPSetOperators(s.ksp, A, A);
-  KSPSolve(s.ksp, s.b_petsc, s.q_petsc);
-  KSPConvergedReason reason;
-  KSPGetConvergedReason(s.ksp, &reason);
-  PetscInt its = 0;
-  KSPGetIterationNumber(s.ksp, &its);
-  s.iterations = static_cast<int>(its);
-  if (reason < 0)
-    throw std::runtime_error("MembraneWall: mass-matrix solve did not converge (PETSc "
-                             "reason "
-                             + std::to_string(reason) + ")");
+  // R_s (Eq. 23 right side), mass matrix on the deformed surface (Eq. 22), M q = R_s.
+  s.iterations = s.load_solver->solve();
   const std::span<const double> qa = s.q->x()->array();
   for (std::size_t i = 0; i < s.num_nodes; ++i)
     for (int d = 0; d < 3; ++d)
@@ -170,20 +124,7 @@ void MembraneWall::load(std::span<const double> x, std::span<double> q)
 
 std::vector<double> MembraneWall::principal_tensions()
 {
-  Impl& s = *_impl;
-  const auto ncells = static_cast<std::int32_t>(s.cell_to_tri.size());
-  std::vector<std::int32_t> cells(ncells);
-  for (std::int32_t c = 0; c < ncells; ++c)
-    cells[c] = c;
-  xt::xtensor<double, 2> values = xt::zeros<double>({std::size_t(ncells), std::size_t(2)});
-  s.tensions->eval(std::span<const std::int32_t>(cells), values);
-  std::vector<double> out(2 * s.num_triangles);
-  for (std::int32_t c = 0; c < ncells; ++c)
-  {
-    out[2 * s.cell_to_tri[c]] = values(c, 0);
-    out[2 * s.cell_to_tri[c] + 1] = values(c, 1);
-  }
-  return out;
+  return cell_pairs_by_triangle(*_impl->tensions, _impl->cell_to_tri);
 }
 
 std::string MembraneWall::name() const { return "membrane/" + _impl->law; }

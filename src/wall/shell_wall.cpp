@@ -2,6 +2,7 @@
 
 #include "wall/dolfinx_surface.h"
 #include "wall/nodal_frames.h"
+#include "wall/nodal_load.h"
 #include "wall/shell_static.h"
 
 #include "mitc3_capsule.h"
@@ -32,10 +33,11 @@ struct ShellWall::Impl
   std::shared_ptr<fem::Expression<double>> tensions;
   std::vector<std::int32_t> udof, cell_to_tri;     // node -> P1v3 block dof
   std::vector<std::array<std::int32_t, 3>> theta_dofs; // node -> 3 full dofs of theta
-  std::unique_ptr<la::Vector<double>> rw, dw, rs;
-  std::unique_ptr<la::petsc::Matrix> Jmat, Mmat;
-  Vec rw_p = nullptr, dw_p = nullptr, rs_p = nullptr, q_p = nullptr;
-  KSP newton_ksp = nullptr, mass_ksp = nullptr;
+  std::unique_ptr<la::Vector<double>> rw, dw;
+  std::unique_ptr<la::petsc::Matrix> Jmat;
+  Vec rw_p = nullptr, dw_p = nullptr;
+  KSP newton_ksp = nullptr;
+  std::unique_ptr<NodalLoadSolver> load_solver;
   std::unique_ptr<FrameReduction> red; // persistent: same pattern, frames updated
   Mat K = nullptr;                     // reduced Jacobian, reused (same pattern)
   Vec r_red = nullptr, d_red = nullptr;
@@ -142,34 +144,24 @@ ShellWall::ShellWall(const mesh::SurfaceMesh& reference, double G, double thickn
   const int wbs = s.W->dofmap()->index_map_bs();
   s.rw = std::make_unique<la::Vector<double>>(wmap, wbs);
   s.dw = std::make_unique<la::Vector<double>>(wmap, wbs);
-  s.rs = std::make_unique<la::Vector<double>>(s.Vu->dofmap()->index_map,
-                                              s.Vu->dofmap()->index_map_bs());
   s.Jmat = std::make_unique<la::petsc::Matrix>(fem::petsc::create_matrix(*s.J_w), false);
-  s.Mmat = std::make_unique<la::petsc::Matrix>(fem::petsc::create_matrix(*s.M, "baij"), false);
   s.rw_p = la::petsc::create_vector_wrap(*s.rw);
   s.dw_p = la::petsc::create_vector_wrap(*s.dw);
-  s.rs_p = la::petsc::create_vector_wrap(*s.rs);
-  s.q_p = la::petsc::create_vector_wrap(*s.q->x());
   PC pc;
   KSPCreate(MPI_COMM_WORLD, &s.newton_ksp);
   KSPSetType(s.newton_ksp, KSPPREONLY);
   KSPGetPC(s.newton_ksp, &pc);
   PCSetType(pc, PCLU);
   PCFactorSetMatSolverType(pc, MATSOLVERMUMPS);
-  KSPCreate(MPI_COMM_WORLD, &s.mass_ksp);
-  KSPSetType(s.mass_ksp, KSPCG);
-  KSPGetPC(s.mass_ksp, &pc);
-  PCSetType(pc, PCJACOBI);
-  KSPSetTolerances(s.mass_ksp, 1e-13, 1e-300, PETSC_DEFAULT, 500);
-  KSPSetInitialGuessNonzero(s.mass_ksp, PETSC_TRUE);
+  s.load_solver = std::make_unique<NodalLoadSolver>(s.R_s, s.M, s.q);
 }
 
 ShellWall::~ShellWall()
 {
   Impl& s = *_impl;
   KSPDestroy(&s.newton_ksp);
-  KSPDestroy(&s.mass_ksp);
-  for (Vec* v : {&s.rw_p, &s.dw_p, &s.rs_p, &s.q_p, &s.r_red, &s.d_red})
+  s.load_solver.reset();
+  for (Vec* v : {&s.rw_p, &s.dw_p, &s.r_red, &s.d_red})
     if (*v)
       VecDestroy(v);
   if (s.K)
@@ -257,20 +249,7 @@ void ShellWall::load(std::span<const double> x, std::span<double> q)
   ++s.solves;
 
   // Load: M q = R_s (Eq. 24a), on the deformed surface.
-  auto rsa = s.rs->mutable_array();
-  std::fill(rsa.begin(), rsa.end(), 0.0);
-  fem::assemble_vector<double>(rsa, *s.R_s);
-  Mat Mm = s.Mmat->mat();
-  MatZeroEntries(Mm);
-  fem::assemble_matrix(la::petsc::Matrix::set_block_fn(Mm, ADD_VALUES), *s.M, {});
-  MatAssemblyBegin(Mm, MAT_FINAL_ASSEMBLY);
-  MatAssemblyEnd(Mm, MAT_FINAL_ASSEMBLY);
-  KSPSetOperators(s.mass_ksp, Mm, Mm);
-  KSPSolve(s.mass_ksp, s.rs_p, s.q_p);
-  KSPConvergedReason reason;
-  KSPGetConvergedReason(s.mass_ksp, &reason);
-  if (reason < 0)
-    throw std::runtime_error("ShellWall: mass-matrix solve did not converge");
+  s.load_solver->solve();
   auto qa = s.q->x()->array();
   for (std::size_t i = 0; i < s.nn; ++i)
     for (int k = 0; k < 3; ++k)
@@ -285,20 +264,7 @@ void ShellWall::accept()
 
 std::vector<double> ShellWall::principal_tensions()
 {
-  Impl& s = *_impl;
-  const auto ncells = static_cast<std::int32_t>(s.cell_to_tri.size());
-  std::vector<std::int32_t> cells(ncells);
-  for (std::int32_t c = 0; c < ncells; ++c)
-    cells[c] = c;
-  xt::xtensor<double, 2> values = xt::zeros<double>({std::size_t(ncells), std::size_t(2)});
-  s.tensions->eval(std::span<const std::int32_t>(cells), values);
-  std::vector<double> out(2 * s.cell_to_tri.size());
-  for (std::int32_t c = 0; c < ncells; ++c)
-  {
-    out[2 * s.cell_to_tri[c]] = values(c, 0);
-    out[2 * s.cell_to_tri[c] + 1] = values(c, 1);
-  }
-  return out;
+  return cell_pairs_by_triangle(*_impl->tensions, _impl->cell_to_tri);
 }
 
 std::string ShellWall::name() const { return "shell/mitc3"; }

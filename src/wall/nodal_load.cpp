@@ -1,0 +1,80 @@
+#include "wall/nodal_load.h"
+
+#include <dolfinx/fem/assembler.h>
+#include <dolfinx/fem/petsc.h>
+
+#include <stdexcept>
+#include <xtensor/xtensor.hpp>
+
+namespace capsule::wall
+{
+
+NodalLoadSolver::NodalLoadSolver(std::shared_ptr<const dolfinx::fem::Form<double>> R,
+                                 std::shared_ptr<const dolfinx::fem::Form<double>> M,
+                                 std::shared_ptr<dolfinx::fem::Function<double>> q)
+    : _R(R), _M(M), _q(q),
+      _b(R->function_spaces()[0]->dofmap()->index_map,
+         R->function_spaces()[0]->dofmap()->index_map_bs()),
+      _A(dolfinx::fem::petsc::create_matrix(*M, "baij"), false)
+{
+  _b_p = dolfinx::la::petsc::create_vector_wrap(_b);
+  _q_p = dolfinx::la::petsc::create_vector_wrap(*_q->x());
+  KSPCreate(MPI_COMM_WORLD, &_ksp);
+  KSPSetType(_ksp, KSPCG);
+  PC pc;
+  KSPGetPC(_ksp, &pc);
+  PCSetType(pc, PCJACOBI);
+  KSPSetTolerances(_ksp, 1e-13, 1e-300, PETSC_DEFAULT, 500);
+  KSPSetInitialGuessNonzero(_ksp, PETSC_TRUE);
+}
+
+NodalLoadSolver::~NodalLoadSolver()
+{
+  KSPDestroy(&_ksp);
+  VecDestroy(&_b_p);
+  VecDestroy(&_q_p);
+}
+
+int NodalLoadSolver::solve()
+{
+  auto ba = _b.mutable_array();
+  std::fill(ba.begin(), ba.end(), 0.0);
+  dolfinx::fem::assemble_vector<double>(ba, *_R);
+  _b.scatter_rev(std::plus<double>());
+  Mat A = _A.mat();
+  MatZeroEntries(A);
+  dolfinx::fem::assemble_matrix(dolfinx::la::petsc::Matrix::set_block_fn(A, ADD_VALUES), *_M,
+                                {});
+  MatAssemblyBegin(A, MAT_FINAL_ASSEMBLY);
+  MatAssemblyEnd(A, MAT_FINAL_ASSEMBLY);
+  KSPSetOperators(_ksp, A, A);
+  KSPSolve(_ksp, _b_p, _q_p);
+  KSPConvergedReason reason;
+  KSPGetConvergedReason(_ksp, &reason);
+  if (reason < 0)
+    throw std::runtime_error("mass-matrix solve M q = R_s did not converge (PETSc reason "
+                             + std::to_string(reason) + ")");
+  PetscInt its = 0;
+  KSPGetIterationNumber(_ksp, &its);
+  return static_cast<int>(its);
+}
+
+std::vector<double> cell_pairs_by_triangle(const dolfinx::fem::Expression<double>& e,
+                                           const std::vector<std::int32_t>& cell_to_tri)
+{
+  const std::size_t ncells = cell_to_tri.size();
+  std::vector<std::int32_t> cells(ncells);
+  for (std::size_t c = 0; c < ncells; ++c)
+    cells[c] = static_cast<std::int32_t>(c);
+  xt::xtensor<double, 2> values = xt::zeros<double>({ncells, std::size_t(2)});
+  e.eval(std::span<const std::int32_t>(cells), values);
+  std::vector<double> out(2 * ncells);
+  for (std::size_t c = 0; c < ncells; ++c)
+  {
+    out[2 * cell_to_tri[c]] = values(c, 0);
+    out[2 * cell_to_tri[c] + 1] = values(c, 1);
+  }
+  return out;
+}
+
+} // namespace capsule::wall

@@ -1,0 +1,50 @@
+// The load step shared by every wall model: M q = R_s (Eq. 22-24a) with M the mass matrix
+// of the deformed surface, and per-triangle evaluation of a 2-vector expression (the
+// principal tensions). DOLFINx heavy: included only by wall .cpp files.
+#pragma once
+
+#include <dolfinx/fem/Expression.h>
+#include <dolfinx/fem/Form.h>
+#include <dolfinx/fem/Function.h>
+#include <dolfinx/la/Vector.h>
+#include <dolfinx/la/petsc.h>
+#include <petscksp.h>
+
+#include <memory>
+#include <vector>
+
+namespace capsule::wall
+{
+
+/// Assembles R_s and M and solves M q = R_s by CG/Jacobi (M is an SPD mass matrix) to a
+/// relative residual of 1e-13, warm-started from the previous q.
+class NodalLoadSolver
+{
+public:
+  /// @p R: the linear form R_s; @p M: the bilinear mass form; @p q: the P1 load field.
+  NodalLoadSolver(std::shared_ptr<const dolfinx::fem::Form<double>> R,
+                  std::shared_ptr<const dolfinx::fem::Form<double>> M,
+                  std::shared_ptr<dolfinx::fem::Function<double>> q);
+  ~NodalLoadSolver();
+  NodalLoadSolver(const NodalLoadSolver&) = delete;
+  NodalLoadSolver& operator=(const NodalLoadSolver&) = delete;
+
+  /// Assemble at the current coefficients and solve; throws if CG does not converge.
+  /// Returns the CG iterations.
+  int solve();
+
+private:
+  std::shared_ptr<const dolfinx::fem::Form<double>> _R, _M;
+  std::shared_ptr<dolfinx::fem::Function<double>> _q;
+  dolfinx::la::Vector<double> _b;
+  dolfinx::la::petsc::Matrix _A;
+  Vec _b_p = nullptr, _q_p = nullptr;
+  KSP _ksp = nullptr;
+};
+
+/// Evaluate the 2-component cell expression @p e on every cell and return it in the
+/// reference triangle order (2 values per triangle).
+std::vector<double> cell_pairs_by_triangle(const dolfinx::fem::Expression<double>& e,
+                                           const std::vector<std::int32_t>& cell_to_tri);
+
+} // namespace capsule::wall
