@@ -74,7 +74,11 @@ TEST(Stokeslet, ProductionKernelMatchesReferenceLoop)
     q[3 * i + 1] = m.x[3 * i] * m.x[3 * i + 2];
     q[3 * i + 2] = 1 + m.x[3 * i];
   }
-  fluid::stokeslet_velocity(m.x, m.triangles, q, 1.0, v);
+  // With the reference's far rule the production kernel computes the same sum.
+  fluid::StokesletOptions same;
+  same.far_rule = fluid::FarRule::dunavant7;
+  same.correction_factor = same.near_factor;
+  fluid::stokeslet_velocity(m.x, m.triangles, q, 1.0, v, same);
   fluid::stokeslet_velocity_reference(m.x, m.triangles, q, 1.0, vr);
   double err = 0, scale = 0;
   for (std::size_t k = 0; k < 3 * n; ++k)
@@ -103,4 +107,61 @@ TEST(Stokeslet, SingularRuleConvergesWithGaussPoints)
   for (std::size_t k = 0; k < 3 * n; ++k)
     err = std::max(err, std::abs(v8[k] - v24[k]));
   EXPECT_LT(err, 1e-6);
+}
+
+namespace
+{
+/// max |v - v_reference| / max |v_reference| for the smooth load of the bench.
+double split_error(const mesh::SurfaceMesh& m, const fluid::StokesletOptions& o)
+{
+  const std::size_t n = m.num_nodes();
+  std::vector<double> q(3 * n), v(3 * n), vr(3 * n);
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    q[3 * i] = std::sin(3 * m.x[3 * i + 1]);
+    q[3 * i + 1] = m.x[3 * i] * m.x[3 * i + 2];
+    q[3 * i + 2] = 1 + m.x[3 * i];
+  }
+  fluid::stokeslet_velocity(m.x, m.triangles, q, 1.0, v, o);
+  fluid::stokeslet_velocity_reference(m.x, m.triangles, q, 1.0, vr);
+  double err = 0, scale = 0;
+  for (std::size_t k = 0; k < 3 * n; ++k)
+  {
+    err = std::max(err, std::abs(v[k] - vr[k]));
+    scale = std::max(scale, std::abs(vr[k]));
+  }
+  return err / scale;
+}
+} // namespace
+
+TEST(Stokeslet, DefaultFarRuleSplitErrorIsFarBelowDiscretizationError)
+{
+  // The default production kernel (3-point degree-2 rule beyond 2 element diameters)
+  // against the reference (7-point rule with recursive near splitting everywhere):
+  // the split error must stay two orders below the discretization error of the
+  // uniform-traction test on the same mesh (4.3e-3 at N_E = 1280), and shrink when
+  // the correction radius grows.
+  auto m = mesh::icosphere(3, 1.0);
+  fluid::StokesletOptions o2, o4;
+  o4.correction_factor = 4.0;
+  const double e2 = split_error(m, o2), e4 = split_error(m, o4);
+  std::printf("split error (dunavant3, N_E = 1280): factor 2: %.2e, factor 4: %.2e\n", e2,
+              e4);
+  EXPECT_LT(e2, 4e-5);
+  EXPECT_LT(e4, e2 / 4);
+}
+
+TEST(Stokeslet, VertexFarRuleSplitErrorIsFirstOrder)
+{
+  // The one-source-per-node rule (degree 1) is cheapest but its split error falls only
+  // like dx (sum over the far elements of A dx^2 / d^3 ~ dx / factor): why it is not
+  // the default. Measured over icosphere 320 -> 1280.
+  fluid::StokesletOptions o;
+  o.far_rule = fluid::FarRule::vertex;
+  const double e320 = split_error(mesh::icosphere(2, 1.0), o);
+  const double e1280 = split_error(mesh::icosphere(3, 1.0), o);
+  const double order = std::log2(e320 / e1280);
+  std::printf("vertex split error: %.2e %.2e, order %.2f\n", e320, e1280, order);
+  EXPECT_GT(order, 0.5);
+  EXPECT_LT(order, 1.5);
 }

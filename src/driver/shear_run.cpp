@@ -90,6 +90,8 @@ int run_shear(const io::Scene& sc, const std::string& out_dir, std::ostream& log
   fluid::StokesletOptions fopt;
   fopt.near_factor = sc.near_factor;
   fopt.singular_points = sc.singular_points;
+  fopt.far_rule = fluid::far_rule_from_string(sc.far_rule);
+  fopt.correction_factor = sc.correction_factor;
 
   std::filesystem::create_directories(out_dir);
   io::HistoryWriter history((std::filesystem::path(out_dir) / "history.csv").string());

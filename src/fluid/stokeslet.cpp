@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <immintrin.h>
 #include <stdexcept>
 #include <vector>
 
@@ -179,73 +180,276 @@ void stokeslet_velocity_reference(std::span<const double> x,
   }
 }
 
+FarRule far_rule_from_string(const std::string& name)
+{
+  if (name == "vertex")
+    return FarRule::vertex;
+  if (name == "centroid")
+    return FarRule::centroid;
+  if (name == "dunavant3")
+    return FarRule::dunavant3;
+  if (name == "dunavant7")
+    return FarRule::dunavant7;
+  throw std::invalid_argument("unknown far rule '" + name
+                              + "' (vertex, centroid, dunavant3, dunavant7)");
+}
+
+std::string to_string(FarRule rule)
+{
+  switch (rule)
+  {
+  case FarRule::vertex:
+    return "vertex";
+  case FarRule::centroid:
+    return "centroid";
+  case FarRule::dunavant3:
+    return "dunavant3";
+  default:
+    return "dunavant7";
+  }
+}
+
+namespace
+{
+/// Barycentric points and weights (summing to 1) of the interior far rules.
+const TriangleRule& interior_rule(FarRule rule)
+{
+  static const TriangleRule centroid{{{1.0 / 3, 1.0 / 3, 1.0 / 3}}, {1.0}};
+  static const TriangleRule d3{
+      {{2.0 / 3, 1.0 / 6, 1.0 / 6}, {1.0 / 6, 2.0 / 3, 1.0 / 6}, {1.0 / 6, 1.0 / 6, 2.0 / 3}},
+      {1.0 / 3, 1.0 / 3, 1.0 / 3}};
+  if (rule == FarRule::centroid)
+    return centroid;
+  if (rule == FarRule::dunavant3)
+    return d3;
+  return dunavant7();
+}
+
+/// Far-rule contribution of one element to target xt (points at distance 0 skipped,
+/// as the global far loop skips them).
+void coarse_rule(const Vec3& xt, const Tri& t, FarRule rule, Vec3& acc)
+{
+  const double a = t.area();
+  if (rule == FarRule::vertex)
+  {
+    for (int k = 0; k < 3; ++k)
+    {
+      Vec3 r = sub(xt, t.p[k]);
+      if (dot(r, r) > 0)
+        add_stokeslet(r, t.f[k], a / 3, acc);
+    }
+    return;
+  }
+  const auto& qr = interior_rule(rule);
+  for (std::size_t k = 0; k < qr.weights.size(); ++k)
+  {
+    Vec3 r = sub(xt, t.at(qr.points[k], t.p));
+    if (dot(r, r) > 0)
+      add_stokeslet(r, t.at(qr.points[k], t.f), qr.weights[k] * a, acc);
+  }
+}
+
+/// sum_j G(x - y_j) . f_j over source points j (SoA), skipping points at distance 0.
+/// With AVX-512, 1/|r| comes from rsqrt14 and two Newton steps (relative error
+/// ~1e-16, an order cheaper than sqrt and divide on this hardware); otherwise a plain
+/// loop the compiler vectorizes.
+void far_sum(double xi, double yi, double zi, const double* px, const double* py,
+             const double* pz, const double* gx, const double* gy, const double* gz,
+             std::size_t np, double* out)
+{
+#if defined(__AVX512F__)
+  __m512d vax = _mm512_setzero_pd(), vay = vax, vaz = vax;
+  const __m512d X = _mm512_set1_pd(xi), Y = _mm512_set1_pd(yi), Z = _mm512_set1_pd(zi);
+  const __m512d half = _mm512_set1_pd(0.5), three_halves = _mm512_set1_pd(1.5);
+  for (std::size_t j = 0; j < np; j += 8)
+  {
+    const std::size_t left = np - j;
+    const __mmask8 lane = left >= 8 ? 0xFF : static_cast<__mmask8>((1u << left) - 1);
+    // Masked-off lanes load y = 0, f = 0: they add nothing.
+    const __m512d rx = _mm512_sub_pd(X, _mm512_maskz_loadu_pd(lane, px + j));
+    const __m512d ry = _mm512_sub_pd(Y, _mm512_maskz_loadu_pd(lane, py + j));
+    const __m512d rz = _mm512_sub_pd(Z, _mm512_maskz_loadu_pd(lane, pz + j));
+    const __m512d fx = _mm512_maskz_loadu_pd(lane, gx + j);
+    const __m512d fy = _mm512_maskz_loadu_pd(lane, gy + j);
+    const __m512d fz = _mm512_maskz_loadu_pd(lane, gz + j);
+    const __m512d r2 = _mm512_fmadd_pd(rx, rx, _mm512_fmadd_pd(ry, ry, _mm512_mul_pd(rz, rz)));
+    const __mmask8 nonzero = _mm512_cmp_pd_mask(r2, _mm512_setzero_pd(), _CMP_GT_OQ);
+    __m512d ir = _mm512_maskz_rsqrt14_pd(nonzero, r2);
+    const __m512d h = _mm512_mul_pd(half, r2);
+    ir = _mm512_mul_pd(ir, _mm512_fnmadd_pd(h, _mm512_mul_pd(ir, ir), three_halves));
+    ir = _mm512_mul_pd(ir, _mm512_fnmadd_pd(h, _mm512_mul_pd(ir, ir), three_halves));
+    const __m512d ir3 = _mm512_mul_pd(ir, _mm512_mul_pd(ir, ir));
+    const __m512d rf = _mm512_mul_pd(
+        _mm512_fmadd_pd(rx, fx, _mm512_fmadd_pd(ry, fy, _mm512_mul_pd(rz, fz))), ir3);
+    vax = _mm512_fmadd_pd(fx, ir, _mm512_fmadd_pd(rx, rf, vax));
+    vay = _mm512_fmadd_pd(fy, ir, _mm512_fmadd_pd(ry, rf, vay));
+    vaz = _mm512_fmadd_pd(fz, ir, _mm512_fmadd_pd(rz, rf, vaz));
+  }
+  // (_mm512_reduce_add_pd trips a false -Wmaybe-uninitialized in GCC 12.)
+  alignas(64) double lanes[3][8];
+  _mm512_store_pd(lanes[0], vax);
+  _mm512_store_pd(lanes[1], vay);
+  _mm512_store_pd(lanes[2], vaz);
+  for (int d = 0; d < 3; ++d)
+  {
+    out[d] = 0;
+    for (int k = 0; k < 8; ++k)
+      out[d] += lanes[d][k];
+  }
+#else
+  double ax = 0, ay = 0, az = 0;
+#pragma omp simd reduction(+ : ax, ay, az)
+  for (std::size_t j = 0; j < np; ++j)
+  {
+    double rx = xi - px[j], ry = yi - py[j], rz = zi - pz[j];
+    double r2 = rx * rx + ry * ry + rz * rz;
+    double m = r2 > 0 ? 1.0 : 0.0;
+    double ir = m / std::sqrt(r2 + (1.0 - m));
+    double rf = (rx * gx[j] + ry * gy[j] + rz * gz[j]) * ir * ir * ir;
+    ax += gx[j] * ir + rx * rf;
+    ay += gy[j] * ir + ry * rf;
+    az += gz[j] * ir + rz * rf;
+  }
+  out[0] = ax, out[1] = ay, out[2] = az;
+#endif
+}
+
+/// Uniform grid of cell size >= h over points (px, py, pz): the items of the 27 cells
+/// around a point include every item closer than h.
+struct CellList
+{
+  double x0[3], h;
+  int n[3];
+  std::vector<std::int32_t> start, items;
+
+  CellList(const std::vector<double>& px, const std::vector<double>& py,
+           const std::vector<double>& pz, double hmin)
+  {
+    const std::vector<double>* p[3] = {&px, &py, &pz};
+    double ext = 0, lo[3], hi[3];
+    for (int d = 0; d < 3; ++d)
+    {
+      auto [a, b] = std::minmax_element(p[d]->begin(), p[d]->end());
+      lo[d] = *a, hi[d] = *b;
+      ext = std::max(ext, hi[d] - lo[d]);
+    }
+    h = std::max({hmin, ext / 64, 1e-300});
+    for (int d = 0; d < 3; ++d)
+    {
+      x0[d] = lo[d];
+      n[d] = std::max(1, static_cast<int>((hi[d] - lo[d]) / h) + 1);
+    }
+    const std::size_t m = px.size(), nc = std::size_t(n[0]) * n[1] * n[2];
+    std::vector<std::int32_t> cell(m);
+    start.assign(nc + 1, 0);
+    for (std::size_t e = 0; e < m; ++e)
+    {
+      cell[e] = index(coord(px[e], 0), coord(py[e], 1), coord(pz[e], 2));
+      ++start[cell[e] + 1];
+    }
+    for (std::size_t c = 0; c < nc; ++c)
+      start[c + 1] += start[c];
+    items.resize(m);
+    std::vector<std::int32_t> fill(start.begin(), start.end() - 1);
+    for (std::size_t e = 0; e < m; ++e)
+      items[fill[cell[e]]++] = static_cast<std::int32_t>(e);
+  }
+  int coord(double v, int d) const
+  {
+    return std::clamp(static_cast<int>(std::floor((v - x0[d]) / h)), 0, n[d] - 1);
+  }
+  std::int32_t index(int i, int j, int k) const { return (k * n[1] + j) * n[0] + i; }
+
+  /// Call f(item) for the items in the cells around (x, y, z).
+  template <typename F>
+  void around(double x, double y, double z, F&& f) const
+  {
+    const int c[3] = {coord(x, 0), coord(y, 1), coord(z, 2)};
+    for (int k = std::max(0, c[2] - 1); k <= std::min(n[2] - 1, c[2] + 1); ++k)
+      for (int j = std::max(0, c[1] - 1); j <= std::min(n[1] - 1, c[1] + 1); ++j)
+        for (int i = std::max(0, c[0] - 1); i <= std::min(n[0] - 1, c[0] + 1); ++i)
+        {
+          const auto cc = index(i, j, k);
+          for (auto s = start[cc]; s < start[cc + 1]; ++s)
+            f(items[s]);
+        }
+  }
+};
+} // namespace
+
 void stokeslet_velocity(std::span<const double> x, std::span<const std::int32_t> tri,
                         std::span<const double> q, double mu, std::span<double> v,
                         const StokesletOptions& opt)
 {
   check_sizes(x, tri, q, v);
+  if (!(opt.correction_factor >= 1.0))
+    throw std::invalid_argument("stokeslet_velocity: correction_factor must be >= 1");
   const auto [gx, gw] = gauss_legendre01(opt.singular_points);
   const std::size_t nn = x.size() / 3, ne = tri.size() / 3;
-  const auto& rule = dunavant7();
-  const std::size_t nq = rule.weights.size(), np = nq * ne;
 
   // Far-rule source points and weighted loads, structure of arrays.
-  std::vector<double> yx(np), yy(np), yz(np), fx(np), fy(np), fz(np);
-  std::vector<double> cx(ne), cy(ne), cz(ne), reach(ne);
+  std::vector<double> yx, yy, yz, fx, fy, fz;
+  auto push = [&](const Vec3& y, const Vec3& f, double w)
+  {
+    yx.push_back(y[0]), yy.push_back(y[1]), yz.push_back(y[2]);
+    fx.push_back(w * f[0]), fy.push_back(w * f[1]), fz.push_back(w * f[2]);
+  };
+  std::vector<double> cx(ne), cy(ne), cz(ne), diam(ne);
+  std::vector<double> lumped(opt.far_rule == FarRule::vertex ? nn : 0, 0.0);
+  const auto& qr = interior_rule(opt.far_rule);
+  double max_reach = 0;
   for (std::size_t e = 0; e < ne; ++e)
   {
     Tri t = gather(x, tri, q, e);
-    double a = t.area();
-    for (std::size_t k = 0; k < nq; ++k)
-    {
-      Vec3 y = t.at(rule.points[k], t.p), f = t.at(rule.points[k], t.f);
-      std::size_t j = e * nq + k;
-      double w = rule.weights[k] * a;
-      yx[j] = y[0], yy[j] = y[1], yz[j] = y[2];
-      fx[j] = w * f[0], fy[j] = w * f[1], fz[j] = w * f[2];
-    }
+    const double a = t.area();
+    if (opt.far_rule == FarRule::vertex)
+      for (int k = 0; k < 3; ++k)
+        lumped[tri[3 * e + k]] += a / 3;
+    else
+      for (std::size_t k = 0; k < qr.weights.size(); ++k)
+        push(t.at(qr.points[k], t.p), t.at(qr.points[k], t.f), qr.weights[k] * a);
     Vec3 ce = t.centroid();
     cx[e] = ce[0], cy[e] = ce[1], cz[e] = ce[2];
-    reach[e] = opt.near_factor * t.diameter();
+    diam[e] = t.diameter();
+    max_reach = std::max(max_reach, opt.correction_factor * diam[e]);
   }
+  if (opt.far_rule == FarRule::vertex)
+    for (std::size_t i = 0; i < nn; ++i)
+      push({x[3 * i], x[3 * i + 1], x[3 * i + 2]},
+           {q[3 * i], q[3 * i + 1], q[3 * i + 2]}, lumped[i]);
+  const std::size_t np = yx.size();
+  const CellList cells(cx, cy, cz, max_reach);
   const double c = -1.0 / (8 * M_PI * mu);
 
-#pragma omp parallel for schedule(dynamic, 16)
+#pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < nn; ++i)
   {
     const double xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2];
-    // Far rule over every source point (vectorizable).
-    double ax = 0, ay = 0, az = 0;
-#pragma omp simd reduction(+ : ax, ay, az)
-    for (std::size_t j = 0; j < np; ++j)
-    {
-      double rx = xi - yx[j], ry = yi - yy[j], rz = zi - yz[j];
-      double r2 = rx * rx + ry * ry + rz * rz;
-      double ir = 1.0 / std::sqrt(r2);
-      double rf = (rx * fx[j] + ry * fy[j] + rz * fz[j]) * ir * ir * ir;
-      ax += fx[j] * ir + rx * rf;
-      ay += fy[j] * ir + ry * rf;
-      az += fz[j] * ir + rz * rf;
-    }
-    // Near and singular elements: replace the far rule by the accurate one.
+    // Far rule over every source point (a point at distance 0 is skipped).
+    double acc3[3];
+    far_sum(xi, yi, zi, yx.data(), yy.data(), yz.data(), fx.data(), fy.data(), fz.data(),
+            np, acc3);
+    const double ax = acc3[0], ay = acc3[1], az = acc3[2];
+    // Near elements: replace the far rule by the accurate one.
     Vec3 corr{0, 0, 0};
     const Vec3 xt{xi, yi, zi};
-    for (std::size_t e = 0; e < ne; ++e)
-    {
-      double dx = xi - cx[e], dy = yi - cy[e], dz = zi - cz[e];
-      const std::int32_t* nodes = &tri[3 * e];
-      bool touches = nodes[0] == static_cast<std::int32_t>(i)
-                     || nodes[1] == static_cast<std::int32_t>(i)
-                     || nodes[2] == static_cast<std::int32_t>(i);
-      if (!touches && dx * dx + dy * dy + dz * dz > reach[e] * reach[e])
-        continue;
-      Tri t = gather(x, tri, q, e);
-      Vec3 coarse{0, 0, 0};
-      far_rule(xt, t, coarse);
-      element_contribution(x, t, nodes, static_cast<std::int32_t>(i), opt, gx, gw, corr);
-      for (int d = 0; d < 3; ++d)
-        corr[d] -= coarse[d];
-    }
+    const auto ii = static_cast<std::int32_t>(i);
+    cells.around(xi, yi, zi,
+                 [&](std::int32_t e)
+                 {
+                   double dx = xi - cx[e], dy = yi - cy[e], dz = zi - cz[e];
+                   const double reach = opt.correction_factor * diam[e];
+                   const std::int32_t* nodes = &tri[3 * e];
+                   bool touches = nodes[0] == ii || nodes[1] == ii || nodes[2] == ii;
+                   if (!touches && dx * dx + dy * dy + dz * dz > reach * reach)
+                     return;
+                   Tri t = gather(x, tri, q, e);
+                   Vec3 coarse{0, 0, 0};
+                   coarse_rule(xt, t, opt.far_rule, coarse);
+                   element_contribution(x, t, nodes, ii, opt, gx, gw, corr);
+                   for (int d = 0; d < 3; ++d)
+                     corr[d] -= coarse[d];
+                 });
     v[3 * i] = c * (ax + corr[0]);
     v[3 * i + 1] = c * (ay + corr[1]);
     v[3 * i + 2] = c * (az + corr[2]);

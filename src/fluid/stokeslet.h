@@ -4,9 +4,25 @@
 
 #include <cstdint>
 #include <span>
+#include <string>
 
 namespace capsule::fluid
 {
+
+/// Cheap rule used by the production kernel on elements far from the target.
+enum class FarRule
+{
+  vertex,    ///< 3 corner points, weight A/3 each: one source per node (degree 1)
+  centroid,  ///< 1 point at the centroid (degree 1)
+  dunavant3, ///< 3 interior points (degree 2)
+  dunavant7  ///< Dunavant's 7 points (degree 5): the reference's far rule
+};
+
+/// Parse "vertex" | "centroid" | "dunavant3" | "dunavant7"; throws std::invalid_argument.
+FarRule far_rule_from_string(const std::string& name);
+
+/// Name of a far rule, as far_rule_from_string() reads it.
+std::string to_string(FarRule rule);
 
 /// Quadrature settings of the single-layer integral.
 struct StokesletOptions
@@ -20,19 +36,31 @@ struct StokesletOptions
   /// Gauss-Legendre points along the edge opposite the target for the elements that
   /// touch the target (Duffy coordinates centred on it make the integrand smooth).
   int singular_points = 8;
+  /// Production kernel only: every element whose centroid lies beyond
+  /// correction_factor element diameters of the target is integrated by @p far_rule;
+  /// the others by the accurate rule above (the reference's rule everywhere). With
+  /// far_rule = dunavant7 and correction_factor >= near_factor the production kernel
+  /// computes the reference's sum. The split error is measured in
+  /// tests/test_stokeslet.cpp and bench/far_rule_error.
+  FarRule far_rule = FarRule::dunavant3;
+  double correction_factor = 2.0;
 };
 
-/// Disturbance velocity at every node,
+/// Disturbance velocity at every node (production kernel),
 ///   v_i = -1/(8 pi mu) sum_e int_e (I/|r| + r r/|r|^3) . q(y) dS(y),  r = x_i - y,
 /// with q interpolated linearly on each flat triangle from the nodal loads @p q.
 /// @p x (3 per node), @p tri (3 per triangle), @p q (3 per node), @p v (3 per node,
-/// overwritten). Threads (OpenMP) over targets. The undisturbed flow is not added.
+/// overwritten). The far rule runs as one vectorizable loop over all source points per
+/// target; the near elements (found with a cell list) get the accurate rule minus the
+/// far rule. Threads (OpenMP) over targets. The undisturbed flow is not added.
 void stokeslet_velocity(std::span<const double> x, std::span<const std::int32_t> tri,
                         std::span<const double> q, double mu, std::span<double> v,
                         const StokesletOptions& opt = {});
 
 /// The same integral by a plain double loop over (target, element), applying the
-/// rules of @p opt element by element: the obviously correct oracle for tests.
+/// accurate rule of @p opt (near_factor, max_levels, singular_points) to every
+/// element: the obviously correct oracle for tests. far_rule and
+/// correction_factor are ignored.
 void stokeslet_velocity_reference(std::span<const double> x,
                                   std::span<const std::int32_t> tri,
                                   std::span<const double> q, double mu,

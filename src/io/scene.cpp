@@ -87,6 +87,13 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
            "= \"" + s.scheme + "\" is not a known scheme (available: euler, heun)");
   r.number("fluid.near_factor", s.near_factor, 0.5, 100, false);
   r.integer("fluid.singular_points", s.singular_points, 1, 64);
+  r.string("fluid.far_rule", s.far_rule);
+  if (s.far_rule != "vertex" && s.far_rule != "centroid" && s.far_rule != "dunavant3"
+      && s.far_rule != "dunavant7")
+    r.fail("fluid.far_rule", "= \"" + s.far_rule
+                                 + "\" is not a known rule (available: vertex, centroid, "
+                                   "dunavant3, dunavant7)");
+  r.number("fluid.correction_factor", s.correction_factor, 1, 100, false);
   r.string("output.dir", s.out_dir);
   r.boolean("output.fields", s.fields);
   if (root.at_path("output.fields_interval").node())
@@ -125,6 +132,10 @@ std::string scene_keys_help()
   fluid.near_factor       accurate quadrature within this many element
                           diameters of the target                          [2]
   fluid.singular_points   Gauss points on elements touching the target      [8]
+  fluid.far_rule          cheap rule beyond the correction radius: vertex |
+                          centroid | dunavant3 | dunavant7 (docs/speed.md) [dunavant3]
+  fluid.correction_factor accurate rule within this many element diameters
+                          of the target, far_rule beyond                   [2]
   output.dir              output directory (--out overrides it)            [out]
   output.fields           write fields.xdmf/.h5 for ParaView                [true]
   output.fields_interval  time between field frames                  [t_end/40]

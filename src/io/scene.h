@@ -47,6 +47,8 @@ struct Scene
   // [fluid]
   double near_factor = 2.0; ///< fluid.near_factor (see StokesletOptions)
   int singular_points = 8;  ///< fluid.singular_points
+  std::string far_rule = "dunavant3"; ///< fluid.far_rule (see fluid::FarRule)
+  double correction_factor = 2.0;     ///< fluid.correction_factor
 
   // [output]
   std::string out_dir = "out";      ///< output.dir
