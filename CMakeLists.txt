@@ -94,6 +94,7 @@ add_library(capsule_wall STATIC
   src/wall/shell_static.cpp
   src/wall/nodal_frames.cpp
   src/wall/shell_wall.cpp
+  src/wall/tying_condensation.cpp
   src/wall/nodal_load.cpp
   ${FORMS_OUT}/membrane_law_registry.cpp
   ${GENERATED_FORMS_C})

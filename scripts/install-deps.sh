@@ -4,7 +4,7 @@
 set -euo pipefail
 pkgs=(
   cmake make g++ pkg-config
-  libdolfinx-real-dev libdolfinx-dev python3-ffcx
+  libdolfinx-real-dev libdolfinx-dev python3-ffcx openmpi-bin
   libgmsh-dev gmsh
   libgtest-dev libbenchmark-dev libcli11-dev libtomlplusplus-dev
   nlohmann-json3-dev libfmt-dev libeigen3-dev

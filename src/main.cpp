@@ -9,7 +9,11 @@
 #include <dolfinx/common/log.h>
 #include <fmt/format.h>
 #include <iostream>
+#include <omp.h>
 #include <petscsys.h>
+
+#include <algorithm>
+#include <cstdlib>
 
 namespace
 {
@@ -21,6 +25,12 @@ struct PetscSession
     int argc = 0;
     char** argv = nullptr;
     PetscInitialize(&argc, &argv, nullptr, nullptr);
+    // Ranks share the cores: unless OMP_NUM_THREADS says otherwise, each rank gets
+    // cores / ranks OpenMP threads.
+    int size = 1;
+    MPI_Comm_size(MPI_COMM_WORLD, &size);
+    if (size > 1 && !std::getenv("OMP_NUM_THREADS"))
+      omp_set_num_threads(std::max(1, omp_get_num_procs() / size));
   }
   ~PetscSession() { PetscFinalize(); }
 };
@@ -99,6 +109,11 @@ int main(int argc, char** argv)
     if (stat->parsed())
     {
       PetscSession petsc;
+      int size = 1;
+      MPI_Comm_size(MPI_COMM_WORLD, &size);
+      if (size > 1)
+        throw std::runtime_error("'capsule static' runs on one MPI rank only; run it "
+                                 "without mpirun");
       return capsule::driver::run_static(static_path, static_sets, static_out, std::cout);
     }
     capsule::io::Scene scene = capsule::io::load_scene(scene_path, sets);
@@ -108,7 +123,10 @@ int main(int argc, char** argv)
   }
   catch (const std::exception& e)
   {
-    std::cerr << "capsule: error: " << e.what() << "\n";
+    // Under mpirun every rank fails alike: rank 0 (or a run without MPI) reports.
+    const char* r = std::getenv("OMPI_COMM_WORLD_RANK");
+    if (!r || std::string(r) == "0")
+      std::cerr << "capsule: error: " << e.what() << "\n";
     return capsule::driver::ExitCode::bad_input;
   }
 }

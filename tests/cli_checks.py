@@ -95,6 +95,15 @@ def check_unstable_run():
             not isinstance(v, float) or math.isfinite(v) for v in s.values()),
             "summary.json: status unstable, finite values")
         expect(os.path.exists(os.path.join(d, "fields.xdmf")), "last good fields kept")
+    # The same for the second integrator and for the shell wall.
+    for extra, what in ((sets(time__scheme="heun"), "heun"),
+                        (sets(capsule__wall="shell", capsule__thickness=0.01), "shell")):
+        with tempfile.TemporaryDirectory() as d:
+            r = run("--out", d, *sets(time__dt=0.2, time__t_end=4, output__fields="false"),
+                    *extra)
+            expect(r.returncode == 3 and "unstable" in r.stdout, f"{what}: exit code 3, unstable")
+            text = open(os.path.join(d, "history.csv")).read().lower()
+            expect("nan" not in text and "inf" not in text, f"{what}: no NaN/inf in history.csv")
 
 
 def check_bad_input():
@@ -253,6 +262,48 @@ def check_shell_membrane_limit():
         s, m = summary(d1), summary(d2)
         rel = abs(s["D12"] - m["D12"]) / m["D12"]
         expect(rel < 0.01, f"shell D12 {s['D12']:.5f} vs membrane {m['D12']:.5f}: {100*rel:.3f} %")
+
+
+def check_mpi_two_ranks():
+    """`mpirun -n 2 capsule run` gives the serial history (membrane wall on the
+    distributed DOLFINx mesh, Stokeslet targets split over the ranks) to 1e-10 relative
+    in every column and row, and reports the speed-up of 2 ranks over 1 (measured here,
+    side by side, each with the machine's 2 cores: 1 rank x 2 threads vs 2 x 1)."""
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    args = sets(capsule__mesh="icosphere:1280", flow__Ca_s=0.6, time__t_end=0.5,
+                output__fields="true", output__fields_interval=0.25)
+    with tempfile.TemporaryDirectory() as d1, tempfile.TemporaryDirectory() as d2:
+        r1 = run("--out", d1, *args)
+        expect(r1.returncode == 0, "serial run succeeds")
+        cmd = ["mpirun", "-n", "2", "--oversubscribe", CAPSULE, "run", SCENE,
+               "--no-progress", "--out", d2, *args]
+        r2 = subprocess.run(cmd, capture_output=True, text=True, env=env)
+        print("$", " ".join(cmd), "->", r2.returncode)
+        print(r2.stdout, r2.stderr, sep="")
+        expect(r2.returncode == 0, "2-rank run succeeds")
+        h1, h2 = history(d1), history(d2)
+        expect(len(h1) == len(h2), f"same number of rows ({len(h1)})")
+        worst = 0.0
+        for a, b in zip(h1, h2):
+            for k in a:
+                x, y = float(a[k]), float(b[k])
+                scale = max(abs(x), 1e-3) if k != "t" else 1.0
+                worst = max(worst, abs(x - y) / scale)
+        expect(worst < 1e-10, f"histories agree: max relative difference {worst:.2e}")
+        s1, s2 = summary(d1), summary(d2)
+        for k in ("D12", "theta_over_pi", "L1", "L2", "L3", "volume_rel_change"):
+            rel = abs(s1[k] - s2[k]) / max(abs(s1[k]), 1e-12)
+            expect(rel < 1e-10, f"summary {k}: {s1[k]!r} vs {s2[k]!r} ({rel:.1e} relative, "
+                                "full precision)")
+        expect(s2["mpi_ranks"] == 2 and s2["omp_threads"] == 1, "2 ranks x 1 thread")
+        lo, hi = s2["wall_cells_per_rank_min"], s2["wall_cells_per_rank_max"]
+        expect(lo > 0.3 * 1280 and hi < 0.7 * 1280,
+               f"the wall mesh is distributed: {lo:.0f} and {hi:.0f} cells per rank")
+        print(f"speed-up of 2 ranks over 1 rank (time loop): "
+              f"{s1['loop_seconds'] / s2['loop_seconds']:.2f} "
+              f"(1 rank: {s1['loop_seconds']:.2f} s with {s1['omp_threads']} threads, "
+              f"2 ranks: {s2['loop_seconds']:.2f} s)")
+        expect(os.path.exists(os.path.join(d2, "fields.h5")), "rank 0 wrote the fields")
 
 
 if __name__ == "__main__":

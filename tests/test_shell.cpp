@@ -47,7 +47,11 @@ TEST(ShellWall, RigidRotationInSmallStepsGivesNoLoad)
     w.accept();
   }
   EXPECT_LT(max_abs(q), 1e-6 * 0.01 * G_s);
-  EXPECT_LE(w.last_newton_iterations(), 3);
+  // Modified Newton (the factored matrix is reused while each iteration cuts the
+  // residual by 5 or more): few iterations per step, and far fewer factorizations
+  // than steps.
+  EXPECT_LE(w.last_newton_iterations(), 6);
+  EXPECT_LT(w.diagnostics().at("shell_factorizations"), 20);
 }
 
 TEST(ShellWall, ThinLimitIsTheHookeMembrane)

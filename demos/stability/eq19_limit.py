@@ -1,11 +1,15 @@
 #!/usr/bin/python3
-"""Measure the explicit-Euler stability limit dt_c of Eq. 19 by bisection.
+"""Measure the time-step stability limit dt_c (Eq. 19) by bisection.
 
 For each (mesh, Ca_s) runs `build/capsule run` from rest to t_end = max(1.5, 100 dt) and
 bisects the time step between a stable and an unstable run (the driver stops an
-unstable run with exit code 3). Prints dt_c and C = dt_c ell / (dx Ca_s) per case, and writes a CSV.
+unstable run with exit code 3). Prints dt_c and C = dt_c ell / (dx Ca_s) per case, and
+writes a CSV; --map also appends every probe run (dt, dx, Ca_s, stable or not) to a
+CSV, the stability map that demos/stability/plot_maps.py draws.
 
-usage: demos/stability/eq19_limit.py [--law hooke] [--out docs/eq19_limit.csv]
+usage: demos/stability/eq19_limit.py [--law hooke] [--wall membrane|shell]
+         [--thickness 0.01] [--scheme euler|heun] [--out docs/eq19_limit.csv]
+         [--map docs/stability_map.csv]
 """
 import argparse
 import csv
@@ -21,18 +25,32 @@ CAPSULE = os.path.join(ROOT, "build", "capsule")
 SCENE = os.path.join(ROOT, "demos", "shear_membrane", "scene.toml")
 
 
+OPTS = None  # parsed arguments
+PROBES = []  # every run: the stability map
+
+
 def run(mesh, ca, dt, law, t_end):
     # At least 100 steps, so that a growing mode has time to show.
     t_end = max(t_end, 100 * dt)
     with tempfile.TemporaryDirectory() as out:
-        r = subprocess.run([CAPSULE, "run", SCENE, "--no-progress", "--out", out,
-                            "--set", f"capsule.mesh={mesh}", "--set", f"capsule.law={law}",
-                            "--set", f"flow.Ca_s={ca}", "--set", f"time.dt={dt}",
-                            "--set", f"time.t_end={t_end}", "--set", "output.fields=false"],
-                           capture_output=True, text=True)
+        cmd = [CAPSULE, "run", SCENE, "--no-progress", "--out", out,
+               "--set", f"capsule.mesh={mesh}", "--set", f"flow.Ca_s={ca}",
+               "--set", f"time.dt={dt}", "--set", f"time.t_end={t_end}",
+               "--set", "output.fields=false", "--set", f"time.scheme={OPTS.scheme}",
+               "--set", f"capsule.wall={OPTS.wall}"]
+        if OPTS.wall == "shell":
+            cmd += ["--set", f"capsule.thickness={OPTS.thickness}"]
+        else:
+            cmd += ["--set", f"capsule.law={law}"]
+        r = subprocess.run(cmd, capture_output=True, text=True)
         if r.returncode not in (0, 3):
             sys.exit(f"capsule failed: {r.stderr}")
-        dx = json.load(open(os.path.join(out, "summary.json")))["dx_over_ell"]
+        s = json.load(open(os.path.join(out, "summary.json")))
+        dx = s["dx_over_ell"]
+        PROBES.append(dict(wall=OPTS.wall, thickness=OPTS.thickness if OPTS.wall == "shell"
+                           else "", scheme=OPTS.scheme, mesh=mesh, dx_over_ell=dx, Ca_s=ca,
+                           dt=dt, stable=int(r.returncode == 0), t_reached=s["t"],
+                           t_end=t_end))
         return r.returncode == 0, dx
 
 
@@ -57,7 +75,7 @@ def limit(mesh, ca, law, t_end, rel=0.05):
 
 
 def main():
-    global CAPSULE
+    global CAPSULE, OPTS
     # Work on a private copy of the binary so that a rebuild cannot disturb the runs.
     tmp = tempfile.mkdtemp(prefix="eq19_")
     shutil.copy2(CAPSULE, os.path.join(tmp, "capsule"))
@@ -67,21 +85,35 @@ def main():
     ap.add_argument("--meshes", default="icosphere:320,icosphere:1280,icosphere:5120")
     ap.add_argument("--ca", default="0.05,0.2,0.6")
     ap.add_argument("--t-end", type=float, default=1.5)
+    ap.add_argument("--wall", default="membrane", choices=["membrane", "shell"])
+    ap.add_argument("--thickness", type=float, default=0.01, help="shell alpha = h/ell")
+    ap.add_argument("--scheme", default="euler", choices=["euler", "heun"])
     ap.add_argument("--out", default=os.path.join(ROOT, "docs", "eq19_limit.csv"))
+    ap.add_argument("--map", default=None, help="append every probe run to this CSV")
     a = ap.parse_args()
+    OPTS = a
     rows = []
     print(f"{'mesh':>16} {'Ca_s':>6} {'dx/ell':>7} {'dt stable':>10} {'dt unstable':>11} {'C':>6}")
     for mesh in a.meshes.split(","):
         for ca in map(float, a.ca.split(",")):
             lo, hi, dx = limit(mesh, ca, a.law, a.t_end)
             c = lo / (dx * ca)
-            rows.append(dict(mesh=mesh, law=a.law, Ca_s=ca, dx_over_ell=dx, dt_stable=lo,
+            rows.append(dict(mesh=mesh, wall=a.wall,
+                             law=a.law if a.wall == "membrane" else f"shell alpha={a.thickness}",
+                             scheme=a.scheme, Ca_s=ca, dx_over_ell=dx, dt_stable=lo,
                              dt_unstable=hi, C=c))
             print(f"{mesh:>16} {ca:6.3f} {dx:7.4f} {lo:10.4g} {hi:11.4g} {c:6.3f}", flush=True)
     with open(a.out, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0]))
         w.writeheader()
         w.writerows(rows)
+    if a.map:
+        new = not os.path.exists(a.map)
+        with open(a.map, "a", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=list(PROBES[0]))
+            if new:
+                w.writeheader()
+            w.writerows(PROBES)
     print(f"wrote {a.out}; C ranges {min(r['C'] for r in rows):.3f} .. "
           f"{max(r['C'] for r in rows):.3f}")
 

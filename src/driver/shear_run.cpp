@@ -16,7 +16,10 @@
 #include <fmt/format.h>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <mpi.h>
+#include <omp.h>
 #include <ostream>
+#include <sstream>
 
 namespace capsule::driver
 {
@@ -93,13 +96,32 @@ int run_shear(const io::Scene& sc, const std::string& out_dir, std::ostream& log
   fopt.far_rule = fluid::far_rule_from_string(sc.far_rule);
   fopt.correction_factor = sc.correction_factor;
 
-  std::filesystem::create_directories(out_dir);
-  io::HistoryWriter history((std::filesystem::path(out_dir) / "history.csv").string());
+  // MPI: every rank holds the whole surface and time loop; the wall is assembled on
+  // the distributed DOLFINx mesh, the Stokeslet targets are split into contiguous
+  // blocks and summed. Rank 0 alone writes.
+  int rank = 0, nranks = 1;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &nranks);
+  const bool root = rank == 0;
+  {
+    const std::size_t n = m.num_nodes();
+    fopt.target_begin = n * rank / nranks;
+    fopt.target_end = n * (rank + 1) / nranks;
+  }
+  std::ostringstream discard;
+  std::ostream& out = root ? log : discard;
+  std::unique_ptr<io::HistoryWriter> history;
   std::unique_ptr<io::XdmfWriter> fields;
-  if (sc.fields)
-    fields = std::make_unique<io::XdmfWriter>(out_dir, "fields", m.triangles, m.num_nodes());
+  if (root)
+  {
+    std::filesystem::create_directories(out_dir);
+    history = std::make_unique<io::HistoryWriter>(
+        (std::filesystem::path(out_dir) / "history.csv").string());
+    if (sc.fields)
+      fields = std::make_unique<io::XdmfWriter>(out_dir, "fields", m.triangles, m.num_nodes());
+  }
 
-  log << fmt::format("capsule: {} ({} triangles, {} nodes, dx/ell = {:.4f}), {}, Ca_s = {}, "
+  out << fmt::format("capsule: {} ({} triangles, {} nodes, dx/ell = {:.4f}), {}, Ca_s = {}, "
                      "dt = {:.4g}, {} steps to t = {}\n",
                      m.source, m.num_triangles(), m.num_nodes(), dx / ell, wall.name(),
                      sc.Ca_s, dt, nsteps, sc.t_end);
@@ -111,14 +133,18 @@ int run_shear(const io::Scene& sc, const std::string& out_dir, std::ostream& log
     q2.resize(3 * nn), v2.resize(3 * nn);
   const auto shape0 = geometry::inertia_ellipsoid(x, m.triangles);
   auto shape = shape0;
-  history.write(0.0, shape);
+  if (history)
+    history->write(0.0, shape);
 
   double last_frame_t = -1;
   auto write_frame = [&](double t)
   {
-    if (!fields)
+    if (!sc.fields)
       return;
     last_frame_t = t;
+    auto tens = wall.principal_tensions(); // collective
+    if (!fields)
+      return;
     std::vector<double> disp(3 * nn), qn(nn);
     auto n = node_normals(x, m.triangles);
     for (std::size_t i = 0; i < nn; ++i)
@@ -132,7 +158,6 @@ int run_shear(const io::Scene& sc, const std::string& out_dir, std::ostream& log
     fields->node_field("displacement", disp, 3);
     fields->node_field("load", q, 3);
     fields->node_field("normal_load_over_Gs", qn, 1);
-    auto tens = wall.principal_tensions();
     std::vector<double> t1(tens.size() / 2), t2(tens.size() / 2);
     for (std::size_t e = 0; e < t1.size(); ++e)
       t1[e] = tens[2 * e] / G_s, t2[e] = tens[2 * e + 1] / G_s;
@@ -144,7 +169,8 @@ int run_shear(const io::Scene& sc, const std::string& out_dir, std::ostream& log
   double t = 0, t_wall = 0, t_fluid = 0, next_frame = 0;
   std::string failure;
   std::size_t step = 0;
-  io::ProgressBar bar(nsteps, progress);
+  io::ProgressBar bar(nsteps, progress && root);
+  const auto t_loop0 = clock::now();
   for (; step < nsteps; ++step)
   {
     const double h = std::min(dt, sc.t_end - t);
@@ -152,11 +178,23 @@ int run_shear(const io::Scene& sc, const std::string& out_dir, std::ostream& log
     // integral (Eq. 14) and the undisturbed flow (Eq. 1).
     double vmax = 0, ymax = 0;
     bool finite = true;
+    std::string wall_failure;
     auto velocity = [&](const std::vector<double>& pos, std::vector<double>& qv,
                         std::vector<double>& vel, bool frame)
     {
       auto t0 = clock::now();
-      wall.load(pos, qv);
+      try
+      {
+        wall.load(pos, qv);
+      }
+      catch (const std::runtime_error& e)
+      {
+        // A wall solve that fails on a shape the flow has torn apart is the symptom
+        // of an unstable step; reported as such (exit 3), with the last good output.
+        wall_failure = e.what();
+        finite = false;
+        return;
+      }
       t_wall += seconds_since(t0);
       if (frame && t >= next_frame - 1e-12)
       {
@@ -165,6 +203,9 @@ int run_shear(const io::Scene& sc, const std::string& out_dir, std::ostream& log
       }
       t0 = clock::now();
       fluid::stokeslet_velocity(pos, m.triangles, qv, mu, vel, fopt);
+      if (nranks > 1)
+        MPI_Allreduce(MPI_IN_PLACE, vel.data(), static_cast<int>(vel.size()), MPI_DOUBLE,
+                      MPI_SUM, MPI_COMM_WORLD);
       t_fluid += seconds_since(t0);
       for (std::size_t i = 0; i < nn; ++i)
       {
@@ -189,7 +230,9 @@ int run_shear(const io::Scene& sc, const std::string& out_dir, std::ostream& log
     }
     auto sn = geometry::inertia_ellipsoid(xn, m.triangles);
     const double dv = sn.volume / shape0.volume - 1, ar = sn.area / shape0.area;
-    if (!finite || !std::isfinite(sn.volume) || !std::isfinite(sn.area))
+    if (!wall_failure.empty())
+      failure = "the wall solve failed (" + wall_failure + ")";
+    else if (!finite || !std::isfinite(sn.volume) || !std::isfinite(sn.area))
       failure = "the velocity or positions are no longer finite";
     else if (vmax > 20 * std::max(gamma_dot * ymax, gamma_dot * ell))
       failure = fmt::format("a node moves at {:.3g} ell*gamma_dot, far above the flow speed",
@@ -206,21 +249,33 @@ int run_shear(const io::Scene& sc, const std::string& out_dir, std::ostream& log
     x.swap(xn);
     t += h;
     shape = sn;
-    history.write(t, shape);
+    if (history)
+      history->write(t, shape);
     bar.update(step + 1, fmt::format("t={:.3f} D12={:.4f}", t, shape.D12));
   }
   bar.finish();
+  const double t_loop = seconds_since(t_loop0);
   // Final frame: the state at t_end, or the last good state of a run that blew up.
-  if (fields && last_frame_t != t)
+  if (sc.fields && last_frame_t != t)
   {
-    wall.load(x, q);
-    write_frame(t);
+    try
+    {
+      wall.load(x, q);
+      write_frame(t);
+    }
+    catch (const std::runtime_error& e)
+    {
+      // The wall state did not survive the failed step: keep the frames written so far.
+      out << "capsule: no final field frame (" << e.what() << ")\n";
+    }
   }
 
   // Profiles of the final shape in the shear plane (z = z_c) and the yz plane (x = x_c).
   for (auto [axis, name, cols] : {std::tuple{2, "profile_xy.csv", "x0,y0,x1,y1"},
                                   std::tuple{0, "profile_yz.csv", "y0,z0,y1,z1"}})
   {
+    if (!root)
+      break;
     std::ofstream f(std::filesystem::path(out_dir) / name);
     f << cols << "\n";
     f.precision(10);
@@ -264,24 +319,28 @@ int run_shear(const io::Scene& sc, const std::string& out_dir, std::ostream& log
   j["seconds_per_step"] = step ? (t_wall + t_fluid) / step : 0.0;
   j["wall_model_seconds"] = t_wall;
   j["fluid_seconds"] = t_fluid;
+  j["loop_seconds"] = t_loop; // the time loop: fluid + wall + the rest (shape, output)
+  j["mpi_ranks"] = nranks;
+  j["omp_threads"] = omp_get_max_threads();
   j["volume_rel_change"] = shape.volume / shape0.volume - 1;
   j["area_rel_change"] = shape.area / shape0.area - 1;
-  io::write_json_atomically((std::filesystem::path(out_dir) / "summary.json").string(), j);
+  if (root)
+    io::write_json_atomically((std::filesystem::path(out_dir) / "summary.json").string(), j);
 
   if (!failure.empty())
   {
     double dt19 = default_time_step(dx, ell, sc.Ca_s);
-    log << fmt::format(
+    out << fmt::format(
         "capsule: the run went unstable at t = {:.4g} (step {}): {}.\n"
-        "  Explicit Euler is stable only for dt < ~{} dx Ca_s / (ell (1 + Ca_s)) = {:.3g} "
+        "  {} is stable only for dt < ~{} dx Ca_s / (ell (1 + Ca_s)) = {:.3g} "
         "(Eq. 19, measured); here dt = {:.4g}.\n"
         "  Try time.dt = {:.3g} (or leave time.dt unset for the default {:.3g}).\n"
         "  The output in {} stops at the last good step.\n",
-        t, step + 1, failure, eq19_constant, stability_time_step(dx, ell, sc.Ca_s), dt,
+        t, step + 1, failure, sc.scheme == "heun" ? "Heun" : "Explicit Euler", eq19_constant, stability_time_step(dx, ell, sc.Ca_s), dt,
         std::min(dt / 4, dt19), dt19, out_dir);
     return ExitCode::unstable;
   }
-  log << fmt::format("capsule: t = {:.4g}: D12 = {:.5f}, theta/pi = {:.4f}, L1/ell = {:.4f}, "
+  out << fmt::format("capsule: t = {:.4g}: D12 = {:.5f}, theta/pi = {:.4f}, L1/ell = {:.4f}, "
                      "L2/ell = {:.4f}, L3/ell = {:.4f}; volume change {:.2e}, area change "
                      "{:.2e}; {:.1f} s ({:.3g} s/step)\n",
                      t, shape.D12, shape.theta / M_PI, shape.L1 / ell, shape.L2 / ell,

@@ -420,9 +420,12 @@ void stokeslet_velocity(std::span<const double> x, std::span<const std::int32_t>
   const std::size_t np = yx.size();
   const CellList cells(cx, cy, cz, max_reach);
   const double c = -1.0 / (8 * M_PI * mu);
+  const std::size_t i0 = std::min(opt.target_begin, nn), i1 = std::min(opt.target_end, nn);
+  std::fill(v.begin(), v.begin() + 3 * i0, 0.0);
+  std::fill(v.begin() + 3 * i1, v.end(), 0.0);
 
 #pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < nn; ++i)
+  for (std::size_t i = i0; i < i1; ++i)
   {
     const double xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2];
     // Far rule over every source point (a point at distance 0 is skipped).

@@ -44,6 +44,10 @@ struct StokesletOptions
   /// tests/test_stokeslet.cpp and bench/far_rule_error.
   FarRule far_rule = FarRule::dunavant3;
   double correction_factor = 2.0;
+  /// Production kernel only: compute the targets (nodes) in [target_begin, target_end)
+  /// and set the others to 0, so that ranks can share the targets and sum.
+  std::size_t target_begin = 0;
+  std::size_t target_end = static_cast<std::size_t>(-1);
 };
 
 /// Disturbance velocity at every node (production kernel),

@@ -17,15 +17,20 @@ namespace capsule::wall
 
 std::shared_ptr<dolfinx::mesh::Mesh> create_dolfinx_surface(const mesh::SurfaceMesh& m)
 {
-  const std::size_t nt = m.num_triangles();
-  std::vector<std::int64_t> cells(m.triangles.begin(), m.triangles.end());
+  // Rank 0 passes the whole mesh, the partitioner distributes it.
+  int rank = 0;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  const std::size_t nt = rank == 0 ? m.num_triangles() : 0;
+  std::vector<std::int64_t> cells(m.triangles.begin(), m.triangles.begin() + 3 * nt);
   std::vector<std::int32_t> offsets(nt + 1);
   for (std::size_t t = 0; t <= nt; ++t)
     offsets[t] = static_cast<std::int32_t>(3 * t);
   dolfinx::graph::AdjacencyList<std::int64_t> adj(std::move(cells), std::move(offsets));
   dolfinx::fem::CoordinateElement element(dolfinx::mesh::CellType::triangle, 1);
   auto dm = std::make_shared<dolfinx::mesh::Mesh>(dolfinx::mesh::create_mesh(
-      MPI_COMM_WORLD, adj, element, m.x, {m.num_nodes(), 3},
+      MPI_COMM_WORLD, adj, element,
+      std::span<const double>(m.x.data(), rank == 0 ? m.x.size() : 0),
+      {rank == 0 ? m.num_nodes() : 0, 3},
       dolfinx::mesh::GhostMode::shared_facet));
   dm->topology_mutable().create_entities(1);
   dm->topology_mutable().create_connectivity(1, 2);
@@ -52,7 +57,9 @@ std::vector<std::int32_t> node_dofs(const dolfinx::mesh::Mesh& dmesh,
     for (std::size_t k = 0; k < 3; ++k)
       out[input[gn[k]]] = dn[k];
   }
-  if (std::find(out.begin(), out.end(), -1) != out.end())
+  int size = 1;
+  MPI_Comm_size(dmesh.comm(), &size);
+  if (size == 1 && std::find(out.begin(), out.end(), -1) != out.end())
     throw std::runtime_error("node_dofs: a reference node has no dof");
   return out;
 }

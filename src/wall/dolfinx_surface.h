@@ -16,11 +16,13 @@ namespace capsule::wall
 
 /// Triangle mesh with gdim 3 built from @p m (node and vertex order kept per cell), with
 /// edges, edge-cell connectivity and entity permutations created for dS/ds integrals.
+/// Collective on MPI_COMM_WORLD: rank 0's @p m is distributed over the ranks.
 std::shared_ptr<dolfinx::mesh::Mesh> create_dolfinx_surface(const mesh::SurfaceMesh& m);
 
 /// For a P1 space (or a P1 sub-space of a mixed space) @p V on @p dmesh: the entry of
 /// V's cell dofmap that sits on each reference node (size num_nodes). For a blocked
 /// space this is a block index; for a sub-space, an index into the parent's array.
+/// With more than one rank, nodes not on this rank's cells get -1.
 std::vector<std::int32_t> node_dofs(const dolfinx::mesh::Mesh& dmesh,
                                     const dolfinx::fem::FunctionSpace& V,
                                     std::size_t num_nodes);

@@ -41,11 +41,6 @@ MembraneWall::MembraneWall(const capsule::mesh::SurfaceMesh& reference,
                            const std::string& law_name, double G_s,
                            const std::map<std::string, double>& parameters)
 {
-  int size = 1;
-  MPI_Comm_size(MPI_COMM_WORLD, &size);
-  if (size != 1)
-    throw std::runtime_error("MembraneWall: MPI runs with more than one rank are not "
-                             "supported yet; run in serial");
   const MembraneLawInfo& info = find_membrane_law(law_name);
   for (const auto& [k, val] : parameters)
   {
@@ -110,25 +105,33 @@ void MembraneWall::load(std::span<const double> x, std::span<double> q)
     throw std::invalid_argument("MembraneWall::load: expected 3 values per node");
   std::span<double> ua = s.u->x()->mutable_array();
   for (std::size_t i = 0; i < s.num_nodes; ++i)
-    for (int d = 0; d < 3; ++d)
-      ua[3 * s.node_to_dof[i] + d] = x[3 * i + d] - s.X[3 * i + d];
+    if (s.node_to_dof[i] >= 0)
+      for (int d = 0; d < 3; ++d)
+        ua[3 * s.node_to_dof[i] + d] = x[3 * i + d] - s.X[3 * i + d];
   s.u->x()->scatter_fwd();
 
   // R_s (Eq. 23 right side), mass matrix on the deformed surface (Eq. 22), M q = R_s.
   s.iterations = s.load_solver->solve();
-  const std::span<const double> qa = s.q->x()->array();
-  for (std::size_t i = 0; i < s.num_nodes; ++i)
-    for (int d = 0; d < 3; ++d)
-      q[3 * i + d] = qa[3 * s.node_to_dof[i] + d];
+  s.q->x()->scatter_fwd(); // ghosts, for the tension expression
+  gather_node_vectors(*s.q, s.node_to_dof, q);
 }
 
 std::vector<double> MembraneWall::principal_tensions()
 {
-  return cell_pairs_by_triangle(*_impl->tensions, _impl->cell_to_tri);
+  return cell_pairs_by_triangle(*_impl->tensions, _impl->cell_to_tri, _impl->num_triangles);
 }
 
 std::string MembraneWall::name() const { return "membrane/" + _impl->law; }
 
 int MembraneWall::last_solve_iterations() const { return _impl->iterations; }
+
+std::map<std::string, double> MembraneWall::diagnostics() const
+{
+  const int local = _impl->dmesh->topology().index_map(2)->size_local();
+  int lo = local, hi = local;
+  MPI_Allreduce(&local, &lo, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
+  MPI_Allreduce(&local, &hi, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+  return {{"wall_cells_per_rank_min", double(lo)}, {"wall_cells_per_rank_max", double(hi)}};
+}
 
 } // namespace capsule::wall

@@ -32,6 +32,8 @@ public:
 
   /// Iterations of the last mass-matrix solve.
   int last_solve_iterations() const;
+  /// Cells of the distributed DOLFINx mesh on the least and most loaded rank.
+  std::map<std::string, double> diagnostics() const override;
 
 private:
   struct Impl;

@@ -24,7 +24,8 @@ NodalLoadSolver::NodalLoadSolver(std::shared_ptr<const dolfinx::fem::Form<double
   PC pc;
   KSPGetPC(_ksp, &pc);
   PCSetType(pc, PCJACOBI);
-  KSPSetTolerances(_ksp, 1e-13, 1e-300, PETSC_DEFAULT, 500);
+  // No divergence test: with a warm start the initial residual can exceed |b| by far.
+  KSPSetTolerances(_ksp, 1e-13, 1e-300, 1e300, 500);
   KSPSetInitialGuessNonzero(_ksp, PETSC_TRUE);
 }
 
@@ -60,7 +61,8 @@ int NodalLoadSolver::solve()
 }
 
 std::vector<double> cell_pairs_by_triangle(const dolfinx::fem::Expression<double>& e,
-                                           const std::vector<std::int32_t>& cell_to_tri)
+                                           const std::vector<std::int32_t>& cell_to_tri,
+                                           std::size_t num_triangles)
 {
   const std::size_t ncells = cell_to_tri.size();
   std::vector<std::int32_t> cells(ncells);
@@ -68,13 +70,37 @@ std::vector<double> cell_pairs_by_triangle(const dolfinx::fem::Expression<double
     cells[c] = static_cast<std::int32_t>(c);
   xt::xtensor<double, 2> values = xt::zeros<double>({ncells, std::size_t(2)});
   e.eval(std::span<const std::int32_t>(cells), values);
-  std::vector<double> out(2 * ncells);
+  std::vector<double> out(2 * num_triangles, 0.0);
   for (std::size_t c = 0; c < ncells; ++c)
   {
     out[2 * cell_to_tri[c]] = values(c, 0);
     out[2 * cell_to_tri[c] + 1] = values(c, 1);
   }
+  int size = 1;
+  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  if (size > 1)
+    MPI_Allreduce(MPI_IN_PLACE, out.data(), static_cast<int>(out.size()), MPI_DOUBLE,
+                  MPI_SUM, MPI_COMM_WORLD);
   return out;
+}
+
+void gather_node_vectors(const dolfinx::fem::Function<double>& f,
+                         const std::vector<std::int32_t>& node_to_dof, std::span<double> out)
+{
+  const auto owned = f.function_space()->dofmap()->index_map->size_local();
+  const std::span<const double> a = f.x()->array();
+  int size = 1;
+  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  for (std::size_t i = 0; i < node_to_dof.size(); ++i)
+  {
+    const auto b = node_to_dof[i];
+    const bool mine = b >= 0 && (size == 1 || b < owned);
+    for (int d = 0; d < 3; ++d)
+      out[3 * i + d] = mine ? a[3 * b + d] : 0.0;
+  }
+  if (size > 1)
+    MPI_Allreduce(MPI_IN_PLACE, out.data(), static_cast<int>(out.size()), MPI_DOUBLE,
+                  MPI_SUM, MPI_COMM_WORLD);
 }
 
 } // namespace capsule::wall

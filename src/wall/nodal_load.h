@@ -42,9 +42,17 @@ private:
   KSP _ksp = nullptr;
 };
 
-/// Evaluate the 2-component cell expression @p e on every cell and return it in the
-/// reference triangle order (2 values per triangle).
+/// Evaluate the 2-component cell expression @p e on every local cell and return it in
+/// the reference triangle order (2 values per triangle, all @p num_triangles, summed
+/// over the ranks: collective).
 std::vector<double> cell_pairs_by_triangle(const dolfinx::fem::Expression<double>& e,
-                                           const std::vector<std::int32_t>& cell_to_tri);
+                                           const std::vector<std::int32_t>& cell_to_tri,
+                                           std::size_t num_triangles);
+
+/// Gather a blocked (3 per node) P1 function into reference node order on every rank:
+/// each rank contributes its owned nodes (@p node_to_dof, -1 for absent nodes), and
+/// the sum over ranks fills @p out (3 per node). Collective.
+void gather_node_vectors(const dolfinx::fem::Function<double>& f,
+                         const std::vector<std::int32_t>& node_to_dof, std::span<double> out);
 
 } // namespace capsule::wall

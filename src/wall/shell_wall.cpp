@@ -4,6 +4,7 @@
 #include "wall/nodal_frames.h"
 #include "wall/nodal_load.h"
 #include "wall/shell_static.h"
+#include "wall/tying_condensation.h"
 
 #include "mitc3_capsule.h"
 
@@ -36,15 +37,22 @@ struct ShellWall::Impl
   std::unique_ptr<la::Vector<double>> rw, dw;
   std::unique_ptr<la::petsc::Matrix> Jmat;
   Vec rw_p = nullptr, dw_p = nullptr;
-  KSP newton_ksp = nullptr;
   std::unique_ptr<NodalLoadSolver> load_solver;
   std::unique_ptr<FrameReduction> red; // persistent: same pattern, frames updated
   Mat K = nullptr;                     // reduced Jacobian, reused (same pattern)
   Vec r_red = nullptr, d_red = nullptr;
+  std::unique_ptr<TyingCondensation> condensed; // factored Newton matrix, reused
+  bool refactor = true;   // refactor at the next Newton iteration
+  long factorizations = 0;
   int last_iterations = 0;
   long total_iterations = 0, solves = 0;
   int max_iterations = 0;
-  double t_assemble = 0, t_solve = 0, t_load = 0, t_ptap = 0; // seconds, accumulated
+  double t_assemble = 0, t_solve = 0, t_load = 0, t_ptap = 0, t_factor = 0; // seconds
+  /// Newton stops at |r| <= rtol |r_0| (r_0: residual at the step's start, i.e. the
+  /// change the step made) or |r| <= 1e-11 G_s.
+  double rtol = 1e-8;
+  /// Refactor when |r_k+1| > max_rate |r_k| with a reused matrix.
+  double max_rate = 0.2;
 
   /// Current nodal directors (3 per node), read from w.
   std::vector<double> directors() const
@@ -80,7 +88,9 @@ ShellWall::ShellWall(const mesh::SurfaceMesh& reference, double G, double thickn
   int size = 1;
   MPI_Comm_size(MPI_COMM_WORLD, &size);
   if (size != 1)
-    throw std::runtime_error("ShellWall: MPI runs with more than one rank are not supported");
+    throw std::runtime_error("capsule.wall = \"shell\" runs on one MPI rank only (its "
+                             "condensed Newton solve is sequential); run it without mpirun "
+                             "(it uses the cores through OpenMP) or use the membrane wall");
   Impl& s = *_impl;
   s.nn = reference.num_nodes();
   s.G = G;
@@ -147,19 +157,13 @@ ShellWall::ShellWall(const mesh::SurfaceMesh& reference, double G, double thickn
   s.Jmat = std::make_unique<la::petsc::Matrix>(fem::petsc::create_matrix(*s.J_w), false);
   s.rw_p = la::petsc::create_vector_wrap(*s.rw);
   s.dw_p = la::petsc::create_vector_wrap(*s.dw);
-  PC pc;
-  KSPCreate(MPI_COMM_WORLD, &s.newton_ksp);
-  KSPSetType(s.newton_ksp, KSPPREONLY);
-  KSPGetPC(s.newton_ksp, &pc);
-  PCSetType(pc, PCLU);
-  PCFactorSetMatSolverType(pc, MATSOLVERMUMPS);
   s.load_solver = std::make_unique<NodalLoadSolver>(s.R_s, s.M, s.q);
 }
 
 ShellWall::~ShellWall()
 {
   Impl& s = *_impl;
-  KSPDestroy(&s.newton_ksp);
+  s.condensed.reset();
   s.load_solver.reset();
   for (Vec* v : {&s.rw_p, &s.dw_p, &s.r_red, &s.d_red})
     if (*v)
@@ -187,15 +191,41 @@ void ShellWall::load(std::span<const double> x, std::span<double> q)
     s.red = std::make_unique<FrameReduction>(n_full, s.theta_dofs, tangent_frames(s.directors()));
     VecCreateSeq(PETSC_COMM_SELF, s.red->size(), &s.r_red);
     VecDuplicate(s.r_red, &s.d_red);
+    // Reduced indices: rotations (two frame parameters per node), then the tied
+    // strain and multiplier of each edge, paired through the cells' local edges.
+    std::vector<PetscInt> t, g, p;
+    for (std::size_t i = 0; i < s.nn; ++i)
+      for (int a = 0; a < 2; ++a)
+        t.push_back(s.red->frame_parameter(i, a));
+    auto Wg = s.W->sub({1}), Wp = s.W->sub({2});
+    std::vector<char> seen(n_full, 0);
+    const auto ncells = s.dmesh->topology().index_map(2)->size_local();
+    for (std::int32_t c = 0; c < ncells; ++c)
+    {
+      auto cg = Wg->dofmap()->cell_dofs(c);
+      auto cp = Wp->dofmap()->cell_dofs(c);
+      for (std::size_t k = 0; k < cg.size(); ++k)
+        if (!seen[cg[k]])
+        {
+          seen[cg[k]] = 1;
+          g.push_back(s.red->reduced(cg[k]));
+          p.push_back(s.red->reduced(cp[k]));
+        }
+    }
+    s.condensed = std::make_unique<TyingCondensation>(t, g, p);
   }
   else
     s.red->update(tangent_frames(s.directors()));
   FrameReduction* red = s.red.get();
   Vec r_red = s.r_red, d_red = s.d_red;
   Mat& K = s.K;
+  // Modified Newton: the condensed Newton matrix is factored when the contraction
+  // rate of the iteration degrades (or it fails), and reused across iterations and
+  // time steps otherwise; the residual is always the exact one.
   const double atol = 1e-11 * s.G_s;
-  double r0 = 0, rn = 0;
+  double r0 = 0, rn = 0, rprev = 0;
   int it = 0;
+  bool last_fresh = false; // the last solve used a matrix factored at that iteration
   using clk = std::chrono::steady_clock;
   auto since = [](clk::time_point t0)
   { return std::chrono::duration<double>(clk::now() - t0).count(); };
@@ -207,32 +237,44 @@ void ShellWall::load(std::span<const double> x, std::span<double> q)
     fem::assemble_vector<double>(ra, *s.R_w);
     MatMultTranspose(red->Q(), s.rw_p, r_red);
     VecNorm(r_red, NORM_2, &rn);
+    s.t_assemble += since(t0);
     if (it == 0)
       r0 = rn;
-    if (rn <= atol || (it > 0 && rn <= 1e-10 * r0))
+    if (rn <= atol || (it > 0 && rn <= s.rtol * r0))
       break;
-    if (it == 25)
+    if (it > 0 && rn > s.max_rate * rprev && !last_fresh)
+      s.refactor = true; // slow contraction with a reused matrix
+    if (it == 40)
+      throw std::runtime_error("ShellWall: Newton on Eq. 24b did not converge (residual "
+                               + std::to_string(rn) + " after " + std::to_string(it)
+                               + " iterations, initial " + std::to_string(r0) + ")");
+    rprev = rn;
+    if (s.refactor)
     {
-      throw std::runtime_error("ShellWall: Newton on Eq. 24b did not converge in 25 "
-                               "iterations (residual "
-                               + std::to_string(rn) + ")");
-    }
-    Mat J = s.Jmat->mat();
-    MatZeroEntries(J);
-    fem::assemble_matrix(la::petsc::Matrix::set_block_fn(J, ADD_VALUES), *s.J_w, {});
-    MatAssemblyBegin(J, MAT_FINAL_ASSEMBLY);
-    MatAssemblyEnd(J, MAT_FINAL_ASSEMBLY);
-    s.t_assemble += since(t0);
-    t0 = clk::now();
-    if (!K)
-    {
-      MatPtAP(J, red->Q(), MAT_INITIAL_MATRIX, 2.0, &K);
+      t0 = clk::now();
+      Mat J = s.Jmat->mat();
+      MatZeroEntries(J);
+      fem::assemble_matrix(la::petsc::Matrix::set_block_fn(J, ADD_VALUES), *s.J_w, {});
+      MatAssemblyBegin(J, MAT_FINAL_ASSEMBLY);
+      MatAssemblyEnd(J, MAT_FINAL_ASSEMBLY);
+      s.t_assemble += since(t0);
+      t0 = clk::now();
+      if (!K)
+        MatPtAP(J, red->Q(), MAT_INITIAL_MATRIX, 2.0, &K);
+      else
+        MatPtAP(J, red->Q(), MAT_REUSE_MATRIX, 2.0, &K);
+      s.t_ptap += since(t0);
+      t0 = clk::now();
+      s.condensed->factor(K);
+      s.t_factor += since(t0);
+      ++s.factorizations;
+      s.refactor = false;
+      last_fresh = true;
     }
     else
-      MatPtAP(J, red->Q(), MAT_REUSE_MATRIX, 2.0, &K);
-    s.t_ptap += since(t0);
-    KSPSetOperators(s.newton_ksp, K, K);
-    KSPSolve(s.newton_ksp, r_red, d_red);
+      last_fresh = false;
+    t0 = clk::now();
+    s.condensed->solve(r_red, d_red);
     MatMult(red->Q(), d_red, s.dw_p);
     auto wa = s.w->x()->mutable_array();
     auto da = s.dw->array();
@@ -264,7 +306,8 @@ void ShellWall::accept()
 
 std::vector<double> ShellWall::principal_tensions()
 {
-  return cell_pairs_by_triangle(*_impl->tensions, _impl->cell_to_tri);
+  return cell_pairs_by_triangle(*_impl->tensions, _impl->cell_to_tri,
+                                _impl->cell_to_tri.size());
 }
 
 std::string ShellWall::name() const { return "shell/mitc3"; }
@@ -278,6 +321,8 @@ std::map<std::string, double> ShellWall::diagnostics() const
           {"wall_solves", double(s.solves)},
           {"shell_seconds_newton_assembly", s.t_assemble},
           {"shell_seconds_newton_solve", s.t_solve},
+          {"shell_seconds_newton_factor", s.t_factor},
+          {"shell_factorizations", double(s.factorizations)},
           {"shell_seconds_newton_reduction", s.t_ptap},
           {"shell_seconds_load_and_mass", s.t_load}};
 }

@@ -1,0 +1,239 @@
+#include "wall/tying_condensation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <tuple>
+
+namespace capsule::wall
+{
+namespace
+{
+/// Copy of the sequential AIJ matrix @p A without its entries of magnitude
+/// <= tol * max|A| (the structurally present, numerically zero entries).
+Mat filtered_copy(Mat A, double tol)
+{
+  PetscInt m, n;
+  MatGetSize(A, &m, &n);
+  double amax = 0;
+  MatNorm(A, NORM_MAX, &amax);
+  const double cut = tol * amax;
+  std::vector<PetscInt> nnz(m, 0);
+  for (PetscInt i = 0; i < m; ++i)
+  {
+    PetscInt nc;
+    const PetscScalar* v;
+    MatGetRow(A, i, &nc, nullptr, &v);
+    for (PetscInt k = 0; k < nc; ++k)
+      nnz[i] += std::abs(v[k]) > cut;
+    MatRestoreRow(A, i, &nc, nullptr, &v);
+  }
+  Mat B;
+  MatCreateSeqAIJ(PETSC_COMM_SELF, m, n, 0, nnz.data(), &B);
+  std::vector<PetscInt> cols;
+  std::vector<PetscScalar> vals;
+  for (PetscInt i = 0; i < m; ++i)
+  {
+    PetscInt nc;
+    const PetscInt* c;
+    const PetscScalar* v;
+    MatGetRow(A, i, &nc, &c, &v);
+    cols.clear(), vals.clear();
+    for (PetscInt k = 0; k < nc; ++k)
+      if (std::abs(v[k]) > cut)
+        cols.push_back(c[k]), vals.push_back(v[k]);
+    MatRestoreRow(A, i, &nc, &c, &v);
+    MatSetValues(B, 1, &i, static_cast<PetscInt>(cols.size()), cols.data(), vals.data(),
+                 INSERT_VALUES);
+  }
+  MatAssemblyBegin(B, MAT_FINAL_ASSEMBLY);
+  MatAssemblyEnd(B, MAT_FINAL_ASSEMBLY);
+  return B;
+}
+
+Mat submatrix(Mat J, IS rows, IS cols)
+{
+  Mat B;
+  MatCreateSubMatrix(J, rows, cols, MAT_INITIAL_MATRIX, &B);
+  return B;
+}
+
+constexpr double zero_tol = 1e-13;
+} // namespace
+
+TyingCondensation::TyingCondensation(std::vector<PetscInt> t, std::vector<PetscInt> g,
+                                     std::vector<PetscInt> p)
+    : _t(std::move(t)), _g(std::move(g)), _p(std::move(p))
+{
+  if (_g.size() != _p.size())
+    throw std::invalid_argument("TyingCondensation: one multiplier per tied strain expected");
+  auto make_is = [](const std::vector<PetscInt>& idx, IS* is)
+  {
+    ISCreateGeneral(PETSC_COMM_SELF, static_cast<PetscInt>(idx.size()), idx.data(),
+                    PETSC_COPY_VALUES, is);
+  };
+  make_is(_t, &_ist);
+  make_is(_g, &_isg);
+  make_is(_p, &_isp);
+  VecCreateSeq(PETSC_COMM_SELF, static_cast<PetscInt>(_t.size()), &_rt);
+  VecDuplicate(_rt, &_dt);
+  VecCreateSeq(PETSC_COMM_SELF, static_cast<PetscInt>(_g.size()), &_wg);
+  VecDuplicate(_wg, &_wg2);
+  PC pc;
+  KSPCreate(PETSC_COMM_SELF, &_ksp);
+  KSPSetType(_ksp, KSPPREONLY);
+  KSPGetPC(_ksp, &pc);
+  PCSetType(pc, PCCHOLESKY);
+  PCFactorSetMatSolverType(pc, MATSOLVERMUMPS);
+  KSPSetOptionsPrefix(_ksp, "shell_condensed_");
+  KSPSetFromOptions(_ksp);
+}
+
+void TyingCondensation::release()
+{
+  for (Mat* M : {&_C, &_A, &_S})
+    if (*M)
+      MatDestroy(M);
+}
+
+TyingCondensation::~TyingCondensation()
+{
+  release();
+  KSPDestroy(&_ksp);
+  for (IS* is : {&_ist, &_isg, &_isp})
+    ISDestroy(is);
+  for (Vec* v : {&_rt, &_dt, &_wg, &_wg2})
+    VecDestroy(v);
+}
+
+void TyingCondensation::factor(Mat J)
+{
+  release();
+  double jmax = 0;
+  MatNorm(J, NORM_MAX, &jmax);
+
+  // The blocks that must vanish.
+  for (auto [rows, cols, what] : {std::tuple<IS, IS, const char*>{_ist, _isg, "rotation-strain"},
+                                  std::tuple<IS, IS, const char*>{_isp, _isp, "multiplier-multiplier"}})
+  {
+    Mat B = submatrix(J, rows, cols);
+    double bmax = 0;
+    MatNorm(B, NORM_MAX, &bmax);
+    MatDestroy(&B);
+    if (bmax > 1e-10 * jmax)
+      throw std::runtime_error(std::string("TyingCondensation: the ") + what
+                               + " block of the shell's Newton matrix is not zero");
+  }
+  // D: diagonal multiplier-strain coupling (g[k] and p[k] on the same edge).
+  {
+    Mat D = submatrix(J, _isp, _isg);
+    Vec dv;
+    MatCreateVecs(D, nullptr, &dv);
+    MatGetDiagonal(D, dv);
+    double dnorm = 0, offmax = 0;
+    MatNorm(D, NORM_MAX, &dnorm);
+    const PetscScalar* a;
+    VecGetArrayRead(dv, &a);
+    _dinv.resize(_g.size());
+    double dmin = INFINITY;
+    for (std::size_t k = 0; k < _g.size(); ++k)
+      dmin = std::min(dmin, std::abs(a[k])), _dinv[k] = 1.0 / a[k];
+    VecRestoreArrayRead(dv, &a);
+    // Off-diagonal part: D minus its diagonal.
+    Vec neg;
+    VecDuplicate(dv, &neg);
+    VecCopy(dv, neg);
+    VecScale(neg, -1.0);
+    MatDiagonalSet(D, neg, ADD_VALUES);
+    MatNorm(D, NORM_MAX, &offmax);
+    VecDestroy(&neg);
+    VecDestroy(&dv);
+    MatDestroy(&D);
+    if (!(dmin > 1e-12 * dnorm) || offmax > 1e-10 * dnorm)
+      throw std::runtime_error("TyingCondensation: the multiplier-strain block of the "
+                               "shell's Newton matrix is not an invertible diagonal");
+  }
+  Mat Jf = filtered_copy(J, zero_tol);
+  Mat K = submatrix(Jf, _ist, _ist);
+  _C = submatrix(Jf, _isp, _ist);
+  _A = submatrix(Jf, _isg, _isg);
+  MatDestroy(&Jf);
+
+  // S = K + C^T (D^-1 A D^-1) C
+  Mat As, CtAC;
+  MatDuplicate(_A, MAT_COPY_VALUES, &As);
+  Vec dinv;
+  VecCreateSeqWithArray(PETSC_COMM_SELF, 1, static_cast<PetscInt>(_dinv.size()),
+                        _dinv.data(), &dinv);
+  MatDiagonalScale(As, dinv, dinv);
+  VecDestroy(&dinv);
+  MatPtAP(As, _C, MAT_INITIAL_MATRIX, 2.0, &CtAC);
+  MatDestroy(&As);
+  MatAXPY(CtAC, 1.0, K, DIFFERENT_NONZERO_PATTERN);
+  MatDestroy(&K);
+  _S = CtAC;
+  MatSetOption(_S, MAT_SYMMETRIC, PETSC_TRUE);
+  MatInfo info;
+  MatGetInfo(_S, MAT_LOCAL, &info);
+  _s_nnz = info.nz_used;
+  KSPSetOperators(_ksp, _S, _S);
+  KSPSetUp(_ksp);
+}
+
+void TyingCondensation::solve(Vec r, Vec d)
+{
+  if (!_S)
+    throw std::logic_error("TyingCondensation::solve before factor");
+  const PetscScalar* ra;
+  VecGetArrayRead(r, &ra);
+  const std::size_t m = _g.size(), n = _t.size();
+  // rt = r_t - C^T (D^-1 r_g) + C^T (D^-1 A D^-1 r_p)
+  {
+    PetscScalar *wg, *wg2, *rt;
+    VecGetArray(_wg, &wg);
+    for (std::size_t k = 0; k < m; ++k)
+      wg[k] = _dinv[k] * ra[_p[k]]; // D^-1 r_p
+    VecRestoreArray(_wg, &wg);
+    MatMult(_A, _wg, _wg2); // A D^-1 r_p
+    VecGetArray(_wg2, &wg2);
+    for (std::size_t k = 0; k < m; ++k)
+      wg2[k] = _dinv[k] * (wg2[k] - ra[_g[k]]);
+    VecRestoreArray(_wg2, &wg2);
+    MatMultTranspose(_C, _wg2, _rt);
+    VecGetArray(_rt, &rt);
+    for (std::size_t k = 0; k < n; ++k)
+      rt[k] += ra[_t[k]];
+    VecRestoreArray(_rt, &rt);
+  }
+  KSPSolve(_ksp, _rt, _dt);
+  PetscScalar* da;
+  VecGetArray(d, &da);
+  {
+    const PetscScalar* dt;
+    VecGetArrayRead(_dt, &dt);
+    for (std::size_t k = 0; k < n; ++k)
+      da[_t[k]] = dt[k];
+    VecRestoreArrayRead(_dt, &dt);
+  }
+  // g = D^-1 (r_p - C t); p = D^-1 (r_g - A g)
+  MatMult(_C, _dt, _wg);
+  PetscScalar* wg;
+  VecGetArray(_wg, &wg);
+  for (std::size_t k = 0; k < m; ++k)
+  {
+    wg[k] = _dinv[k] * (ra[_p[k]] - wg[k]);
+    da[_g[k]] = wg[k];
+  }
+  VecRestoreArray(_wg, &wg);
+  MatMult(_A, _wg, _wg2);
+  const PetscScalar* ag;
+  VecGetArrayRead(_wg2, &ag);
+  for (std::size_t k = 0; k < m; ++k)
+    da[_p[k]] = _dinv[k] * (ra[_g[k]] - ag[k]);
+  VecRestoreArrayRead(_wg2, &ag);
+  VecRestoreArray(d, &da);
+  VecRestoreArrayRead(r, &ra);
+}
+
+} // namespace capsule::wall

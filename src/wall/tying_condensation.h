@@ -1,0 +1,55 @@
+// Static condensation of the MITC3 tying fields out of the shell's Newton system.
+#pragma once
+
+#include <petscksp.h>
+#include <petscmat.h>
+
+#include <vector>
+
+namespace capsule::wall
+{
+
+/// With one tying point per edge (MITC3) the Newton matrix of the wall, ordered
+/// (rotations t, tied shear strains g, multipliers p), is
+///   [K  0  C^T]
+///   [0  A  D  ]   D diagonal (edge e's tying involves only g_e), A the N1curl
+///   [C  D  0  ]   "mass" of the shear energy,
+/// so g = D^-1 (r_p - C t) and p = D^-1 (r_g - A g) are eliminated exactly, leaving the
+/// symmetric rotation system S t = r_t - C^T D^-1 r_g + C^T D^-1 A D^-1 r_p with
+/// S = K + C^T D^-1 A D^-1 C: two unknowns per node instead of two plus two per edge,
+/// and no zero diagonal block. S is factored by MUMPS (LDL^T). Exact zeros of the
+/// assembled pattern (interior-facet terms that touch one side only) are dropped.
+class TyingCondensation
+{
+public:
+  /// @param t  indices of the rotation unknowns in the system
+  /// @param g  indices of the tied strain unknowns, one per edge
+  /// @param p  indices of the multipliers, p[k] on the same edge as g[k]
+  TyingCondensation(std::vector<PetscInt> t, std::vector<PetscInt> g, std::vector<PetscInt> p);
+  ~TyingCondensation();
+  TyingCondensation(const TyingCondensation&) = delete;
+  TyingCondensation& operator=(const TyingCondensation&) = delete;
+
+  /// Condense and factor the Newton matrix @p J (sequential AIJ). Throws if J does not
+  /// have the block structure above (a nonzero t-g or p-p block, a zero in D).
+  void factor(Mat J);
+
+  /// Solve J d = r with the last factorization (d, r: full system vectors).
+  void solve(Vec r, Vec d);
+
+  /// Number of rotation unknowns and the nonzeros of S (after the last factor()).
+  PetscInt rotation_unknowns() const { return static_cast<PetscInt>(_t.size()); }
+  double s_nonzeros() const { return _s_nnz; }
+
+private:
+  std::vector<PetscInt> _t, _g, _p;
+  IS _ist = nullptr, _isg = nullptr, _isp = nullptr;
+  Mat _C = nullptr, _A = nullptr, _S = nullptr;
+  std::vector<double> _dinv;
+  Vec _rt = nullptr, _wg = nullptr, _wg2 = nullptr, _dt = nullptr;
+  KSP _ksp = nullptr;
+  double _s_nnz = 0;
+  void release();
+};
+
+} // namespace capsule::wall
