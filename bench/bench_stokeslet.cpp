@@ -8,7 +8,7 @@
 // reference's work, the same for both kernels: "equivalent" pairs); gflops =
 // 38 flops per far pair (count of the AVX-512 loop body, rsqrt14 counted as one).
 #include "fluid/stokeslet.h"
-#include "mesh/sphere_mesh.h"
+#include "bench_meshes.h"
 
 #include <benchmark/benchmark.h>
 #include <cmath>
@@ -16,24 +16,11 @@
 #include <omp.h>
 
 using namespace capsule;
+using capsule::bench::mesh_with;
 
 namespace
 {
 /// The meshes of the issue: N_E = 1280, 5120, 20480 (icosphere), 8192 (octasphere).
-mesh::SurfaceMesh mesh_with(int ne)
-{
-  switch (ne)
-  {
-  case 1280:
-    return mesh::icosphere(3);
-  case 5120:
-    return mesh::icosphere(4);
-  case 8192:
-    return mesh::octasphere(5);
-  default:
-    return mesh::icosphere(5);
-  }
-}
 
 struct Case
 {

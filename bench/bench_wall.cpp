@@ -3,9 +3,9 @@
 // Each iteration applies the next frame of a slowly growing shear deformation
 // (x -> x + s y e_x, s += 1e-3 per call), as a time step does, so the shell's Newton
 // (warm start, reused factorization) does its usual work.
-//   build/bench/bench_wall [--benchmark_filter=...]
+//   build/bench/bench_wall [--benchmark_filter=...] [--benchmark_format=csv]
 // Counters: newton = mean Newton iterations per load, factorizations = per load.
-#include "mesh/sphere_mesh.h"
+#include "bench_meshes.h"
 #include "wall/membrane_wall.h"
 #include "wall/shell_wall.h"
 
@@ -14,23 +14,10 @@
 #include <petscsys.h>
 
 using namespace capsule;
+using capsule::bench::mesh_with;
 
 namespace
 {
-mesh::SurfaceMesh mesh_with(int ne)
-{
-  switch (ne)
-  {
-  case 1280:
-    return mesh::icosphere(3);
-  case 5120:
-    return mesh::icosphere(4);
-  case 8192:
-    return mesh::octasphere(5);
-  default:
-    return mesh::icosphere(5);
-  }
-}
 
 void sheared(const mesh::SurfaceMesh& m, double s, std::vector<double>& x)
 {
@@ -62,6 +49,9 @@ void BM_membrane(benchmark::State& state)
   auto m = mesh_with(static_cast<int>(state.range(0)));
   wall::MembraneWall w(m, "hooke", 1.0);
   run(state, w, m);
+  // (The same counters as the shell's: the CSV reporter wants them in every row.)
+  state.counters["newton"] = 0;
+  state.counters["factorizations_per_load"] = 0;
 }
 
 void BM_shell(benchmark::State& state)

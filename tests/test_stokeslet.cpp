@@ -63,17 +63,28 @@ TEST(Stokeslet, NormalDensityGivesNoVelocity)
   EXPECT_LT(vmax, 0.02 * 2.0 / 3.0);
 }
 
-TEST(Stokeslet, ProductionKernelMatchesReferenceLoop)
+namespace
 {
-  auto m = mesh::icosphere(2, 1.0);
+/// A smooth, non-trivial nodal load (3 per node).
+std::vector<double> smooth_load(const mesh::SurfaceMesh& m)
+{
   const std::size_t n = m.num_nodes();
-  std::vector<double> q(3 * n), v(3 * n), vr(3 * n);
+  std::vector<double> q(3 * n);
   for (std::size_t i = 0; i < n; ++i)
   {
     q[3 * i] = std::sin(3 * m.x[3 * i + 1]);
     q[3 * i + 1] = m.x[3 * i] * m.x[3 * i + 2];
     q[3 * i + 2] = 1 + m.x[3 * i];
   }
+  return q;
+}
+} // namespace
+
+TEST(Stokeslet, ProductionKernelMatchesReferenceLoop)
+{
+  auto m = mesh::icosphere(2, 1.0);
+  const std::size_t n = m.num_nodes();
+  std::vector<double> q = smooth_load(m), v(3 * n), vr(3 * n);
   // With the reference's far rule the production kernel computes the same sum.
   fluid::StokesletOptions same;
   same.far_rule = fluid::FarRule::dunavant7;
@@ -115,13 +126,7 @@ namespace
 double split_error(const mesh::SurfaceMesh& m, const fluid::StokesletOptions& o)
 {
   const std::size_t n = m.num_nodes();
-  std::vector<double> q(3 * n), v(3 * n), vr(3 * n);
-  for (std::size_t i = 0; i < n; ++i)
-  {
-    q[3 * i] = std::sin(3 * m.x[3 * i + 1]);
-    q[3 * i + 1] = m.x[3 * i] * m.x[3 * i + 2];
-    q[3 * i + 2] = 1 + m.x[3 * i];
-  }
+  std::vector<double> q = smooth_load(m), v(3 * n), vr(3 * n);
   fluid::stokeslet_velocity(m.x, m.triangles, q, 1.0, v, o);
   fluid::stokeslet_velocity_reference(m.x, m.triangles, q, 1.0, vr);
   double err = 0, scale = 0;
