@@ -1,8 +1,12 @@
 // Shell wall of the capsule (forms/shell/mitc3_capsule.py): rigid motions give no load,
-// and the thin limit is the Hooke membrane (the paper's alpha -> 0, Sec. II.A).
+// the thin limit is the Hooke membrane (the paper's alpha -> 0, Sec. II.A), and the
+// condensation of the tying fields solves the saddle-point system exactly.
 #include "mesh/sphere_mesh.h"
 #include "wall/membrane_wall.h"
 #include "wall/shell_wall.h"
+#include "wall/tying_condensation.h"
+
+#include <petscksp.h>
 
 #include <cmath>
 #include <gtest/gtest.h>
@@ -81,4 +85,102 @@ TEST(ShellWall, ThinLimitIsTheHookeMembrane)
     EXPECT_LT(diff, prev);
     prev = diff;
   }
+}
+
+namespace
+{
+/// The saddle-point matrix [[K, 0, C^T], [0, A, D], [C, D, 0]] with n rotations and m
+/// edges, ordered (t, g, p) interleaved to exercise the index sets: K and A SPD
+/// (diagonally dominant), D diagonal, C sparse. @p tg couples t and g (not allowed).
+Mat tying_matrix(int n, int m, std::vector<PetscInt>& t, std::vector<PetscInt>& g,
+                 std::vector<PetscInt>& p, double tg = 0)
+{
+  const int N = n + 2 * m;
+  t.clear(), g.clear(), p.clear();
+  // Unknown order: g0 t0 p0 g1 t1 p1 ... then the remaining t.
+  for (int k = 0, idx = 0; k < std::max(n, m); ++k)
+  {
+    if (k < m)
+      g.push_back(idx++);
+    if (k < n)
+      t.push_back(idx++);
+    if (k < m)
+      p.push_back(idx++);
+  }
+  Mat J;
+  MatCreateSeqAIJ(PETSC_COMM_SELF, N, N, 16, nullptr, &J);
+  auto add = [&](PetscInt i, PetscInt j, double v)
+  {
+    MatSetValue(J, i, j, v, ADD_VALUES);
+    if (i != j)
+      MatSetValue(J, j, i, v, ADD_VALUES);
+  };
+  for (int a = 0; a < n; ++a)
+  {
+    add(t[a], t[a], 4.0 + 0.1 * a);
+    if (a + 1 < n)
+      add(t[a], t[a + 1], -1.0);
+  }
+  for (int e = 0; e < m; ++e)
+  {
+    add(g[e], g[e], 3.0 + 0.05 * e);
+    if (e + 1 < m)
+      add(g[e], g[e + 1], 0.7);
+    add(p[e], g[e], 0.5 + 0.01 * e); // D
+    add(p[e], t[e % n], 1.0);        // C
+    add(p[e], t[(3 * e + 1) % n], -0.4);
+  }
+  if (tg != 0)
+    add(t[0], g[0], tg);
+  MatAssemblyBegin(J, MAT_FINAL_ASSEMBLY);
+  MatAssemblyEnd(J, MAT_FINAL_ASSEMBLY);
+  return J;
+}
+} // namespace
+
+TEST(TyingCondensation, SolvesTheSaddlePointSystemLikeADirectLU)
+{
+  std::vector<PetscInt> t, g, p;
+  Mat J = tying_matrix(12, 20, t, g, p);
+  Vec r, d, dref;
+  MatCreateVecs(J, &d, &r);
+  VecDuplicate(d, &dref);
+  PetscScalar* ra;
+  VecGetArray(r, &ra);
+  for (int k = 0; k < 52; ++k)
+    ra[k] = std::sin(1.0 + k);
+  VecRestoreArray(r, &ra);
+
+  wall::TyingCondensation tc(t, g, p);
+  tc.factor(J);
+  tc.solve(r, d);
+  EXPECT_EQ(tc.rotation_unknowns(), 12);
+
+  // Independent: MUMPS LU of the whole (indefinite) matrix.
+  KSP ksp;
+  PC pc;
+  KSPCreate(PETSC_COMM_SELF, &ksp);
+  KSPSetOperators(ksp, J, J);
+  KSPSetType(ksp, KSPPREONLY);
+  KSPGetPC(ksp, &pc);
+  PCSetType(pc, PCLU);
+  PCFactorSetMatSolverType(pc, MATSOLVERMUMPS);
+  KSPSolve(ksp, r, dref);
+  VecAXPY(dref, -1.0, d);
+  double diff = 0, scale = 0;
+  VecNorm(dref, NORM_INFINITY, &diff);
+  VecNorm(d, NORM_INFINITY, &scale);
+  EXPECT_LT(diff, 1e-12 * scale);
+  KSPDestroy(&ksp);
+  VecDestroy(&r), VecDestroy(&d), VecDestroy(&dref);
+  MatDestroy(&J);
+}
+
+TEST(TyingCondensation, RefusesAMatrixWithoutTheTyingStructure)
+{
+  std::vector<PetscInt> t, g, p;
+  Mat J = tying_matrix(12, 20, t, g, p, 0.3); // rotation-strain coupling
+  wall::TyingCondensation tc(t, g, p);
+  EXPECT_THROW(tc.factor(J), std::runtime_error);
+  MatDestroy(&J);
 }
