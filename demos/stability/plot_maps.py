@@ -58,6 +58,8 @@ def main():
                              dt_stable=dtc, dt_unstable=min(bad), C_fit_form=round(c, 4)))
             cmin = c if cmin is None else min(cmin, c)
         cas = sorted({r["Ca_s"] for r in mr})
+        if len(cas) == 1:
+            cas = [cas[0] / 2, cas[0] * 2]
         xs = [cas[0] * (cas[-1] / cas[0]) ** (k / 50) for k in range(51)]
         ax.plot(xs, [0.36 * x / (1 + x) for x in xs], "k-", lw=1, label="0.36 Ca/(1+Ca) (driver)")
         ax.plot(xs, [0.18 * x / (1 + x) for x in xs], "k:", lw=1, label="default dt (x 0.5)")
