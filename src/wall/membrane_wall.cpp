@@ -131,7 +131,10 @@ std::map<std::string, double> MembraneWall::diagnostics() const
   int lo = local, hi = local;
   MPI_Allreduce(&local, &lo, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
   MPI_Allreduce(&local, &hi, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
-  return {{"wall_cells_per_rank_min", double(lo)}, {"wall_cells_per_rank_max", double(hi)}};
+  return {{"wall_cells_per_rank_min", double(lo)},
+          {"wall_cells_per_rank_max", double(hi)},
+          {"membrane_seconds_assembly", _impl->load_solver->seconds_assembly()},
+          {"membrane_seconds_mass_solve", _impl->load_solver->seconds_solve()}};
 }
 
 } // namespace capsule::wall

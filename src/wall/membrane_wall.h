@@ -32,7 +32,8 @@ public:
 
   /// Iterations of the last mass-matrix solve.
   int last_solve_iterations() const;
-  /// Cells of the distributed DOLFINx mesh on the least and most loaded rank.
+  /// Cells of the distributed DOLFINx mesh on the least and most loaded rank, and the
+  /// seconds spent in assembly (R_s, M) and in the mass-matrix solve.
   std::map<std::string, double> diagnostics() const override;
 
 private:

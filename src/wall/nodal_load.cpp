@@ -3,6 +3,7 @@
 #include <dolfinx/fem/assembler.h>
 #include <dolfinx/fem/petsc.h>
 
+#include <chrono>
 #include <stdexcept>
 #include <xtensor/xtensor.hpp>
 
@@ -38,6 +39,8 @@ NodalLoadSolver::~NodalLoadSolver()
 
 int NodalLoadSolver::solve()
 {
+  using clk = std::chrono::steady_clock;
+  const auto t0 = clk::now();
   auto ba = _b.mutable_array();
   std::fill(ba.begin(), ba.end(), 0.0);
   dolfinx::fem::assemble_vector<double>(ba, *_R);
@@ -48,8 +51,11 @@ int NodalLoadSolver::solve()
                                 {});
   MatAssemblyBegin(A, MAT_FINAL_ASSEMBLY);
   MatAssemblyEnd(A, MAT_FINAL_ASSEMBLY);
+  const auto t1 = clk::now();
   KSPSetOperators(_ksp, A, A);
   KSPSolve(_ksp, _b_p, _q_p);
+  _t_assembly += std::chrono::duration<double>(t1 - t0).count();
+  _t_solve += std::chrono::duration<double>(clk::now() - t1).count();
   KSPConvergedReason reason;
   KSPGetConvergedReason(_ksp, &reason);
   if (reason < 0)

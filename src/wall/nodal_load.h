@@ -33,7 +33,12 @@ public:
   /// Returns the CG iterations.
   int solve();
 
+  /// Seconds spent so far assembling (R_s and M) and in the CG solve.
+  double seconds_assembly() const { return _t_assembly; }
+  double seconds_solve() const { return _t_solve; }
+
 private:
+  double _t_assembly = 0, _t_solve = 0;
   std::shared_ptr<const dolfinx::fem::Form<double>> _R, _M;
   std::shared_ptr<dolfinx::fem::Function<double>> _q;
   dolfinx::la::Vector<double> _b;
