@@ -136,6 +136,20 @@ int run_shear(const io::Scene& sc, const std::string& out_dir, std::ostream& log
   if (history)
     history->write(0.0, shape);
 
+  // Sections of the shape by the shear plane (z = z_c) and the yz plane (x = x_c).
+  auto write_profiles = [&](const std::filesystem::path& dir, const std::string& suffix)
+  {
+    for (auto [axis, name, cols] : {std::tuple{2, "profile_xy", "x0,y0,x1,y1"},
+                                    std::tuple{0, "profile_yz", "y0,z0,y1,z1"}})
+    {
+      std::ofstream f(dir / (std::string(name) + suffix + ".csv"));
+      f << cols << "\n";
+      f.precision(10);
+      for (const auto& sg : geometry::plane_section(x, m.triangles, axis, shape.centroid[axis]))
+        f << sg[0] << ',' << sg[1] << ',' << sg[2] << ',' << sg[3] << '\n';
+    }
+  };
+
   double last_frame_t = -1;
   auto write_frame = [&](double t)
   {
@@ -164,6 +178,10 @@ int run_shear(const io::Scene& sc, const std::string& out_dir, std::ostream& log
     fields->cell_field("tension1_over_Gs", t1, 1);
     fields->cell_field("tension2_over_Gs", t2, 1);
     fields->end_frame();
+    // The profiles of every frame (wrinkle analysis over time, Sec. IV D).
+    const auto pdir = std::filesystem::path(out_dir) / "profiles";
+    std::filesystem::create_directories(pdir);
+    write_profiles(pdir, fmt::format("_t{:.4f}", t));
   };
 
   double t = 0, t_wall = 0, t_fluid = 0, next_frame = 0;
@@ -270,18 +288,9 @@ int run_shear(const io::Scene& sc, const std::string& out_dir, std::ostream& log
     }
   }
 
-  // Profiles of the final shape in the shear plane (z = z_c) and the yz plane (x = x_c).
-  for (auto [axis, name, cols] : {std::tuple{2, "profile_xy.csv", "x0,y0,x1,y1"},
-                                  std::tuple{0, "profile_yz.csv", "y0,z0,y1,z1"}})
-  {
-    if (!root)
-      break;
-    std::ofstream f(std::filesystem::path(out_dir) / name);
-    f << cols << "\n";
-    f.precision(10);
-    for (const auto& sg : geometry::plane_section(x, m.triangles, axis, shape.centroid[axis]))
-      f << sg[0] << ',' << sg[1] << ',' << sg[2] << ',' << sg[3] << '\n';
-  }
+  // Profiles of the final shape.
+  if (root)
+    write_profiles(out_dir, "");
 
   const double wall_seconds = seconds_since(t_start);
   nlohmann::json j;
