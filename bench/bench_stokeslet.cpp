@@ -141,20 +141,15 @@ void BM_fma_peak(benchmark::State& state)
 } // namespace
 
 BENCHMARK(BM_fma_peak)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_production)
-    ->Arg(1280)
-    ->Arg(5120)
-    ->Arg(8192)
-    ->Arg(20480)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
-BENCHMARK(BM_production_dunavant7)
-    ->Arg(1280)
-    ->Arg(5120)
-    ->Arg(8192)
-    ->Arg(20480)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
+/// The issue's meshes, N_E = 1280, 5120, 8192, 20480, timed in wall-clock ms.
+void issue_meshes(benchmark::internal::Benchmark* b)
+{
+  for (int ne : {1280, 5120, 8192, 20480})
+    b->Arg(ne);
+  b->Unit(benchmark::kMillisecond)->UseRealTime();
+}
+BENCHMARK(BM_production)->Apply(issue_meshes);
+BENCHMARK(BM_production_dunavant7)->Apply(issue_meshes);
 // The reference is single-threaded; 20480 would take ~15 s an evaluation.
 BENCHMARK(BM_reference)->Arg(1280)->Arg(5120)->Arg(8192)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();
