@@ -66,7 +66,7 @@ endforeach()
 set_source_files_properties(${GENERATED_FORMS_C} PROPERTIES COMPILE_OPTIONS "-Wno-unused-variable")
 
 # ---------------------------------------------------------------------------
-# Core: mesh, fluid, geometry, scene, output. No DOLFINx types here.
+# Core: mesh, fluid, geometry, flows, time integrators, scene, output. No DOLFINx types here.
 add_library(capsule_core STATIC
   src/mesh/surface_mesh.cpp
   src/mesh/sphere_mesh.cpp
@@ -76,15 +76,32 @@ add_library(capsule_core STATIC
   src/fluid/quadrature.cpp
   src/geometry/inertia_ellipsoid.cpp
   src/geometry/plane_section.cpp
+  src/geometry/node_normals.cpp
+  src/flow/simple_shear.cpp
+  src/flow/planar_extension.cpp
+  src/flow/linear_flow.cpp
+  src/flow/flow_factory.cpp
+  src/time/explicit_euler.cpp
+  src/time/heun.cpp
+  src/time/rkc.cpp
+  src/time/time_step.cpp
   src/io/scene.cpp
   src/io/toml_reader.cpp
   src/io/output.cpp
   src/io/xdmf_writer.cpp
-  src/io/progress.cpp)
+  src/io/progress.cpp
+  src/io/output_monitor.cpp)
 target_include_directories(capsule_core PUBLIC ${CMAKE_SOURCE_DIR}/src ${GMSH_INCLUDE_DIR} ${HDF5_INCLUDE_DIRS})
 target_link_libraries(capsule_core PUBLIC OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus
   nlohmann_json::nlohmann_json fmt::fmt Eigen3::Eigen ${GMSH_LIBRARY} ${HDF5_C_LIBRARIES} MPI::MPI_C)
 target_compile_options(capsule_core PRIVATE -Wall -Wextra -O3 -march=native)
+# The driver-side arithmetic (time stepping, undisturbed flow, output) without FMA
+# contraction, as it was compiled inside the driver: results stay bit-for-bit.
+set_source_files_properties(
+  src/time/explicit_euler.cpp src/time/heun.cpp src/time/rkc.cpp
+  src/flow/simple_shear.cpp src/flow/planar_extension.cpp src/flow/linear_flow.cpp
+  src/io/output_monitor.cpp src/geometry/node_normals.cpp
+  PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 
 # Wall models: DOLFINx assembly of the UFL laws.
 add_library(capsule_wall STATIC
@@ -96,12 +113,13 @@ add_library(capsule_wall STATIC
   src/wall/shell_wall.cpp
   src/wall/tying_condensation.cpp
   src/wall/nodal_load.cpp
+  src/wall/wall_factory.cpp
   ${FORMS_OUT}/membrane_law_registry.cpp
   ${GENERATED_FORMS_C})
 target_include_directories(capsule_wall PUBLIC ${CMAKE_SOURCE_DIR}/src ${FORMS_OUT})
 target_link_libraries(capsule_wall PUBLIC capsule_core dolfinx)
 
-add_library(capsule_driver STATIC src/driver/shear_run.cpp src/driver/static_run.cpp)
+add_library(capsule_driver STATIC src/driver/capsule_run.cpp src/driver/static_run.cpp)
 target_link_libraries(capsule_driver PUBLIC capsule_wall)
 
 add_executable(capsule src/main.cpp)

@@ -1,5 +1,5 @@
 // capsule: elastic capsules in Stokes shear flow (Dupont et al., Phys. Fluids 2015).
-#include "driver/shear_run.h"
+#include "driver/capsule_run.h"
 #include "driver/static_run.h"
 #include "io/scene.h"
 #include "mesh/mesh_source.h"
@@ -65,8 +65,8 @@ int mesh_info(const std::string& spec, double radius)
 int main(int argc, char** argv)
 {
   loguru::g_stderr_verbosity = loguru::Verbosity_WARNING;
-  CLI::App app{"capsule: an elastic capsule (drop in a thin elastic wall) in simple shear "
-               "Stokes flow,\nboundary integral fluid (Eq. 14) + DOLFINx wall "
+  CLI::App app{"capsule: an elastic capsule (drop in a thin elastic wall) in a linear "
+               "Stokes flow (simple shear,\nplanar extension, u = L x), boundary integral fluid (Eq. 14) + DOLFINx wall "
                "(Dupont et al., Phys. Fluids 27, 2015)."};
   app.require_subcommand(1);
 
@@ -118,7 +118,7 @@ int main(int argc, char** argv)
     }
     capsule::io::Scene scene = capsule::io::load_scene(scene_path, sets);
     PetscSession petsc;
-    return capsule::driver::run_shear(scene, out_dir.empty() ? scene.out_dir : out_dir,
+    return capsule::driver::run_capsule(scene, out_dir.empty() ? scene.out_dir : out_dir,
                                       std::cout, !quiet);
   }
   catch (const std::exception& e)

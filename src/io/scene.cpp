@@ -52,6 +52,42 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
       r.used.insert(key);
     }
   }
+  r.string("flow.type", s.flow_type);
+  if (s.flow_type != "shear" && s.flow_type != "planar_extension" && s.flow_type != "linear")
+    r.fail("flow.type", "= \"" + s.flow_type
+                            + "\": expected \"shear\", \"planar_extension\" or \"linear\"");
+  if (const toml::node* n = r.find("flow.gradient"))
+  {
+    if (s.flow_type != "linear")
+      r.fail("flow.gradient", "is only used with flow.type = \"linear\"");
+    const toml::array* rows = n->as_array();
+    const char* shape = "must be a 3x3 array of numbers, e.g. [[0, 1, 0], [0, 0, 0], [0, 0, 0]]";
+    if (!rows || rows->size() != 3)
+      r.fail("flow.gradient", shape);
+    double m = 0;
+    for (std::size_t i = 0; i < 3; ++i)
+    {
+      const toml::array* row = (*rows)[i].as_array();
+      if (!row || row->size() != 3)
+        r.fail("flow.gradient", shape);
+      for (std::size_t j = 0; j < 3; ++j)
+      {
+        auto v = (*row)[j].value<double>();
+        if (!v || !std::isfinite(*v))
+          r.fail("flow.gradient", shape);
+        s.gradient[3 * i + j] = *v;
+        m = std::max(m, std::abs(*v));
+      }
+    }
+    const double tr = s.gradient[0] + s.gradient[4] + s.gradient[8];
+    if (m == 0)
+      r.fail("flow.gradient", "is zero: no flow");
+    if (std::abs(tr) > 1e-12 * m)
+      r.fail("flow.gradient", "has trace " + std::to_string(tr)
+                                  + ": an incompressible flow needs a traceless gradient");
+  }
+  else if (s.flow_type == "linear")
+    r.fail("flow.type", "= \"linear\" needs 'flow.gradient' (3x3, traceless)");
   r.number("flow.Ca_s", s.Ca_s, 0, inf, true);
   if (root.at_path("flow.Ca_v").node())
   {
@@ -62,7 +98,6 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
       r.fail("flow.Ca_v", "and 'flow.Ca_s' are both given; give one (Ca_s = Ca_v / alpha, Eq. 17)");
     if (!s.thickness)
       r.fail("flow.Ca_v", "needs 'capsule.thickness' (alpha) to define Ca_s = Ca_v / alpha");
-    s.Ca_s = cv / *s.thickness;
   }
   if (s.wall == "shell")
   {
@@ -82,9 +117,17 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     s.dt = dt;
   }
   r.string("time.scheme", s.scheme);
-  if (s.scheme != "euler" && s.scheme != "heun")
+  if (s.scheme != "euler" && s.scheme != "heun" && s.scheme != "rkc")
     r.fail("time.scheme",
-           "= \"" + s.scheme + "\" is not a known scheme (available: euler, heun)");
+           "= \"" + s.scheme + "\" is not a known scheme (available: euler, heun, rkc)");
+  if (root.at_path("time.tolerance").node() && s.scheme != "rkc")
+    r.fail("time.tolerance", "is used by time.scheme = \"rkc\" only (euler and heun take "
+                             "a fixed time.dt)");
+  if (root.at_path("time.tolerance").node() && s.dt)
+    r.fail("time.tolerance", "and 'time.dt' are both given: a fixed dt has no error control");
+  r.number("time.tolerance", s.tolerance, 0, inf, true);
+  r.integer("time.spectral_refresh", s.spectral_refresh, 1, 1000000);
+  r.integer("time.max_stages", s.max_stages, 2, 1000);
   r.number("fluid.near_factor", s.near_factor, 0.5, 100, false);
   r.integer("fluid.singular_points", s.singular_points, 1, 64);
   r.string("fluid.far_rule", s.far_rule);
@@ -121,14 +164,30 @@ std::string scene_keys_help()
   capsule.thickness       alpha = wall thickness / ell (needed by shell, Ca_v)
   capsule.law             membrane law, see 'capsule laws'                 [hooke]
   capsule.law_parameters  table of the law's constants, e.g. { C = 1.0 }
-  flow.Ca_s               surface capillary number mu gamma_dot ell / G_s   [0.6]
-  flow.Ca_v               bulk capillary number mu gamma_dot / G (Eq. 16), instead
+  flow.type               shear: u = gamma_dot (y, 0, 0), rate gamma_dot (Eq. 1) |
+                          planar_extension: u = eps_dot (x, -y, 0), rate eps_dot |
+                          linear: u = L x, L = flow.gradient in units of the
+                          rate (rate 1)                                   [shear]
+  flow.gradient           3x3 traceless L for flow.type = "linear", row major,
+                          e.g. [[0, 1, 0], [0, 0, 0], [0, 0, 0]] (= shear)
+  flow.Ca_s               surface capillary number mu rate ell / G_s (Eq. 17)
+                          with the rate of flow.type; times are in 1/rate  [0.6]
+  flow.Ca_v               bulk capillary number mu rate / G (Eq. 16), instead
                           of Ca_s: Ca_s = Ca_v / alpha (Eq. 17)
   time.t_end              end time, in 1/gamma_dot                          [4]
-  time.dt                 time step; unset: half the measured Eq. 19 bound,
-                          dt = 0.5 * 0.36 dx Ca_s / (ell (1 + Ca_s))
+  time.dt                 time step; unset: euler/heun take half the measured
+                          Eq. 19 bound, 0.5 * 0.36 dx Ca_s / (ell (1 + Ca_s)),
+                          or less if the wall's estimated spectral radius rho
+                          asks for it (stiff laws); rkc chooses dt by error
+                          control. Given: fixed (rkc: stages from rho)
   time.scheme             euler (explicit Euler, Eq. 15) | heun (2nd order,
-                          two wall+fluid evaluations per step)               [euler]
+                          two evaluations per step) | rkc (2nd-order Runge-
+                          Kutta-Chebyshev: s stages, stable for dt rho <=
+                          0.65 s^2, s chosen from rho, dt from the error)  [euler]
+  time.tolerance          rkc: allowed local error in any node position per
+                          unit time (in ell; ~ global error at t = 1)     [1e-4]
+  time.spectral_refresh   rkc: steps between spectral radius estimates      [25]
+  time.max_stages         rkc: largest stage count                         [200]
   fluid.near_factor       accurate quadrature within this many element
                           diameters of the target                          [2]
   fluid.singular_points   Gauss points on elements touching the target      [8]

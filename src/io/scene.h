@@ -1,6 +1,7 @@
 // Scene files (TOML) for `capsule run`: every key, its default and its valid range.
 #pragma once
 
+#include <array>
 #include <map>
 #include <optional>
 #include <set>
@@ -18,9 +19,10 @@ public:
   using std::runtime_error::runtime_error;
 };
 
-/// A capsule in simple shear flow v = (gamma_dot y, 0, 0) (Eq. 1). Units: the capsule
-/// radius ell, the shear rate gamma_dot and the viscosity mu are 1, so times are in
-/// 1/gamma_dot and G_s = 1/Ca_s.
+/// A capsule in a linear Stokes flow (simple shear v = (gamma_dot y, 0, 0), Eq. 1, by
+/// default). Units: the capsule radius ell, the flow's reference rate (gamma_dot for
+/// the shear) and the viscosity mu are 1, so times are in 1/rate and G_s = 1/Ca_s. The
+/// scene holds what the user wrote; wall::wall_parameters derives Ca_s and G_s.
 struct Scene
 {
   std::string file;     ///< scene path ("" for built-in defaults)
@@ -35,14 +37,19 @@ struct Scene
   std::map<std::string, double> law_parameters; ///< capsule.law_parameters.*
 
   // [flow]
-  double Ca_s = 0.6; ///< flow.Ca_s = mu gamma_dot ell / G_s (Eq. 17)
-  /// flow.Ca_v = mu gamma_dot / G (Eq. 16), given instead of Ca_s: Ca_s = Ca_v / alpha.
+  std::string flow_type = "shear"; ///< flow.type: shear | planar_extension | linear
+  std::array<double, 9> gradient{}; ///< flow.gradient (row major; flow.type = "linear")
+  double Ca_s = 0.6; ///< flow.Ca_s = mu rate ell / G_s (Eq. 17); unused if Ca_v is given
+  /// flow.Ca_v = mu rate / G (Eq. 16), given instead of Ca_s: Ca_s = Ca_v / alpha.
   std::optional<double> Ca_v;
 
   // [time]
   double t_end = 4.0;          ///< time.t_end in 1/gamma_dot
   std::optional<double> dt;    ///< time.dt; unset: Eq. 19 (see default_time_step)
-  std::string scheme = "euler"; ///< time.scheme: euler (Eq. 15) | heun (2nd order)
+  std::string scheme = "euler"; ///< time.scheme: euler (Eq. 15) | heun | rkc
+  double tolerance = 1e-4;      ///< time.tolerance: rkc position error per unit time
+  int spectral_refresh = 25;    ///< time.spectral_refresh: rkc steps between rho estimates
+  int max_stages = 200;         ///< time.max_stages: rkc
 
   // [fluid]
   double near_factor = 2.0; ///< fluid.near_factor (see StokesletOptions)

@@ -122,6 +122,8 @@ std::vector<double> MembraneWall::principal_tensions()
 }
 
 std::string MembraneWall::name() const { return "membrane/" + _impl->law; }
+std::string MembraneWall::law() const { return _impl->law; }
+
 
 int MembraneWall::last_solve_iterations() const { return _impl->iterations; }
 

@@ -29,6 +29,7 @@ public:
   void load(std::span<const double> x, std::span<double> q) override;
   std::vector<double> principal_tensions() override;
   std::string name() const override;
+  std::string law() const override;
 
   /// Iterations of the last mass-matrix solve.
   int last_solve_iterations() const;

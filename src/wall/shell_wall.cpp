@@ -25,7 +25,7 @@ namespace capsule::wall
 struct ShellWall::Impl
 {
   std::size_t nn = 0;
-  double G = 0, h = 0, G_s = 0;
+  double G = 0, h = 0, G_s = 0, nu = 0.5, ell = 1;
   std::vector<double> X;                   // reference positions
   std::shared_ptr<dolfinx::mesh::Mesh> dmesh;
   std::shared_ptr<fem::FunctionSpace> W, Vu;
@@ -82,7 +82,7 @@ struct ShellWall::Impl
 };
 
 ShellWall::ShellWall(const mesh::SurfaceMesh& reference, double G, double thickness,
-                     double nu, double shear_factor)
+                     double nu, double shear_factor, double length_unit)
     : _impl(std::make_unique<Impl>())
 {
   int size = 1;
@@ -96,6 +96,8 @@ ShellWall::ShellWall(const mesh::SurfaceMesh& reference, double G, double thickn
   s.G = G;
   s.h = thickness;
   s.G_s = G * thickness;
+  s.nu = nu;
+  s.ell = length_unit;
   s.X = reference.x;
   s.dmesh = create_dolfinx_surface(reference);
   s.W = std::make_shared<fem::FunctionSpace>(
@@ -299,11 +301,6 @@ void ShellWall::load(std::span<const double> x, std::span<double> q)
   s.t_load += since(t_load0);
 }
 
-void ShellWall::accept()
-{
-  // The state (directors, tying fields) lives in w and is warm-started as it is.
-}
-
 std::vector<double> ShellWall::principal_tensions()
 {
   return cell_pairs_by_triangle(*_impl->tensions, _impl->cell_to_tri,
@@ -315,7 +312,13 @@ std::string ShellWall::name() const { return "shell/mitc3"; }
 std::map<std::string, double> ShellWall::diagnostics() const
 {
   const Impl& s = *_impl;
-  return {{"newton_iterations_mean",
+  // M_b = E h^3 / (12 (1 - nu^2)) = G h^3 / (6 (1 - nu)) (Eq. 13), K_b = M_b / (G_s ell^2)
+  // (Eq. 18): alpha^2 / 3 for nu = 1/2.
+  const double alpha = s.h / s.ell;
+  return {{"thickness", alpha},
+          {"K_b", alpha * alpha / (6 * (1 - s.nu))},
+          {"nu", s.nu},
+          {"newton_iterations_mean",
            s.solves ? double(s.total_iterations) / double(s.solves) : 0.0},
           {"newton_iterations_max", double(s.max_iterations)},
           {"wall_solves", double(s.solves)},

@@ -16,16 +16,16 @@ namespace capsule::wall
 class ShellWall : public WallModel
 {
 public:
+  /// @p length_unit ell, for the reported alpha = h / ell and K_b = M_b / (G_s ell^2).
   ShellWall(const mesh::SurfaceMesh& reference, double G, double thickness, double nu = 0.5,
-            double shear_factor = 5.0 / 6.0);
+            double shear_factor = 5.0 / 6.0, double length_unit = 1.0);
   ~ShellWall() override;
 
   void load(std::span<const double> x, std::span<double> q) override;
   std::vector<double> principal_tensions() override;
   std::string name() const override;
+  std::string law() const override { return "hooke (3D, nu = 1/2)"; }
   std::map<std::string, double> diagnostics() const override;
-  /// Nothing to commit: the directors are warm-started as they are.
-  void accept() override;
 
   /// Newton iterations of the last load().
   int last_newton_iterations() const;

@@ -27,11 +27,16 @@ public:
   /// Short description, e.g. "membrane/hooke".
   virtual std::string name() const = 0;
 
+  /// The constitutive law, e.g. "hooke" or "hooke (3D, nu = 1/2)".
+  virtual std::string law() const = 0;
+
   /// Called by the driver when the time step that used the last load() is accepted:
   /// a wall with internal state (the shell's directors) commits it here.
   virtual void accept() {}
 
-  /// Solver statistics accumulated over all load() calls (e.g. Newton iterations).
+  /// The wall's own parameters (a shell: "thickness" alpha = h / ell, "K_b" of Eq. 18,
+  /// "nu") and solver statistics accumulated over all load() calls (e.g. Newton
+  /// iterations). A membrane reports no thickness and no K_b.
   virtual std::map<std::string, double> diagnostics() const { return {}; }
 };
 

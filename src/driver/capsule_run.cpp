@@ -1,0 +1,409 @@
+#include "driver/capsule_run.h"
+
+#include "flow/flow_factory.h"
+#include "fluid/stokeslet.h"
+#include "geometry/inertia_ellipsoid.h"
+#include "io/output.h"
+#include "io/output_monitor.h"
+#include "io/progress.h"
+#include "mesh/mesh_source.h"
+#include "time/explicit_euler.h"
+#include "time/heun.h"
+#include "time/rkc.h"
+#include "time/time_step.h"
+#include "wall/wall_factory.h"
+
+#include <chrono>
+#include <cmath>
+#include <fmt/format.h>
+#include <mpi.h>
+#include <nlohmann/json.hpp>
+#include <omp.h>
+#include <ostream>
+#include <sstream>
+
+namespace capsule::driver
+{
+namespace
+{
+using clock = std::chrono::steady_clock;
+double seconds_since(clock::time_point t0)
+{
+  return std::chrono::duration<double>(clock::now() - t0).count();
+}
+
+/// Node velocities of Eq. 15: wall load (Eq. 22-24a), Stokeslet integral (Eq. 14) and the
+/// undisturbed flow. Keeps the load of the last evaluation and what run-away detection
+/// needs; throws time::EvaluationFailure when the wall solve fails or a value is not
+/// finite.
+struct CapsuleVelocity
+{
+  const mesh::SurfaceMesh& m;
+  wall::WallModel& wall;
+  const flow::BackgroundFlow& flow;
+  const fluid::StokesletOptions& fopt;
+  int nranks = 1;
+  double mu = 1;
+  std::vector<double> q;          // load of the last evaluation
+  double vmax = 0, umax = 0;      // largest node / undisturbed speed since reset()
+  double t_wall = 0, t_fluid = 0; // seconds
+  long evaluations = 0;
+
+  void reset() { vmax = umax = 0; }
+
+  void operator()(std::span<const double> pos, std::span<double> vel)
+  {
+    q.resize(pos.size());
+    auto t0 = clock::now();
+    try
+    {
+      wall.load(pos, q);
+    }
+    catch (const std::runtime_error& e)
+    {
+      // A wall solve that fails on a shape the flow has torn apart is the symptom of
+      // an unstable step; reported as such (exit 3), with the last good output.
+      throw time::EvaluationFailure(std::string("the wall solve failed (") + e.what() + ")");
+    }
+    t_wall += seconds_since(t0);
+    t0 = clock::now();
+    fluid::stokeslet_velocity(pos, m.triangles, q, mu, vel, fopt);
+    if (nranks > 1)
+      MPI_Allreduce(MPI_IN_PLACE, vel.data(), static_cast<int>(vel.size()), MPI_DOUBLE,
+                    MPI_SUM, MPI_COMM_WORLD);
+    t_fluid += seconds_since(t0);
+    flow.add_velocity(pos, vel);
+    ++evaluations;
+    bool finite = true;
+    for (std::size_t i = 0; i < pos.size() / 3; ++i)
+    {
+      double s2 = vel[3 * i] * vel[3 * i] + vel[3 * i + 1] * vel[3 * i + 1]
+                  + vel[3 * i + 2] * vel[3 * i + 2];
+      finite = finite && std::isfinite(s2);
+      vmax = std::max(vmax, std::sqrt(s2));
+    }
+    umax = std::max(umax, flow.max_speed(pos));
+    if (!finite)
+      throw time::EvaluationFailure("the velocity or positions are no longer finite");
+  }
+};
+
+/// The integrator of time.scheme.
+std::unique_ptr<time::Integrator> make_integrator(const io::Scene& sc)
+{
+  if (sc.scheme == "heun")
+    return std::make_unique<time::Heun>();
+  if (sc.scheme == "rkc")
+  {
+    time::RkcOptions o;
+    o.tolerance = sc.tolerance;
+    o.fixed_step = sc.dt;
+    o.spectral_refresh = sc.spectral_refresh;
+    o.max_stages = sc.max_stages;
+    o.length_scale = sc.radius;
+    return std::make_unique<time::Rkc>(o);
+  }
+  return std::make_unique<time::ExplicitEuler>();
+}
+
+std::string scheme_title(const std::string& s)
+{
+  return s == "heun" ? "Heun" : s == "rkc" ? "RKC" : "Explicit Euler";
+}
+} // namespace
+
+int run_capsule(const io::Scene& sc, const std::string& out_dir, std::ostream& log,
+                bool progress)
+{
+  const auto t_start = clock::now();
+  // --- Everything that can fail on input, before any output is written.
+  mesh::SurfaceMesh m = mesh::load_surface_mesh(sc.mesh, sc.radius, sc.base_dir);
+  const double ell = sc.radius, mu = 1.0;
+  const wall::WallParameters wp = wall::wall_parameters(sc);
+  const std::unique_ptr<flow::BackgroundFlow> flow = flow::make_flow(sc);
+  const double g = flow::shear_equivalent_factor(*flow);
+  std::unique_ptr<wall::WallModel> wall_model = wall::make_wall(sc, m);
+  wall::WallModel& wall = *wall_model;
+  const double dx = mesh::table1_mesh_size(m);
+  const double fields_dt = sc.fields_interval ? *sc.fields_interval : sc.t_end / 40;
+  fluid::StokesletOptions fopt;
+  fopt.near_factor = sc.near_factor;
+  fopt.singular_points = sc.singular_points;
+  fopt.far_rule = fluid::far_rule_from_string(sc.far_rule);
+  fopt.correction_factor = sc.correction_factor;
+
+  // MPI: every rank holds the whole surface and time loop; the wall is assembled on
+  // the distributed DOLFINx mesh, the Stokeslet targets are split into contiguous
+  // blocks and summed. Rank 0 alone writes.
+  int rank = 0, nranks = 1;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &nranks);
+  const bool root = rank == 0;
+  {
+    const std::size_t n = m.num_nodes();
+    fopt.target_begin = n * rank / nranks;
+    fopt.target_end = n * (rank + 1) / nranks;
+  }
+  std::ostringstream discard;
+  std::ostream& out = root ? log : discard;
+
+  const std::size_t nn = m.num_nodes();
+  CapsuleVelocity velocity{m, wall, *flow, fopt, nranks, mu, {}};
+  auto integrator = make_integrator(sc);
+  time::Rkc* rkc = dynamic_cast<time::Rkc*>(integrator.get());
+
+  // --- Time step. Euler and Heun: half the measured Eq. 19 bound (measured for the
+  // Hooke membrane), scaled down by the ratio of spectral radii rho_Hooke / rho_wall of
+  // the velocity Jacobian at t = 0 where this wall is stiffer (stiff laws such as Skalak
+  // with a large C, thick shells). Both radii are estimated on separate probe walls so
+  // that the run itself is unchanged. RKC: the error control chooses dt, the spectral
+  // radius the stages.
+  double dt = 0, rho0 = 0, rho_hooke = 0;
+  std::string dt_source = "scene";
+  const double dt19 = time::default_time_step(dx, ell, wp.Ca_s, g);
+  double dt_rho = INFINITY;
+  auto spectral_radius_at_rest = [&](const io::Scene& probe_scene)
+  {
+    auto probe_wall = wall::make_wall(probe_scene, m);
+    CapsuleVelocity probe{m, *probe_wall, *flow, fopt, nranks, mu, {}};
+    time::RkcOptions po;
+    po.length_scale = ell;
+    time::Rkc estimator(po);
+    std::vector<double> v(3 * nn);
+    probe(m.x, v);
+    return estimator.estimate_spectral_radius(m.x, v, std::ref(probe));
+  };
+  if (!sc.dt && !rkc)
+  {
+    dt = dt19;
+    dt_source = "Eq. 19 default";
+    if (!(sc.wall == "membrane" && sc.law == "hooke"))
+    {
+      io::Scene hooke = sc;
+      hooke.wall = "membrane", hooke.law = "hooke", hooke.law_parameters.clear();
+      hooke.Ca_s = wp.Ca_s, hooke.Ca_v.reset();
+      rho_hooke = spectral_radius_at_rest(hooke);
+      rho0 = spectral_radius_at_rest(sc);
+      // The power-iteration estimates scatter by ~1 %; within 10 % the wall counts as
+      // no stiffer than the Hooke membrane that Eq. 19 was measured on.
+      dt_rho = dt19 * 1.1 * rho_hooke / rho0;
+      if (dt_rho < dt)
+        dt = dt_rho, dt_source = "Eq. 19 default scaled by the spectral radius";
+    }
+  }
+  else if (sc.dt)
+    dt = *sc.dt;
+  const bool adaptive = integrator->adaptive();
+  const auto nsteps
+      = adaptive ? std::size_t(0) : static_cast<std::size_t>(std::ceil(sc.t_end / dt - 1e-9));
+
+  io::OutputMonitor monitor(out_dir, m, wp.G_s, sc.fields, fields_dt, root);
+  if (adaptive)
+    out << fmt::format("capsule: {} ({} triangles, {} nodes, dx/ell = {:.4f}), {}, {}, Ca_s = {}, "
+                       "rkc with time.tolerance = {:.3g} (adaptive dt) to t = {}\n",
+                       m.source, m.num_triangles(), m.num_nodes(), dx / ell, wall.name(),
+                       flow->name(), wp.Ca_s, sc.tolerance, sc.t_end);
+  else
+    out << fmt::format("capsule: {} ({} triangles, {} nodes, dx/ell = {:.4f}), {}, Ca_s = {}, "
+                       "dt = {:.4g}, {} steps to t = {}\n",
+                       m.source, m.num_triangles(), m.num_nodes(), dx / ell, wall.name(),
+                       wp.Ca_s, dt, nsteps, sc.t_end);
+  if (dt < dt19 && !sc.dt)
+    out << fmt::format("capsule: dt = {:.4g}: the Eq. 19 default {:.4g} scaled by the "
+                       "spectral radii at t = 0, Hooke membrane {:.4g} / this wall {:.4g}\n",
+                       dt, dt19, rho_hooke, rho0);
+
+  std::vector<double> x = m.x, xn(3 * nn), v0(3 * nn), vn(3 * nn);
+  const auto shape0 = geometry::inertia_ellipsoid(x, m.triangles);
+  auto shape = shape0;
+  monitor.history(0.0, shape);
+
+  double t = 0, h_next = adaptive ? std::min(sc.t_end, 1e-2) : dt;
+  std::string failure;
+  std::size_t step = 0;
+  bool have_v0 = false; // v0 = f(x) already (the last step's end velocity)
+  io::ProgressBar bar(1000, progress && root);
+  const auto t_loop0 = clock::now();
+  for (;;)
+  {
+    if (adaptive ? t >= sc.t_end * (1 - 1e-12) : step >= nsteps)
+      break;
+    velocity.reset();
+    time::StepResult res;
+    double h = 0;
+    try
+    {
+      if (!have_v0)
+        velocity(x, v0);
+      if (monitor.frame_due(t))
+        monitor.frame(t, x, velocity.q, wall.principal_tensions(), shape); // collective
+      if (adaptive)
+      {
+        // Land on t_end and on the field-frame times.
+        h = std::min(h_next, sc.t_end - t);
+        const double tf = monitor.next_frame_time() - t;
+        if (tf > 1e-12 * sc.t_end)
+          h = std::min(h, tf);
+      }
+      else
+        h = std::min(dt, sc.t_end - t);
+      res = integrator->step(h, x, v0, xn, vn, std::ref(velocity));
+    }
+    catch (const time::EvaluationFailure& e)
+    {
+      failure = e.what();
+      break;
+    }
+    auto sn = geometry::inertia_ellipsoid(xn, m.triangles);
+    const double dv = sn.volume / shape0.volume - 1, ar = sn.area / shape0.area;
+    if (!std::isfinite(sn.volume) || !std::isfinite(sn.area))
+      failure = "the velocity or positions are no longer finite";
+    else if (velocity.vmax > 20 * std::max(velocity.umax, flow->rate() * ell))
+      failure = fmt::format("a node moves at {:.3g} ell*rate, far above the flow speed",
+                            velocity.vmax);
+    else if (std::abs(dv) > sc.max_volume_change)
+      failure = fmt::format("the volume changed by {:.2f}% (stop.max_volume_change = {})",
+                            100 * dv, sc.max_volume_change);
+    else if (ar > sc.max_area_ratio || ar < 1.0 / sc.max_area_ratio)
+      failure = fmt::format("the area ratio reached {:.3f} (stop.max_area_ratio = {})", ar,
+                            sc.max_area_ratio);
+    if (!failure.empty())
+      break;
+    wall.accept();
+    x.swap(xn);
+    t += res.h;
+    shape = sn;
+    ++step;
+    have_v0 = res.end_velocity;
+    if (have_v0)
+      v0.swap(vn);
+    if (adaptive)
+    {
+      // A step shortened to land on a frame or t_end keeps the controller's proposal.
+      const bool clipped = h < h_next, reduced = res.h < h;
+      h_next = clipped && !reduced ? std::max(res.h_next, h_next) : res.h_next;
+    }
+    monitor.history(t, shape);
+    bar.update(static_cast<std::size_t>(1000 * std::min(1.0, t / sc.t_end)),
+               fmt::format("t={:.3f} D12={:.4f}", t, shape.D12));
+  }
+  bar.finish();
+  const double t_loop = seconds_since(t_loop0);
+  // Final frame: the state at t_end, or the last good state of a run that blew up.
+  if (sc.fields && monitor.last_frame_time() != t)
+  {
+    try
+    {
+      if (!have_v0)
+        wall.load(x, velocity.q);
+      monitor.frame(t, x, velocity.q, wall.principal_tensions(), shape);
+    }
+    catch (const std::runtime_error& e)
+    {
+      // The wall state did not survive the failed step: keep the frames written so far.
+      out << "capsule: no final field frame (" << e.what() << ")\n";
+    }
+  }
+  monitor.final_profiles(x, shape);
+
+  const double wall_seconds = seconds_since(t_start);
+  const double work = velocity.t_wall + velocity.t_fluid;
+  nlohmann::json j;
+  j["status"] = failure.empty() ? "ok" : "unstable";
+  if (!failure.empty())
+    j["message"] = failure;
+  j["t"] = t;
+  j["t_end"] = sc.t_end;
+  j["D12"] = shape.D12;
+  j["theta_over_pi"] = shape.theta / M_PI;
+  j["L1"] = shape.L1 / ell;
+  j["L2"] = shape.L2 / ell;
+  j["L3"] = shape.L3 / ell;
+  j["steps"] = step;
+  if (!adaptive)
+  {
+    j["dt"] = dt;
+    j["dt_source"] = dt_source;
+  }
+  else
+    j["dt_mean"] = step ? t / double(step) : 0.0;
+  if (rho0 > 0)
+  {
+    j["spectral_radius_t0"] = rho0;
+    j["spectral_radius_t0_hooke"] = rho_hooke;
+    j["dt_eq19"] = dt19;
+  }
+  j["scheme"] = sc.scheme;
+  j["scheme_order"] = integrator->order();
+  for (const auto& [k, v] : integrator->statistics())
+    j[k] = v;
+  j["evaluations"] = velocity.evaluations;
+  j["flow"] = flow->name();
+  j["n_elements"] = m.num_triangles();
+  j["n_nodes"] = nn;
+  j["mesh"] = m.source;
+  j["dx_over_ell"] = dx / ell;
+  j["wall"] = sc.wall;
+  j["model"] = wall.name();
+  j["law"] = wall.law();
+  j["Ca_s"] = wp.Ca_s;
+  if (wp.Ca_v)
+    j["Ca_v"] = *wp.Ca_v;
+  for (const auto& [k, v] : wall.diagnostics())
+    j[k] = v;
+  j["wall_seconds"] = wall_seconds;
+  j["seconds_per_step"] = step ? work / step : 0.0;
+  j["seconds_per_evaluation"] = velocity.evaluations ? work / velocity.evaluations : 0.0;
+  j["wall_model_seconds"] = velocity.t_wall;
+  j["fluid_seconds"] = velocity.t_fluid;
+  j["loop_seconds"] = t_loop; // the time loop: fluid + wall + the rest (shape, output)
+  j["mpi_ranks"] = nranks;
+  j["omp_threads"] = omp_get_max_threads();
+  j["volume_rel_change"] = shape.volume / shape0.volume - 1;
+  j["area_rel_change"] = shape.area / shape0.area - 1;
+  if (root)
+    io::write_json_atomically((std::filesystem::path(out_dir) / "summary.json").string(), j);
+
+  if (!failure.empty())
+  {
+    out << fmt::format("capsule: the run went unstable at t = {:.4g} (step {}): {}.\n", t,
+                       step + 1, failure);
+    if (adaptive)
+      out << fmt::format("  RKC chose its steps for time.tolerance = {:.3g} and its stages for "
+                         "the spectral radius {:.4g}.\n  Try a smaller time.tolerance (e.g. "
+                         "{:.3g}).\n",
+                         sc.tolerance, rkc->spectral_radius(), sc.tolerance / 10);
+    else if (rkc)
+      out << fmt::format("  RKC took the fixed time.dt = {:.4g} with stages for the spectral "
+                         "radius {:.4g}.\n  Try time.dt = {:.3g} (or leave time.dt unset "
+                         "for error control).\n",
+                         dt, rkc->spectral_radius(), dt / 4);
+    else
+    {
+      out << fmt::format(
+          "  {} is stable only for dt < ~{} dx Ca_s / (ell (1 + Ca_s)) = {:.3g} "
+          "(Eq. 19, measured for the Hooke membrane); here dt = {:.4g}.\n",
+          scheme_title(sc.scheme), time::eq19_constant,
+          time::stability_time_step(dx, ell, wp.Ca_s, g), dt);
+      if (sc.dt && dt > std::min(dt19, dt_rho))
+        out << fmt::format("  Try time.dt = {:.3g} (or leave time.dt unset for the "
+                           "default {:.3g}).\n",
+                           std::min(dt / 4, dt19), dt19);
+      else
+        out << fmt::format("  Try time.dt = {:.3g}, or time.scheme = \"rkc\" (stages "
+                           "follow the wall's spectral radius).\n",
+                           dt / 4);
+    }
+    out << fmt::format("  The output in {} stops at the last good step.\n", out_dir);
+    return ExitCode::unstable;
+  }
+  out << fmt::format("capsule: t = {:.4g}: D12 = {:.5f}, theta/pi = {:.4f}, L1/ell = {:.4f}, "
+                     "L2/ell = {:.4f}, L3/ell = {:.4f}; volume change {:.2e}, area change "
+                     "{:.2e}; {:.1f} s ({:.3g} s/step)\n",
+                     t, shape.D12, shape.theta / M_PI, shape.L1 / ell, shape.L2 / ell,
+                     shape.L3 / ell, shape.volume / shape0.volume - 1,
+                     shape.area / shape0.area - 1, wall_seconds, step ? work / step : 0.0);
+  return ExitCode::ok;
+}
+
+} // namespace capsule::driver

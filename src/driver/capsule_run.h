@@ -1,0 +1,28 @@
+// `capsule run`: composes the flow, the wall, the fluid, the time integrator and the
+// output for one capsule (Eq. 1, 14, 15, 22-24).
+#pragma once
+
+#include "io/scene.h"
+
+#include <iosfwd>
+#include <string>
+
+namespace capsule::driver
+{
+
+/// Exit codes of `capsule run`.
+enum ExitCode : int
+{
+  ok = 0,
+  bad_input = 1,
+  unstable = 3,
+};
+
+/// Run @p scene, writing history.csv, summary.json, fields.xdmf/.h5 and profiles into
+/// @p out_dir (created). Everything the run needs is validated before the directory is
+/// created. Prints the result to @p log. Returns ExitCode::unstable (keeping the last
+/// good output) if the run blows up. Throws on bad input (mesh, law, parameters).
+int run_capsule(const io::Scene& scene, const std::string& out_dir, std::ostream& log,
+                bool progress = true);
+
+} // namespace capsule::driver

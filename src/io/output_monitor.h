@@ -1,0 +1,60 @@
+// What a run writes as it goes: history.csv every accepted step, field frames
+// (fields.xdmf/.h5 and profiles/) at the frame times, and the final profiles.
+#pragma once
+
+#include "geometry/inertia_ellipsoid.h"
+#include "io/output.h"
+#include "io/xdmf_writer.h"
+#include "mesh/surface_mesh.h"
+
+#include <memory>
+#include <span>
+#include <string>
+
+namespace capsule::io
+{
+
+/// Output of a run into one directory. Only the writing rank (@p writer) touches files;
+/// every rank calls the same methods (the caller computes collective inputs).
+class OutputMonitor
+{
+public:
+  /// Creates @p out_dir, history.csv and (if @p fields) fields.xdmf on the writer rank.
+  /// @p G_s scales the normal load and tensions of the frames; frames every
+  /// @p fields_interval from t = 0.
+  OutputMonitor(const std::string& out_dir, const mesh::SurfaceMesh& reference, double G_s,
+                bool fields, double fields_interval, bool writer);
+
+  /// A row of history.csv for the accepted state at time @p t.
+  void history(double t, const geometry::ShapeMeasures& shape);
+
+  /// True if a field frame is due at time @p t (fields on, t >= the next frame time).
+  bool frame_due(double t) const;
+  /// Time of the next field frame (+inf without fields).
+  double next_frame_time() const;
+  /// Time of the last frame written (-1 before the first).
+  double last_frame_time() const { return _last_frame; }
+
+  /// Field frame at time @p t: positions @p x, load @p q (3 per node), principal tensions
+  /// (2 per triangle), and the sections of the shape through its centroid into
+  /// profiles/profile_{xy,yz}_tT.csv. Advances the next frame time.
+  void frame(double t, std::span<const double> x, std::span<const double> q,
+             std::span<const double> tensions, const geometry::ShapeMeasures& shape);
+
+  /// profile_xy.csv and profile_yz.csv of the final shape.
+  void final_profiles(std::span<const double> x, const geometry::ShapeMeasures& shape);
+
+private:
+  void profiles(const std::string& dir, const std::string& suffix, std::span<const double> x,
+                const geometry::ShapeMeasures& shape) const;
+
+  std::string _dir;
+  const mesh::SurfaceMesh& _m;
+  double _G_s;
+  bool _fields, _writer;
+  double _interval, _next = 0, _last_frame = -1;
+  std::unique_ptr<HistoryWriter> _history;
+  std::unique_ptr<XdmfWriter> _xdmf;
+};
+
+} // namespace capsule::io

@@ -1,0 +1,39 @@
+#include "wall/wall_factory.h"
+
+#include "wall/membrane_wall.h"
+#include "wall/shell_wall.h"
+
+namespace capsule::wall
+{
+
+WallParameters wall_parameters(const io::Scene& sc)
+{
+  WallParameters p;
+  const double mu = 1.0, rate = 1.0, ell = sc.radius;
+  if (sc.Ca_v)
+  {
+    p.Ca_v = *sc.Ca_v;
+    p.Ca_s = *sc.Ca_v / *sc.thickness; // Eq. 17 (load_scene checked the thickness)
+  }
+  else
+  {
+    p.Ca_s = sc.Ca_s;
+    if (sc.wall == "shell")
+      p.Ca_v = sc.Ca_s * *sc.thickness;
+  }
+  p.G_s = mu * rate * ell / p.Ca_s; // Eq. 17
+  return p;
+}
+
+std::unique_ptr<WallModel> make_wall(const io::Scene& sc, const mesh::SurfaceMesh& reference)
+{
+  const WallParameters p = wall_parameters(sc);
+  if (sc.wall == "shell")
+  {
+    const double h = *sc.thickness * sc.radius; // wall thickness alpha ell
+    return std::make_unique<ShellWall>(reference, p.G_s / h, h, 0.5, 5.0 / 6.0, sc.radius);
+  }
+  return std::make_unique<MembraneWall>(reference, sc.law, p.G_s, sc.law_parameters);
+}
+
+} // namespace capsule::wall
