@@ -100,6 +100,7 @@ std::unique_ptr<time::Integrator> make_integrator(const io::Scene& sc)
     o.fixed_step = sc.dt;
     o.spectral_refresh = sc.spectral_refresh;
     o.max_stages = sc.max_stages;
+    o.fixed_stages = sc.stages;
     o.length_scale = sc.radius;
     return std::make_unique<time::Rkc>(o);
   }

@@ -128,6 +128,13 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
   r.number("time.tolerance", s.tolerance, 0, inf, true);
   r.integer("time.spectral_refresh", s.spectral_refresh, 1, 1000000);
   r.integer("time.max_stages", s.max_stages, 2, 1000);
+  if (root.at_path("time.stages").node())
+  {
+    if (s.scheme != "rkc" || !s.dt)
+      r.fail("time.stages", "fixes the stage count of time.scheme = \"rkc\" and needs a fixed "
+                            "time.dt (stability studies); leave it unset otherwise");
+    r.integer("time.stages", s.stages, 2, 1000);
+  }
   r.number("fluid.near_factor", s.near_factor, 0.5, 100, false);
   r.integer("fluid.singular_points", s.singular_points, 1, 64);
   r.string("fluid.far_rule", s.far_rule);
@@ -188,6 +195,7 @@ std::string scene_keys_help()
                           unit time (in ell; ~ global error at t = 1)     [1e-4]
   time.spectral_refresh   rkc: steps between spectral radius estimates      [25]
   time.max_stages         rkc: largest stage count                         [200]
+  time.stages             rkc with time.dt: fixed stage count (stability maps)
   fluid.near_factor       accurate quadrature within this many element
                           diameters of the target                          [2]
   fluid.singular_points   Gauss points on elements touching the target      [8]

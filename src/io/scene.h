@@ -50,6 +50,7 @@ struct Scene
   double tolerance = 1e-4;      ///< time.tolerance: rkc position error per unit time
   int spectral_refresh = 25;    ///< time.spectral_refresh: rkc steps between rho estimates
   int max_stages = 200;         ///< time.max_stages: rkc
+  int stages = 0;               ///< time.stages: rkc fixed stage count (needs time.dt)
 
   // [fluid]
   double near_factor = 2.0; ///< fluid.near_factor (see StokesletOptions)

@@ -66,7 +66,10 @@ double Rkc::estimate_spectral_radius(std::span<const double> x, std::span<const 
   double vn = norm2(_eig), sigma = 0;
   if (!(vn > 0))
     random_direction(_eig), vn = norm2(_eig);
-  for (int it = 1; it <= 30; ++it)
+  // Converged when two successive estimates agree to 2 %: the safety factor (1.2) and
+  // the error control cover the rest. A warm start converges in a few iterations.
+  const int max_it = _power_estimates == 0 ? 30 : 10;
+  for (int it = 1; it <= max_it; ++it)
   {
     for (std::size_t k = 0; k < n; ++k)
       _tmp[k] = x[k] + _eig[k] * (dnrm / vn);
@@ -84,7 +87,7 @@ double Rkc::estimate_spectral_radius(std::span<const double> x, std::span<const 
       random_direction(_eig), vn = norm2(_eig);
       continue;
     }
-    if (it >= 2 && std::abs(sigma - sigma_prev) <= 0.01 * sigma)
+    if (it >= 2 && std::abs(sigma - sigma_prev) <= 0.02 * sigma)
       break;
   }
   ++_power_estimates;
@@ -152,16 +155,20 @@ StepResult Rkc::step(double h, std::span<const double> x, std::span<const double
     _rho_max = std::max(_rho_max, _rho);
     _rho_min = _rho_min == 0 ? _rho : std::min(_rho_min, _rho);
     _steps_since_rho = 0;
+    _time_since_rho = 0;
     fresh_rho = true;
   };
-  if (_rho == 0 || _steps_since_rho >= _opt.spectral_refresh)
+  if (_rho == 0 || _steps_since_rho >= _opt.spectral_refresh
+      || _time_since_rho >= _opt.spectral_refresh_time)
     refresh_rho();
 
   if (_opt.fixed_step)
   {
-    const int s = std::min(_opt.max_stages, stages_for(h * _rho));
+    const int s = _opt.fixed_stages ? _opt.fixed_stages
+                                    : std::min(_opt.max_stages, stages_for(h * _rho));
     rkc_step(h, s, x, v0, x_new, f);
     ++_accepted, ++_steps_since_rho;
+    _time_since_rho += h;
     return {h, h, false};
   }
 
@@ -170,7 +177,8 @@ StepResult Rkc::step(double h, std::span<const double> x, std::span<const double
   int failures = 0;
   for (;;)
   {
-    const double h_stab = real_stability_interval(_opt.max_stages) / _rho;
+    const double h_stab
+        = std::min(_opt.max_step, real_stability_interval(_opt.max_stages) / _rho);
     const bool clipped_stab = h > h_stab;
     h = std::min(h, h_stab);
     const int s = stages_for(h * _rho);
@@ -222,6 +230,7 @@ StepResult Rkc::step(double h, std::span<const double> x, std::span<const double
       _err_prev = e, _h_prev = h;
       _last_rejected = false;
       ++_accepted, ++_steps_since_rho;
+      _time_since_rho += h;
       return {h, h * fac, true};
     }
     // Rejected: shrink (by 4 on a failed or non-finite evaluation), and re-estimate

@@ -21,15 +21,23 @@ struct RkcOptions
   double tolerance = 1e-4;
   /// Fixed step (time.dt): no error control, the stages follow from rho.
   std::optional<double> fixed_step;
-  /// Re-estimate the spectral radius every this many accepted steps (and after a
-  /// rejection).
+  /// Re-estimate the spectral radius every this many accepted steps, or after this
+  /// much time (1/rate: rho grows as the capsule deforms, measured x2 from rest to the
+  /// steady shape at Ca_s = 0.6), and after a rejection.
   int spectral_refresh = 25;
+  double spectral_refresh_time = 0.5;
   /// Safety factor on the power-iteration estimate (which converges from below).
   double spectral_safety = 1.2;
   /// Largest stage count (the recurrence is stable to several hundred; memory is 5 states).
   int max_stages = 200;
   /// First step when adaptive.
   double first_step = 1e-2;
+  /// Largest step when adaptive, in 1/rate: a tank-treading node turns by about
+  /// rate h / 2, and the embedded estimate is asymptotic (it fails to see the error of
+  /// steps of order one: measured, tolerance 0.1 accepted steps of ~1 with D12 19 % off).
+  double max_step = 0.25;
+  /// Fixed stage count (time.stages, with a fixed step: stability maps); 0 = from rho.
+  int fixed_stages = 0;
   /// Length scale of the state (ell): sets the finite-difference perturbation of the
   /// power iteration (1e-6 ell RMS per node).
   double length_scale = 1.0;
@@ -73,6 +81,7 @@ private:
   RkcOptions _opt;
   double _rho = 0, _rho_max = 0;
   int _steps_since_rho = 0, _last_stages = 2;
+  double _time_since_rho = 0;
   std::vector<double> _eig, _y1, _y2, _fy, _tmp;
   bool _last_rejected = false;
   double _err_prev = 0, _h_prev = 0; // for the step-size controller

@@ -1,0 +1,225 @@
+// Time integrators on ODEs with known solutions: orders, stability intervals, error
+// control and the spectral radius estimate.
+#include "time/explicit_euler.h"
+#include "time/heun.h"
+#include "time/rkc.h"
+
+#include <cmath>
+#include <complex>
+#include <gtest/gtest.h>
+#include <map>
+#include <vector>
+
+using namespace capsule::time;
+
+namespace
+{
+/// dy/dt = A y, A block diagonal: a rotation (rate 1) and decays -lambda_k on the rest.
+struct LinearSystem
+{
+  std::vector<double> decay; // -lambda_k, one per extra component
+  void operator()(std::span<const double> y, std::span<double> v) const
+  {
+    v[0] = y[1];
+    v[1] = -y[0];
+    v[2] = 0;
+    for (std::size_t k = 0; k < decay.size(); ++k)
+      v[3 + k] = -decay[k] * y[3 + k];
+  }
+  std::vector<double> exact(std::span<const double> y0, double t) const
+  {
+    std::vector<double> y(y0.begin(), y0.end());
+    y[0] = std::cos(t) * y0[0] + std::sin(t) * y0[1];
+    y[1] = -std::sin(t) * y0[0] + std::cos(t) * y0[1];
+    for (std::size_t k = 0; k < decay.size(); ++k)
+      y[3 + k] = std::exp(-decay[k] * t) * y0[3 + k];
+    return y;
+  }
+};
+
+/// Max-norm error at t_end from y0 with a fixed step h.
+double error_at(Integrator& integ, const LinearSystem& sys, const std::vector<double>& y0,
+                double t_end, double h)
+{
+  VelocityFunction f = [&](std::span<const double> x, std::span<double> v) { sys(x, v); };
+  std::vector<double> y = y0, v(y.size()), yn(y.size()), vn(y.size());
+  const int n = int(std::lround(t_end / h));
+  for (int i = 0; i < n; ++i)
+  {
+    f(y, v);
+    integ.step(h, y, v, yn, vn, f);
+    y.swap(yn);
+  }
+  auto ex = sys.exact(y0, t_end);
+  double e = 0;
+  for (std::size_t k = 0; k < y.size(); ++k)
+    e = std::max(e, std::abs(y[k] - ex[k]));
+  return e;
+}
+
+/// Amplification |y1/y0| of one fixed RKC step with s stages on y' = z y / h.
+double rkc_amplification(int s, double z)
+{
+  RkcOptions o;
+  o.fixed_step = 1.0;
+  o.fixed_stages = s;
+  Rkc rkc(o);
+  VelocityFunction f = [&](std::span<const double> x, std::span<double> v)
+  {
+    for (std::size_t k = 0; k < x.size(); ++k)
+      v[k] = z * x[k];
+  };
+  std::vector<double> y{1, 0, 0}, v(3), yn(3), vn(3);
+  f(y, v);
+  rkc.step(1.0, y, v, yn, vn, f);
+  return std::abs(yn[0]);
+}
+} // namespace
+
+TEST(Integrators, OrdersOnARotation)
+{
+  // Rotation plus a mild decay: the exact solution is known; the error ratio when h
+  // halves is 2^p.
+  LinearSystem sys{{2.0}};
+  std::vector<double> y0{1, 0, 0, 1};
+  ExplicitEuler euler;
+  Heun heun;
+  RkcOptions o;
+  o.fixed_step = 0.05;
+  Rkc rkc(o);
+  for (auto [integ, order] : {std::pair<Integrator*, double>{&euler, 1.0}, {&heun, 2.0},
+                              {&rkc, 2.0}})
+  {
+    const double e1 = error_at(*integ, sys, y0, 1.0, 0.02),
+                 e2 = error_at(*integ, sys, y0, 1.0, 0.01);
+    const double p = std::log2(e1 / e2);
+    EXPECT_NEAR(p, order, 0.1) << integ->name() << ": errors " << e1 << ", " << e2;
+    EXPECT_EQ(integ->order(), int(order));
+  }
+}
+
+TEST(Rkc, RealStabilityIntervalIsTheDampedChebyshevOne)
+{
+  // Verwer, Hundsdorfer & Sommeijer (1990): with damping eps = 2/13 the stability
+  // polynomial satisfies |R(z)| <= 1 on [-beta(s), 0], beta(s) ~ 0.653 s^2, and leaves
+  // the unit band just beyond. Checked on the implemented recurrence.
+  for (int s : {2, 3, 5, 10, 20, 40})
+  {
+    const double beta = Rkc::real_stability_interval(s);
+    EXPECT_NEAR(beta / (s * s), 0.653, 0.653 * (s < 5 ? 0.5 : 0.06)) << s;
+    // Stable on a grid of the claimed interval, unstable 3 % beyond it.
+    for (int k = 1; k <= 200; ++k)
+      ASSERT_LE(rkc_amplification(s, -beta * k / 200.0), 1.0 + 1e-12) << "s = " << s << " z = " << -beta * k / 200;
+    double lo = beta, hi = 3 * beta;
+    for (int it = 0; it < 60; ++it)
+    {
+      double mid = 0.5 * (lo + hi);
+      (rkc_amplification(s, -mid) <= 1.0 ? lo : hi) = mid;
+    }
+    // The formula is asymptotic: the true boundary is at most 20 % beyond it for small s
+    // (measured 1.02, 1.18, 1.06 for s = 2, 3, 5) and within 1 % from s = 10 on.
+    EXPECT_GE(lo / beta, 1.0) << s;
+    EXPECT_LE(lo / beta, s < 10 ? 1.2 : 1.01) << s;
+  }
+  EXPECT_EQ(Rkc::stages_for(0.1), 2);
+  for (double hr : {1.0, 10.0, 100.0, 1000.0, 1e4})
+  {
+    const int s = Rkc::stages_for(hr);
+    EXPECT_GE(Rkc::real_stability_interval(s), hr);
+    EXPECT_LT(Rkc::real_stability_interval(s - 1), hr);
+  }
+}
+
+TEST(Rkc, SpectralRadiusOfAStiffSystem)
+{
+  // Decays 1 ... 1000: the spectral radius is 1000 (the rotation contributes 1).
+  std::vector<double> decay;
+  for (int k = 0; k < 50; ++k)
+    decay.push_back(1 + 999.0 * k / 49);
+  LinearSystem sys{decay};
+  std::vector<double> y(3 + decay.size(), 1.0), v(y.size());
+  sys(y, v);
+  Rkc rkc({});
+  VelocityFunction f = [&](std::span<const double> x, std::span<double> w) { sys(x, w); };
+  const double rho = rkc.estimate_spectral_radius(y, v, f);
+  EXPECT_GT(rho, 0.9 * 1000);
+  EXPECT_LE(rho, 1000 * (1 + 1e-6));
+}
+
+namespace
+{
+/// Adaptive RKC from y0 to t = 2; returns the max-norm error and fills the statistics.
+double adaptive_error(const LinearSystem& sys, const std::vector<double>& y0, double tol,
+                      std::map<std::string, double>& st)
+{
+  RkcOptions o;
+  o.tolerance = tol;
+  Rkc rkc(o);
+  VelocityFunction f = [&](std::span<const double> x, std::span<double> v) { sys(x, v); };
+  std::vector<double> y = y0, v(y.size()), yn(y.size()), vn(y.size());
+  double t = 0, h = 1e-2;
+  int steps = 0;
+  f(y, v);
+  while (t < 2 * (1 - 1e-12))
+  {
+    auto r = rkc.step(std::min(h, 2 - t), y, v, yn, vn, f);
+    EXPECT_TRUE(r.end_velocity);
+    y.swap(yn), v.swap(vn);
+    t += r.h, h = r.h_next, ++steps;
+    if (steps > 100000)
+      break;
+  }
+  auto ex = sys.exact(y0, 2.0);
+  double e = 0;
+  for (std::size_t k = 0; k < y.size(); ++k)
+    e = std::max(e, std::abs(y[k] - ex[k]));
+  st = rkc.statistics();
+  return e;
+}
+} // namespace
+
+TEST(Rkc, AdaptiveStepsMeetTheToleranceOnAStiffSystem)
+{
+  // Stiff decays up to 1e4 (Euler is stable only for h < 2e-4: 10^4 evaluations to
+  // t = 2) and a rotation of rate 1. Started near the slow manifold (stiff parts 1e-8,
+  // as a capsule at rest carries only round-off in its mesh-scale modes), RKC takes
+  // steps set by the rotation with many stages; the error at t = 2 stays below
+  // tolerance * t (the tolerance is per unit time).
+  LinearSystem sys{{1e4, 3e3, 1e3, 10}};
+  std::map<std::string, double> st;
+  for (double tol : {1e-3, 1e-5})
+  {
+    const double e = adaptive_error(sys, {1, 0, 0, 1e-8, 1e-8, 1e-8, 0.1}, tol, st);
+    EXPECT_LT(e, tol * 2) << "tol " << tol;
+    // Euler: 10^4 evaluations for stability alone (and a position error ~ h t / 2 = 2e-4).
+    EXPECT_LT(st.at("rkc_evaluations"), tol > 1e-4 ? 2500 : 5000) << "tol " << tol;
+    EXPECT_GE(st.at("rkc_stages_max"), 10) << "tol " << tol;
+  }
+  // A stiff transient (stiff parts 0.1 at t = 0) is resolved by smaller steps: still
+  // accurate, still cheaper than Euler's stability limit alone.
+  const double e = adaptive_error(sys, {1, 0, 0, 0.1, 0.1, 0.1, 0.1}, 1e-3, st);
+  EXPECT_LT(e, 1e-3 * 2);
+  EXPECT_LT(st.at("rkc_evaluations"), 1e4);
+}
+
+TEST(Rkc, RejectsAndRecoversFromAFailedEvaluation)
+{
+  // f throws EvaluationFailure when the step is too large: the step is retried smaller.
+  LinearSystem sys{{100.0}};
+  int calls = 0;
+  VelocityFunction f = [&](std::span<const double> x, std::span<double> v)
+  {
+    ++calls;
+    if (std::abs(x[3] - 1) > 0.5)
+      throw EvaluationFailure("too far");
+    sys(x, v);
+  };
+  std::vector<double> y{1, 0, 0, 1}, v(4), yn(4), vn(4);
+  sys(y, v);
+  RkcOptions o;
+  o.tolerance = 1e-1;
+  Rkc rkc(o);
+  auto r = rkc.step(0.2, y, v, yn, vn, f);
+  EXPECT_LT(r.h, 0.2);
+  EXPECT_GE(rkc.statistics().at("rkc_failed_evaluations"), 1);
+}
