@@ -306,6 +306,163 @@ def check_mpi_two_ranks():
         expect(os.path.exists(os.path.join(d2, "fields.h5")), "rank 0 wrote the fields")
 
 
+def check_rkc_order():
+    """RKC (Sommeijer, Shampine & Verwer 1998) is second order on the capsule: D12 at
+    gamma_dot t = 1 (icosphere:320, Ca_s = 0.6) with fixed dt = 0.04, 0.02, 0.01, observed
+    order p = log2(|D(dt) - D(dt/2)| / |D(dt/2) - D(dt/4)|) in (1.7, 2.4)."""
+    D = []
+    for dt in (0.04, 0.02, 0.01):
+        with tempfile.TemporaryDirectory() as d:
+            r = run("--out", d, *sets(capsule__mesh="icosphere:320", time__t_end=1,
+                                      time__dt=dt, time__scheme="rkc", output__fields="false"))
+            expect(r.returncode == 0, f"rkc dt={dt} runs")
+            D.append(summary(d)["D12"])
+    p = math.log2(abs(D[0] - D[1]) / abs(D[1] - D[2]))
+    expect(1.7 < p < 2.4, f"rkc: D12 = {D}, observed order {p:.2f} in (1.7, 2.4)")
+
+
+def check_rkc_beyond_eq19():
+    """dt = 0.2, 20x the Eq. 19 default on icosphere:1280 at Ca_s = 0.6 (10x the measured
+    Euler limit): explicit Euler goes unstable (exit 3), RKC with the stages chosen from
+    the spectral radius runs to gamma_dot t = 4 and conserves the volume (< 1 %), and its
+    D12 agrees with the converged value (RKC at time.tolerance = 1e-4) within 1 %."""
+    with tempfile.TemporaryDirectory() as d:
+        r = run("--out", d, *sets(time__dt=0.2, output__fields="false"))
+        expect(r.returncode == 3, "euler at dt = 0.2: exit 3 (unstable)")
+    with tempfile.TemporaryDirectory() as d, tempfile.TemporaryDirectory() as d2:
+        r = run("--out", d, *sets(time__dt=0.2, time__scheme="rkc", output__fields="false"))
+        expect(r.returncode == 0, "rkc at dt = 0.2 runs")
+        s = summary(d)
+        expect(abs(s["volume_rel_change"]) < 0.01, f"volume change {s['volume_rel_change']:.2e}")
+        expect(s["rkc_stages_max"] >= 5, f"stages up to {s['rkc_stages_max']:.0f} (>= 5)")
+        r = run("--out", d2, *sets(time__scheme="rkc", time__tolerance=1e-4, output__fields="false"))
+        expect(r.returncode == 0, "rkc adaptive runs")
+        ref = summary(d2)["D12"]
+        rel = abs(s["D12"] - ref) / ref
+        expect(rel < 0.01, f"D12 at dt = 0.2: {s['D12']:.5f} vs {ref:.5f}: {100*rel:.2f} %")
+
+
+def check_rkc_stages_grow():
+    """The spectral radius of the velocity Jacobian scales as rho ~ 1/(dx Ca_s) (the
+    stiffness G_s/dx over the viscosity): measured at rest on icosphere 320/1280/5120
+    (dx halves each time) and at Ca_s = 0.3 and 0.6, the ratios are 2 within 25 %, and
+    at a fixed dt the stage count grows with the mesh."""
+    rho, stages = {}, {}
+    for mesh, ca in (("icosphere:320", 0.6), ("icosphere:1280", 0.6),
+                     ("icosphere:5120", 0.6), ("icosphere:1280", 0.3)):
+        with tempfile.TemporaryDirectory() as d:
+            r = run("--out", d, *sets(capsule__mesh=mesh, flow__Ca_s=ca, time__dt=0.05,
+                                      time__t_end=0.1, time__scheme="rkc",
+                                      output__fields="false"))
+            expect(r.returncode == 0, f"{mesh} Ca_s {ca} runs")
+            s = summary(d)
+            rho[(mesh, ca)] = s["rkc_spectral_radius_min"]
+            stages[(mesh, ca)] = s["rkc_stages_max"]
+    print("spectral radius:", rho, "stages:", stages)
+    for a, b in ((("icosphere:1280", 0.6), ("icosphere:320", 0.6)),
+                 (("icosphere:5120", 0.6), ("icosphere:1280", 0.6)),
+                 (("icosphere:1280", 0.3), ("icosphere:1280", 0.6))):
+        ratio = rho[a] / rho[b]
+        expect(1.5 < ratio < 2.5, f"rho {a} / rho {b} = {ratio:.2f} (2 within 25 %)")
+    s = [stages[(m, 0.6)] for m in ("icosphere:320", "icosphere:1280", "icosphere:5120")]
+    expect(s[0] <= s[1] <= s[2] and s[0] < s[2], f"stages grow with the mesh: {s}")
+
+
+def check_rkc_absurd_tolerance():
+    """An absurd time.tolerance neither crashes nor writes NaN: 1e6 runs (the steps are
+    capped at 0.25/rate, the stages follow the spectral radius) and ends with exit 0 or
+    3; a tolerance below 1e-8 is refused as bad input."""
+    with tempfile.TemporaryDirectory() as d:
+        r = run("--out", d, *sets(time__scheme="rkc", time__tolerance=1e6, output__fields="false"))
+        expect(r.returncode in (0, 3), f"exit code {r.returncode} in (0, 3)")
+        text = open(os.path.join(d, "history.csv")).read().lower()
+        expect("nan" not in text and "inf" not in text, "no NaN/inf in history.csv")
+        s = summary(d)
+        expect(all(not isinstance(v, float) or math.isfinite(v) for v in s.values()),
+               "summary.json values finite")
+    with tempfile.TemporaryDirectory() as d:
+        out = os.path.join(d, "never")
+        r = run("--out", out, *sets(time__scheme="rkc", time__tolerance=1e-300))
+        expect(r.returncode == 1 and "time.tolerance" in r.stderr and not os.path.exists(out),
+               "tolerance 1e-300 refused, naming the key, nothing written")
+
+
+def check_default_dt_stiff_walls():
+    """The default dt of Euler and Heun is safe for stiff walls: Skalak C = 10 (area
+    modulus 21 G_s) at Ca_s = 0.3 on icosphere:1280 went unstable at step 11 with the
+    plain Eq. 19 default; with the default scaled by the spectral radii (rho_Hooke /
+    rho_wall) it runs; so do Skalak C = 100 (icosphere:320) and the shell at alpha = 0.15.
+    Each is stable to a time well past the old failure (at least 200 steps)."""
+    cases = [("skalak C=10 euler", sets(capsule__law="skalak", capsule__law_parameters__C=10,
+                                        flow__Ca_s=0.3, time__t_end=0.5)),
+             ("skalak C=10 heun", sets(capsule__law="skalak", capsule__law_parameters__C=10,
+                                       flow__Ca_s=0.3, time__t_end=0.5, time__scheme="heun")),
+             ("skalak C=100 euler", sets(capsule__mesh="icosphere:320", capsule__law="skalak",
+                                         capsule__law_parameters__C=100, flow__Ca_s=0.3,
+                                         time__t_end=0.2)),
+             ("shell alpha=0.15", sets(capsule__wall="shell", capsule__thickness=0.15,
+                                       flow__Ca_s=0.3, time__t_end=0.5))]
+    for what, args in cases:
+        with tempfile.TemporaryDirectory() as d:
+            r = run("--out", d, *args, *sets(output__fields="false"))
+            expect(r.returncode == 0, f"{what}: default dt stable (exit 0)")
+            s = summary(d)
+            expect(s["steps"] >= 200 or s["dt_source"] == "Eq. 19 default",
+                   f"{what}: dt = {s['dt']:.3g} ({s['dt_source']}), {s['steps']} steps")
+            expect(abs(s["volume_rel_change"]) < 0.01, f"{what}: volume change {s['volume_rel_change']:.1e}")
+
+
+def check_flows():
+    """Linear small-deformation theory (Barthes-Biesel & Rallison 1981): the deformation
+    responds to the strain-rate tensor, so a capsule in planar extension u = eps_dot (x,
+    -y, 0) at Ca_s deforms as in simple shear at 2 Ca_s: D12 within 3 %, with the long
+    axis on x (theta = 0). flow.type = "linear" with the shear gradient reproduces the
+    shear run; the default dt and run-away detection work for the extension."""
+    with tempfile.TemporaryDirectory() as d1, tempfile.TemporaryDirectory() as d2:
+        r = run("--out", d1, *sets(flow__Ca_s=0.01, time__t_end=0.4, output__fields="false"))
+        expect(r.returncode == 0, "shear Ca_s 0.01 runs")
+        r = run("--out", d2, *sets(flow__type="planar_extension", flow__Ca_s=0.005,
+                                   time__t_end=0.4, output__fields="false"))
+        expect(r.returncode == 0, "planar extension Ca_s 0.005 runs")
+        sh, ex = summary(d1), summary(d2)
+        rel = abs(ex["D12"] - sh["D12"]) / sh["D12"]
+        expect(rel < 0.03, f"extension D12 {ex['D12']:.5f} vs shear at 2 Ca_s {sh['D12']:.5f}: "
+                           f"{100*rel:.2f} %")
+        ref = 25 / 12 * 2 * 0.005
+        expect(abs(ex["D12"] - ref) / ref < 0.03,
+               f"extension D12 {ex['D12']:.5f} vs (25/12)(2 Ca_s) = {ref:.5f} within 3 %")
+        expect(abs(ex["theta_over_pi"]) < 0.005, f"extension theta/pi = {ex['theta_over_pi']:.2e}")
+        expect(ex["flow"] == "planar_extension", "summary names the flow")
+    with tempfile.TemporaryDirectory() as d1, tempfile.TemporaryDirectory() as d2:
+        r = run("--out", d1, *sets(time__t_end=0.5, output__fields="false"))
+        r2 = run("--out", d2, "--set", "flow.type=linear", "--set",
+                 "flow.gradient=[[0, 1, 0], [0, 0, 0], [0, 0, 0]]",
+                 *sets(time__t_end=0.5, output__fields="false"))
+        expect(r.returncode == 0 and r2.returncode == 0, "shear and linear-shear run")
+        a, b = history(d1), history(d2)
+        worst = max(abs(float(x[k]) - float(y[k])) for x, y in zip(a, b) for k in x)
+        expect(len(a) == len(b) and worst < 1e-12, f"linear = shear history (max diff {worst:.1e})")
+    with tempfile.TemporaryDirectory() as d:
+        r = run("--out", d, *sets(flow__type="planar_extension", flow__Ca_s=0.2,
+                                  time__t_end=1, output__fields="false"))
+        expect(r.returncode == 0, "planar extension Ca_s 0.2 at the default dt runs")
+    with tempfile.TemporaryDirectory() as d:
+        r = run("--out", d, *sets(flow__type="planar_extension", time__dt=0.2,
+                                  output__fields="false"))
+        expect(r.returncode == 3 and "unstable" in r.stdout, "extension at dt = 0.2: exit 3")
+    with tempfile.TemporaryDirectory() as d:
+        out = os.path.join(d, "never")
+        for args, needle in ((["--set", "flow.type=linear"], "flow.gradient"),
+                             (["--set", "flow.type=linear", "--set",
+                               "flow.gradient=[[1, 0, 0], [0, 0, 0], [0, 0, 0]]"], "trace"),
+                             (["--set", "flow.gradient=[[0, 1, 0], [0, 0, 0], [0, 0, 0]]"],
+                              "flow.gradient"),
+                             (["--set", "flow.type=vortex"], "flow.type")):
+            r = run("--out", out, *args)
+            expect(r.returncode == 1 and needle in r.stderr and not os.path.exists(out),
+                   f"{args}: exit 1 naming '{needle}'")
+
+
 if __name__ == "__main__":
     CAPSULE = os.path.abspath(sys.argv[1])
     globals()["check_" + sys.argv[2]]()

@@ -209,11 +209,12 @@ int run_capsule(const io::Scene& sc, const std::string& out_dir, std::ostream& l
                        "dt = {:.4g}, {} steps to t = {}\n",
                        m.source, m.num_triangles(), m.num_nodes(), dx / ell, wall.name(),
                        wp.Ca_s, dt, nsteps, sc.t_end);
-  if (dt < dt19 && !sc.dt)
+  if (!rkc && !sc.dt && dt < dt19)
     out << fmt::format("capsule: dt = {:.4g}: the Eq. 19 default {:.4g} scaled by the "
                        "spectral radii at t = 0, Hooke membrane {:.4g} / this wall {:.4g}\n",
                        dt, dt19, rho_hooke, rho0);
 
+  out.flush(); // the first line shows at once in a log file
   std::vector<double> x = m.x, xn(3 * nn), v0(3 * nn), vn(3 * nn);
   const auto shape0 = geometry::inertia_ellipsoid(x, m.triangles);
   auto shape = shape0;

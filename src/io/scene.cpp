@@ -125,7 +125,8 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
                              "a fixed time.dt)");
   if (root.at_path("time.tolerance").node() && s.dt)
     r.fail("time.tolerance", "and 'time.dt' are both given: a fixed dt has no error control");
-  r.number("time.tolerance", s.tolerance, 0, inf, true);
+  // Below 1e-8 ell per unit time the steps approach round-off of the positions.
+  r.number("time.tolerance", s.tolerance, 1e-8, 1e6, false);
   r.integer("time.spectral_refresh", s.spectral_refresh, 1, 1000000);
   r.integer("time.max_stages", s.max_stages, 2, 1000);
   if (root.at_path("time.stages").node())

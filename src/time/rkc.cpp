@@ -177,6 +177,9 @@ StepResult Rkc::step(double h, std::span<const double> x, std::span<const double
   int failures = 0;
   for (;;)
   {
+    if (!(h > 1e-10))
+      throw EvaluationFailure("RKC step size underflow (h < 1e-10 / rate) after repeated "
+                              "rejections");
     const double h_stab
         = std::min(_opt.max_step, real_stability_interval(_opt.max_stages) / _rho);
     const bool clipped_stab = h > h_stab;
