@@ -8,8 +8,10 @@ writes a CSV; --map also appends every probe run (dt, dx, Ca_s, stable or not) t
 CSV, the stability map that demos/stability/plot_maps.py draws.
 
 usage: demos/stability/eq19_limit.py [--law hooke] [--wall membrane|shell]
-         [--thickness 0.01] [--scheme euler|heun] [--out docs/eq19_limit.csv]
-         [--map docs/stability_map.csv]
+         [--thickness 0.01] [--scheme euler|heun|rkc] [--stages S]
+         [--out docs/eq19_limit.csv] [--map docs/stability_map.csv]
+With --scheme rkc the stage count is fixed (time.stages = S) and the step bisected, so
+that the limit can be compared with the RKC real stability interval 0.65 S^2.
 """
 import argparse
 import csv
@@ -38,6 +40,8 @@ def run(mesh, ca, dt, law, t_end):
                "--set", f"time.dt={dt}", "--set", f"time.t_end={t_end}",
                "--set", "output.fields=false", "--set", f"time.scheme={OPTS.scheme}",
                "--set", f"capsule.wall={OPTS.wall}"]
+        if OPTS.scheme == "rkc":
+            cmd += ["--set", f"time.stages={OPTS.stages}"]
         if OPTS.wall == "shell":
             cmd += ["--set", f"capsule.thickness={OPTS.thickness}"]
         else:
@@ -48,7 +52,8 @@ def run(mesh, ca, dt, law, t_end):
         s = json.load(open(os.path.join(out, "summary.json")))
         dx = s["dx_over_ell"]
         PROBES.append(dict(wall=OPTS.wall, thickness=OPTS.thickness if OPTS.wall == "shell"
-                           else "", scheme=OPTS.scheme, mesh=mesh, dx_over_ell=dx, Ca_s=ca,
+                           else "", scheme=OPTS.scheme,
+                           stages=OPTS.stages if OPTS.scheme == "rkc" else "", mesh=mesh, dx_over_ell=dx, Ca_s=ca,
                            dt=dt, stable=int(r.returncode == 0), t_reached=s["t"],
                            t_end=t_end))
         return r.returncode == 0, dx
@@ -57,6 +62,8 @@ def run(mesh, ca, dt, law, t_end):
 def limit(mesh, ca, law, t_end, rel=0.05):
     lo, hi = None, None
     dt = 0.4 * 0.15 * ca
+    if OPTS.scheme == "rkc":  # stability interval 0.65 s^2 against 2
+        dt *= 0.65 * OPTS.stages ** 2 / 2
     while lo is None or hi is None:
         ok, dx = run(mesh, ca, dt, law, t_end)
         if ok:
@@ -87,7 +94,8 @@ def main():
     ap.add_argument("--t-end", type=float, default=1.5)
     ap.add_argument("--wall", default="membrane", choices=["membrane", "shell"])
     ap.add_argument("--thickness", type=float, default=0.01, help="shell alpha = h/ell")
-    ap.add_argument("--scheme", default="euler", choices=["euler", "heun"])
+    ap.add_argument("--scheme", default="euler", choices=["euler", "heun", "rkc"])
+    ap.add_argument("--stages", type=int, default=2, help="rkc: fixed stage count")
     ap.add_argument("--out", default=os.path.join(ROOT, "docs", "eq19_limit.csv"))
     ap.add_argument("--map", default=None, help="append every probe run to this CSV")
     a = ap.parse_args()
@@ -100,7 +108,8 @@ def main():
             c = lo / (dx * ca)
             rows.append(dict(mesh=mesh, wall=a.wall,
                              law=a.law if a.wall == "membrane" else f"shell alpha={a.thickness}",
-                             scheme=a.scheme, Ca_s=ca, dx_over_ell=dx, dt_stable=lo,
+                             scheme=a.scheme, stages=a.stages if a.scheme == "rkc" else "",
+                             Ca_s=ca, dx_over_ell=dx, dt_stable=lo,
                              dt_unstable=hi, C=c))
             print(f"{mesh:>16} {ca:6.3f} {dx:7.4f} {lo:10.4g} {hi:11.4g} {c:6.3f}", flush=True)
     with open(a.out, "w", newline="") as f:

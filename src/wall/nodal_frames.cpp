@@ -78,4 +78,50 @@ std::vector<double> tangent_frames(const std::vector<double>& directors)
   return f;
 }
 
+std::vector<double> transport_frames(const std::vector<double>& frames,
+                                     const std::vector<double>& old_directors,
+                                     const std::vector<double>& directors)
+{
+  const std::size_t nn = directors.size() / 3;
+  std::vector<double> f(6 * nn);
+  for (std::size_t i = 0; i < nn; ++i)
+  {
+    const double* a = &old_directors[3 * i];
+    const double* b = &directors[3 * i];
+    const double c = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    double t[2][3];
+    if (c <= 0)
+    {
+      auto fr = tangent_frames({b[0], b[1], b[2]});
+      for (int k = 0; k < 6; ++k)
+        f[6 * i + k] = fr[k];
+      continue;
+    }
+    // Rodrigues: R v = v c + (k x v) + k (k . v) / (1 + c), k = a x b (|k| = sin).
+    const double k[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                         a[0] * b[1] - a[1] * b[0]};
+    for (int m = 0; m < 2; ++m)
+    {
+      const double* v = &frames[6 * i + 3 * m];
+      const double kv = k[0] * v[0] + k[1] * v[1] + k[2] * v[2];
+      const double kx[3] = {k[1] * v[2] - k[2] * v[1], k[2] * v[0] - k[0] * v[2],
+                            k[0] * v[1] - k[1] * v[0]};
+      for (int d = 0; d < 3; ++d)
+        t[m][d] = v[d] * c + kx[d] + k[d] * kv / (1 + c);
+    }
+    // Re-orthonormalize against b (round-off): T1 _|_ b, T2 = b x T1.
+    double tb = t[0][0] * b[0] + t[0][1] * b[1] + t[0][2] * b[2];
+    for (int d = 0; d < 3; ++d)
+      t[0][d] -= tb * b[d];
+    const double l = std::sqrt(t[0][0] * t[0][0] + t[0][1] * t[0][1] + t[0][2] * t[0][2]);
+    for (int d = 0; d < 3; ++d)
+      t[0][d] /= l;
+    const double t2[3] = {b[1] * t[0][2] - b[2] * t[0][1], b[2] * t[0][0] - b[0] * t[0][2],
+                          b[0] * t[0][1] - b[1] * t[0][0]};
+    for (int d = 0; d < 3; ++d)
+      f[6 * i + d] = t[0][d], f[6 * i + 3 + d] = t2[d];
+  }
+  return f;
+}
+
 } // namespace capsule::wall

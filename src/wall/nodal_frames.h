@@ -54,4 +54,14 @@ private:
 /// interpolated as a vector field, so only the nodal constraint theta_i . d_i = 0 counts.)
 std::vector<double> tangent_frames(const std::vector<double>& directors);
 
+/// Frames (6 per node) orthogonal to @p directors, obtained from @p frames (orthogonal to
+/// @p old_directors) by the smallest rotation taking each old director to the new one
+/// (parallel transport on the unit sphere). Unlike tangent_frames, the result varies
+/// smoothly as the directors rotate, so a factorization of the reduced Jacobian stays
+/// consistent across Newton iterations and time steps of a tank-treading wall.
+/// Falls back to tangent_frames at a node whose director turned by more than 90 degrees.
+std::vector<double> transport_frames(const std::vector<double>& frames,
+                                     const std::vector<double>& old_directors,
+                                     const std::vector<double>& directors);
+
 } // namespace capsule::wall

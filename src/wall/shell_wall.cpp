@@ -39,6 +39,9 @@ struct ShellWall::Impl
   Vec rw_p = nullptr, dw_p = nullptr;
   std::unique_ptr<NodalLoadSolver> load_solver;
   std::unique_ptr<FrameReduction> red; // persistent: same pattern, frames updated
+  /// Nodal tangent frames and the directors they are orthogonal to, transported with
+  /// the directors (transport_frames) so that a reused factorization stays consistent.
+  std::vector<double> frames, frame_directors;
   Mat K = nullptr;                     // reduced Jacobian, reused (same pattern)
   Vec r_red = nullptr, d_red = nullptr;
   std::unique_ptr<TyingCondensation> condensed; // factored Newton matrix, reused
@@ -48,9 +51,12 @@ struct ShellWall::Impl
   long total_iterations = 0, solves = 0;
   int max_iterations = 0;
   double t_assemble = 0, t_solve = 0, t_load = 0, t_ptap = 0, t_factor = 0; // seconds
-  /// Newton stops at |r| <= rtol |r_0| (r_0: residual at the step's start, i.e. the
-  /// change the step made) or |r| <= 1e-11 G_s.
-  double rtol = 1e-8;
+  /// Newton stops at |r| <= rtol |r_0| (r_0: residual at the call's start, i.e. the
+  /// change the new positions made) or |r| <= 1e-11 G_s. 1e-5: D12 unchanged in 8
+  /// digits against 1e-8 (octasphere:8192, RKC, to t = 0.3) for 35 % fewer iterations.
+  double rtol = 1e-5;
+  double worst_relative_residual = 0; // max over calls of the final |r| / |r_0|
+  double worst_residual = 0;          // max over calls of the final |r| / G_s
   /// Refactor when |r_k+1| > max_rate |r_k| with a reused matrix.
   double max_rate = 0.2;
 
@@ -63,6 +69,15 @@ struct ShellWall::Impl
       for (int k = 0; k < 3; ++k)
         d[3 * i + k] = wa[theta_dofs[i][k]];
     return d;
+  }
+
+  /// Move the tangent frames to the current directors and update the reduction Q.
+  void update_frames()
+  {
+    std::vector<double> d = directors();
+    frames = transport_frames(frames, frame_directors, d);
+    frame_directors.swap(d);
+    red->update(frames);
   }
 
   /// Renormalize the nodal directors in w (retraction on the unit sphere).
@@ -98,6 +113,7 @@ ShellWall::ShellWall(const mesh::SurfaceMesh& reference, double G, double thickn
   s.G_s = G * thickness;
   s.nu = nu;
   s.ell = length_unit;
+
   s.X = reference.x;
   s.dmesh = create_dolfinx_surface(reference);
   s.W = std::make_shared<fem::FunctionSpace>(
@@ -190,7 +206,9 @@ void ShellWall::load(std::span<const double> x, std::span<double> q)
   const std::size_t n_full = s.rw->array().size();
   if (!s.red)
   {
-    s.red = std::make_unique<FrameReduction>(n_full, s.theta_dofs, tangent_frames(s.directors()));
+    s.frame_directors = s.directors();
+    s.frames = tangent_frames(s.frame_directors);
+    s.red = std::make_unique<FrameReduction>(n_full, s.theta_dofs, s.frames);
     VecCreateSeq(PETSC_COMM_SELF, s.red->size(), &s.r_red);
     VecDuplicate(s.r_red, &s.d_red);
     // Reduced indices: rotations (two frame parameters per node), then the tied
@@ -217,7 +235,7 @@ void ShellWall::load(std::span<const double> x, std::span<double> q)
     s.condensed = std::make_unique<TyingCondensation>(t, g, p);
   }
   else
-    s.red->update(tangent_frames(s.directors()));
+    s.update_frames();
   FrameReduction* red = s.red.get();
   Vec r_red = s.r_red, d_red = s.d_red;
   Mat& K = s.K;
@@ -283,11 +301,14 @@ void ShellWall::load(std::span<const double> x, std::span<double> q)
     for (std::size_t k = 0; k < wa.size(); ++k)
       wa[k] -= da[k];
     s.normalize_directors();
-    red->update(tangent_frames(s.directors()));
+    s.update_frames();
     s.t_solve += since(t0);
   }
   auto t_load0 = clk::now();
   s.last_iterations = it;
+  if (it > 0)
+    s.worst_relative_residual = std::max(s.worst_relative_residual, rn / r0);
+  s.worst_residual = std::max(s.worst_residual, rn / s.G_s);
   s.total_iterations += it;
   s.max_iterations = std::max(s.max_iterations, it);
   ++s.solves;
@@ -321,6 +342,8 @@ std::map<std::string, double> ShellWall::diagnostics() const
           {"newton_iterations_mean",
            s.solves ? double(s.total_iterations) / double(s.solves) : 0.0},
           {"newton_iterations_max", double(s.max_iterations)},
+          {"newton_relative_residual_max", s.worst_relative_residual},
+          {"newton_residual_over_Gs_max", s.worst_residual},
           {"wall_solves", double(s.solves)},
           {"shell_seconds_newton_assembly", s.t_assemble},
           {"shell_seconds_newton_solve", s.t_solve},
