@@ -3,6 +3,7 @@
 // condensation of the tying fields solves the saddle-point system exactly.
 #include "mesh/sphere_mesh.h"
 #include "wall/membrane_wall.h"
+#include "wall/nodal_frames.h"
 #include "wall/shell_wall.h"
 #include "wall/tying_condensation.h"
 
@@ -52,10 +53,57 @@ TEST(ShellWall, RigidRotationInSmallStepsGivesNoLoad)
   }
   EXPECT_LT(max_abs(q), 1e-6 * 0.01 * G_s);
   // Modified Newton (the factored matrix is reused while each iteration cuts the
-  // residual by 5 or more): few iterations per step, and far fewer factorizations
-  // than steps.
+  // residual by 5 or more): few iterations per step. With the tangent frames
+  // transported with the directors, the factorization of the first step serves the
+  // whole rotation (with frames rebuilt from the coordinate axes it was refactored
+  // whenever a node's frame jumped: 13 of 40 steps).
   EXPECT_LE(w.last_newton_iterations(), 6);
-  EXPECT_LT(w.diagnostics().at("shell_factorizations"), 20);
+  EXPECT_LE(w.diagnostics().at("shell_factorizations"), 3);
+}
+
+TEST(NodalFrames, TransportedFramesFollowTheDirectorsSmoothly)
+{
+  // A director turning through the plane where tangent_frames switches its reference
+  // axis (|d_y| = |d_z|): the axis-based frame jumps there, the transported one turns
+  // by the director's own small angle.
+  std::vector<double> d0{0.9, 0.3 * std::cos(0.7), 0.3 * std::sin(0.7)};
+  auto unit = [](std::vector<double> v)
+  {
+    double l = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    for (double& c : v)
+      c /= l;
+    return v;
+  };
+  d0 = unit(d0);
+  auto f = wall::tangent_frames(d0);
+  double worst_jump_axis = 0, worst_jump_transport = 0;
+  for (int k = 1; k <= 40; ++k)
+  {
+    const double a = 0.7 + 0.005 * k; // passes pi/4 = 0.785
+    auto d1 = unit({0.9, 0.3 * std::cos(a), 0.3 * std::sin(a)});
+    auto ft = wall::transport_frames(f, d0, d1);
+    auto fa0 = wall::tangent_frames(d0), fa1 = wall::tangent_frames(d1);
+    double jt = 0, ja = 0, ortho = 0;
+    for (int c = 0; c < 6; ++c)
+    {
+      jt = std::max(jt, std::abs(ft[c] - f[c]));
+      ja = std::max(ja, std::abs(fa1[c] - fa0[c]));
+    }
+    for (int m = 0; m < 2; ++m)
+    {
+      double dot = 0, len = 0;
+      for (int c = 0; c < 3; ++c)
+        dot += ft[3 * m + c] * d1[c], len += ft[3 * m + c] * ft[3 * m + c];
+      ortho = std::max({ortho, std::abs(dot), std::abs(len - 1)});
+    }
+    double t12 = ft[0] * ft[3] + ft[1] * ft[4] + ft[2] * ft[5];
+    EXPECT_LT(std::max(ortho, std::abs(t12)), 1e-14);
+    worst_jump_transport = std::max(worst_jump_transport, jt);
+    worst_jump_axis = std::max(worst_jump_axis, ja);
+    f = ft, d0 = d1;
+  }
+  EXPECT_LT(worst_jump_transport, 0.01); // the director turns by ~0.0015 per step
+  EXPECT_GT(worst_jump_axis, 0.5);       // the axis-based frame jumps
 }
 
 TEST(ShellWall, ThinLimitIsTheHookeMembrane)

@@ -23,7 +23,7 @@ import sys
 import tempfile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-CAPSULE = os.path.join(ROOT, "build", "capsule")
+CAPSULE = os.environ.get("CAPSULE_BIN", os.path.join(ROOT, "build", "capsule"))
 SCENE = os.path.join(ROOT, "demos", "shear_membrane", "scene.toml")
 
 

@@ -83,7 +83,9 @@ def main():
     else:
         cases.append((s["t"], os.path.join(d, "profile_yz.csv"), s["L1"], s["L2"], s["L3"],
                       s["theta_over_pi"] * math.pi))
-    print(f"{d}: mesh {s['mesh']}, dt = {s['dt']:.4g}, {s['model']}, "
+    step = (f"dt = {s['dt']:.4g}" if "dt" in s else
+            f"{s['scheme']} tolerance {s.get('rkc_tolerance', '?')}, mean dt = {s['dt_mean']:.4g}")
+    print(f"{d}: mesh {s['mesh']}, {step}, {s['model']}, "
           f"alpha = {s.get('thickness', 0)}, Ca_s = {s['Ca_s']}")
     le_all = []
     for t, path, L1, L2, L3, th in cases:
