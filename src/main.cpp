@@ -71,7 +71,10 @@ int main(int argc, char** argv)
   app.require_subcommand(1);
 
   auto* run = app.add_subcommand("run", "Run a scene; writes history.csv, summary.json, "
-                                        "fields.xdmf/.h5. Exit 0 ok, 1 bad input, 3 unstable.");
+                                        "fields.xdmf/.h5, profiles into the output directory "
+                                        "(the files of an earlier run there are replaced; "
+                                        "one run at a time per directory).\nExit 0 ok, 1 bad "
+                                        "input (also command-line errors), 3 unstable.");
   std::string scene_path, out_dir;
   std::vector<std::string> sets;
   bool quiet = false;
@@ -97,9 +100,20 @@ int main(int argc, char** argv)
   double radius = 1.0;
   minfo->add_option("spec", spec, "icosphere:N_E, octasphere:N_E or a .geo/.msh file")
       ->required();
-  minfo->add_option("--radius", radius, "Sphere radius ell");
+  minfo->add_option("--radius", radius, "Sphere radius ell (1e-6 .. 1e6)")
+      ->check(CLI::Range(1e-6, 1e6));
 
-  CLI11_PARSE(app, argc, argv);
+  try
+  {
+    app.parse(argc, argv);
+  }
+  catch (const CLI::ParseError& e)
+  {
+    // --help and --version exit 0; every command-line error is bad input: exit 1 (not
+    // CLI11's own codes 105-114), with CLI11's message.
+    const int code = app.exit(e);
+    return code == 0 ? 0 : capsule::driver::ExitCode::bad_input;
+  }
   try
   {
     if (laws->parsed())

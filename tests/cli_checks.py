@@ -463,6 +463,115 @@ def check_flows():
                    f"{args}: exit 1 naming '{needle}'")
 
 
+def check_bad_input_edges():
+    """Input that used to be accepted (issue 9): each exits 1 with a message naming the
+    key, file or value, and writes nothing. Overflowing step counts, absurd capillary
+    numbers, times and radii, a scene that is a directory, /dev/null or empty, a 50 000
+    part dotted key (stack overflow in toml++ before), --set with a line break, and
+    command-line errors (CLI11's own exit codes 105-114 before)."""
+    with tempfile.TemporaryDirectory() as d:
+        out = os.path.join(d, "never")
+        empty = os.path.join(d, "empty.toml")
+        open(empty, "w").close()
+        deep = os.path.join(d, "deep.toml")
+        with open(deep, "w") as f:
+            f.write("[flow]\n" + ".".join(["a"] * 50000) + " = 1\n")
+        flat = os.path.join(d, "flat.msh")
+        cases = [(sets(time__dt=1e-20), "time.max_steps"), (sets(time__dt=1e-300), "time.dt"),
+                 (sets(flow__Ca_s=1e-300), "flow.Ca_s"), (sets(time__t_end=1e-300), "time.t_end"),
+                 (sets(time__t_end=1e12), "time.t_end"), (sets(capsule__radius=1e-100), "capsule.radius"),
+                 (["--set", "time.t_end=1\nflow.Ca_s=0.2"], "line break"),
+                 (["--set", "capsule.law=" + "x" * 100000], "characters long")]
+        for args, needle in cases:
+            r = run("--out", out, *args)
+            expect(r.returncode == 1 and needle in r.stderr and not os.path.exists(out),
+                   f"{[a[:40] for a in args]}: exit 1, names '{needle}', nothing written")
+            expect(len(r.stderr) < 2000, "the message does not echo a long value in full")
+        for scene, needle in ((d, "is a directory"), ("/dev/null", "not a regular file"),
+                              (empty, "is empty"), (deep, "nested deeper")):
+            r = run("--out", out, scene=scene)
+            expect(r.returncode == 1 and needle in r.stderr and not os.path.exists(out),
+                   f"scene {scene}: exit 1, '{needle}'")
+        for cmd, what in (([CAPSULE, "run"], "missing scene"),
+                          ([CAPSULE, "run", SCENE, "--bogus"], "unknown option"),
+                          ([CAPSULE, "run", SCENE, "--out"], "--out without value"),
+                          ([CAPSULE, "mesh", "icosphere:320", "--radius", "-1"], "negative radius"),
+                          ([CAPSULE], "no subcommand")):
+            r = subprocess.run(cmd, capture_output=True, text=True)
+            expect(r.returncode == 1, f"{what}: exit 1 (got {r.returncode})")
+        r = subprocess.run([CAPSULE, "run", "--help"], capture_output=True, text=True)
+        expect(r.returncode == 0 and "flow.type" in r.stdout, "--help exits 0 and lists the keys")
+        # Mesh coordinates far from the unit size, and a flattened sphere.
+        for scale, needle in ((1e200, "outside [1e-6, 1e6]"), (1e-160, "outside [1e-6, 1e6]"),
+                              ("flat", "flat or collapsed")):
+            write_sphere_msh(flat, scale)
+            r = run("--out", out, *sets(capsule__mesh=flat))
+            expect(r.returncode == 1 and needle in r.stderr and not os.path.exists(out),
+                   f"mesh scaled by {scale}: exit 1, '{needle}'")
+
+
+def write_sphere_msh(path, scale):
+    """An octahedron as a gmsh 2.2 .msh, scaled by @p scale, or flattened to z = 0."""
+    pts = [(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)]
+    tris = [(0, 2, 4), (2, 1, 4), (1, 3, 4), (3, 0, 4), (2, 0, 5), (1, 2, 5), (3, 1, 5), (0, 3, 5)]
+    with open(path, "w") as f:
+        f.write("$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n6\n")
+        for i, p in enumerate(pts):
+            x, y, z = p
+            if scale == "flat":
+                z *= 1e-9
+            else:
+                x, y, z = x * scale, y * scale, z * scale
+            f.write(f"{i + 1} {x!r} {y!r} {z!r}\n")
+        f.write("$EndNodes\n$Elements\n8\n")
+        for i, t in enumerate(tris):
+            f.write(f"{i + 1} 2 2 1 1 {t[0] + 1} {t[1] + 1} {t[2] + 1}\n")
+        f.write("$EndElements\n")
+
+
+def check_output_directory():
+    """One run per output directory (DIR/.lock with the PID; issue 9: two runs into one
+    --out corrupted history.csv): a second run into a busy directory exits 1 and leaves
+    the first run's output intact; a stale lock (dead PID) is taken over; the files of an
+    earlier run are removed (no stale fields or profiles beside a new history), other
+    files are kept; under MPI an unwritable --out ends every rank with exit 1 (it hung)."""
+    with tempfile.TemporaryDirectory() as d:
+        out = os.path.join(d, "run")
+        first = subprocess.Popen([CAPSULE, "run", SCENE, "--no-progress", "--out", out,
+                                  *sets(time__t_end=2)], stdout=subprocess.PIPE, text=True)
+        for _ in range(200):
+            if os.path.exists(os.path.join(out, ".lock")):
+                break
+            import time
+            time.sleep(0.05)
+        r = run("--out", out, *sets(time__t_end=0.1))
+        expect(r.returncode == 1 and "another run" in r.stderr, "second run refused, names the lock")
+        first.wait()
+        expect(first.returncode == 0, "the first run finishes")
+        h = history(out)
+        expect(abs(float(h[-1]["t"]) - 2) < 1e-9, "the first run's history is complete")
+        expect(not os.path.exists(os.path.join(out, ".lock")), "the lock is released")
+        with open(os.path.join(out, ".lock"), "w") as f:
+            f.write("999999999\n")
+        open(os.path.join(out, "notes.txt"), "w").close()
+        r = run("--out", out, *sets(time__t_end=0.1, output__fields="false"))
+        expect(r.returncode == 0, "a stale lock is taken over")
+        left = sorted(os.listdir(out))
+        expect("fields.xdmf" not in left and "fields.h5" not in left and "profiles" not in left,
+               f"the earlier run's fields and profiles are gone: {left}")
+        expect("notes.txt" in left, "other files are kept")
+        expect(abs(float(history(out)[-1]["t"]) - 0.1) < 1e-9, "the new history")
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    cmd = ["mpirun", "-n", "2", "--oversubscribe", CAPSULE, "run", SCENE, "--no-progress",
+           "--out", "/proc/capsule_no_such_dir"]
+    try:
+        r = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=120)
+        expect(r.returncode == 1 and "cannot create" in r.stderr + r.stdout,
+               "mpirun -n 2 with an unwritable --out: exit 1 with the message")
+    except subprocess.TimeoutExpired:
+        expect(False, "mpirun -n 2 with an unwritable --out hangs")
+
+
 if __name__ == "__main__":
     CAPSULE = os.path.abspath(sys.argv[1])
     globals()["check_" + sys.argv[2]]()

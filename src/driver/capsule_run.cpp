@@ -195,6 +195,12 @@ int run_capsule(const io::Scene& sc, const std::string& out_dir, std::ostream& l
   else if (sc.dt)
     dt = *sc.dt;
   const bool adaptive = integrator->adaptive();
+  if (!adaptive && !(sc.t_end / dt <= sc.max_steps))
+    throw io::SceneError(fmt::format(
+        "{}: the default dt = {:.3g} (from {}) makes {:.3g} steps to time.t_end = {}, more "
+        "than time.max_steps = {:.3g}: check flow.Ca_s and the mesh, or raise time.max_steps",
+        sc.file.empty() ? "scene" : sc.file, dt, dt_source, sc.t_end / dt, sc.t_end,
+        sc.max_steps));
   const auto nsteps
       = adaptive ? std::size_t(0) : static_cast<std::size_t>(std::ceil(sc.t_end / dt - 1e-9));
 

@@ -3,7 +3,13 @@
 #include "geometry/node_normals.h"
 #include "geometry/plane_section.h"
 
+#include <cerrno>
 #include <cmath>
+#include <cstring>
+#include <fcntl.h>
+#include <mpi.h>
+#include <signal.h>
+#include <unistd.h>
 #include <filesystem>
 #include <fmt/format.h>
 #include <fstream>
@@ -17,10 +23,103 @@ OutputMonitor::OutputMonitor(const std::string& out_dir, const mesh::SurfaceMesh
     : _dir(out_dir), _m(reference), _G_s(G_s), _fields(fields), _writer(writer),
       _interval(fields_interval)
 {
-  if (!_writer)
-    return;
-  std::filesystem::create_directories(_dir);
-  _history = std::make_unique<HistoryWriter>((std::filesystem::path(_dir) / "history.csv").string());
+  int ok = 1;
+  std::string msg;
+  if (_writer)
+  {
+    try
+    {
+      open_outputs();
+    }
+    catch (const std::exception& e)
+    {
+      ok = 0;
+      msg = e.what();
+    }
+  }
+  int mpi = 0;
+  MPI_Initialized(&mpi);
+  if (mpi)
+  {
+    // The writer is rank 0: its verdict (and message) reaches every rank.
+    MPI_Bcast(&ok, 1, MPI_INT, 0, MPI_COMM_WORLD);
+    int n = static_cast<int>(msg.size());
+    MPI_Bcast(&n, 1, MPI_INT, 0, MPI_COMM_WORLD);
+    msg.resize(n);
+    MPI_Bcast(msg.data(), n, MPI_CHAR, 0, MPI_COMM_WORLD);
+  }
+  if (!ok)
+  {
+    if (!_lock.empty())
+      ::unlink(_lock.c_str());
+    _lock.clear();
+    throw std::runtime_error(msg);
+  }
+}
+
+OutputMonitor::~OutputMonitor()
+{
+  _xdmf.reset();
+  _history.reset();
+  if (!_lock.empty())
+    ::unlink(_lock.c_str());
+}
+
+void OutputMonitor::open_outputs()
+{
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(_dir, ec);
+  if (ec || !fs::is_directory(_dir))
+    throw std::runtime_error("cannot create the output directory '" + _dir + "'"
+                             + (ec ? ": " + ec.message() : std::string()));
+  // One run per directory: DIR/.lock holds the PID of the run writing there.
+  const std::string lock = (fs::path(_dir) / ".lock").string();
+  for (int attempt = 0; attempt < 2; ++attempt)
+  {
+    int fd = ::open(lock.c_str(), O_CREAT | O_EXCL | O_WRONLY, 0644);
+    if (fd >= 0)
+    {
+      const std::string pid = std::to_string(::getpid()) + "\n";
+      const bool written = ::write(fd, pid.data(), pid.size()) == ssize_t(pid.size());
+      ::close(fd);
+      if (!written)
+      {
+        ::unlink(lock.c_str());
+        throw std::runtime_error("cannot write the lock file '" + lock + "'");
+      }
+      _lock = lock;
+      break;
+    }
+    if (errno != EEXIST)
+      throw std::runtime_error("cannot create the lock file '" + lock
+                               + "': " + std::strerror(errno));
+    long pid = 0;
+    std::ifstream(lock) >> pid;
+    if (pid > 0 && pid != ::getpid() && (::kill(pid_t(pid), 0) == 0 || errno == EPERM))
+      throw std::runtime_error("another run (PID " + std::to_string(pid) + ") is writing into '"
+                               + _dir + "' (its lock " + lock + "); use another --out, or "
+                               "delete the lock if that process is not a capsule run");
+    ::unlink(lock.c_str()); // stale: its process is gone
+  }
+  if (_lock.empty())
+    throw std::runtime_error("cannot take the lock '" + lock + "'");
+  // The files of an earlier run in this directory: none may sit beside the new ones.
+  for (const char* f : {"history.csv", "summary.json", "fields.xdmf", "fields.h5",
+                        "profile_xy.csv", "profile_yz.csv"})
+    fs::remove(fs::path(_dir) / f, ec);
+  const fs::path pdir = fs::path(_dir) / "profiles";
+  if (fs::is_directory(pdir))
+  {
+    for (const auto& e : fs::directory_iterator(pdir, ec))
+    {
+      const std::string n = e.path().filename().string();
+      if (n.rfind("profile_", 0) == 0 && e.path().extension() == ".csv")
+        fs::remove(e.path(), ec);
+    }
+    fs::remove(pdir, ec); // only if now empty
+  }
+  _history = std::make_unique<HistoryWriter>((fs::path(_dir) / "history.csv").string());
   if (_fields)
     _xdmf = std::make_unique<XdmfWriter>(_dir, "fields", _m.triangles, _m.num_nodes());
 }

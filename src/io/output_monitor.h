@@ -19,11 +19,19 @@ namespace capsule::io
 class OutputMonitor
 {
 public:
-  /// Creates @p out_dir, history.csv and (if @p fields) fields.xdmf on the writer rank.
-  /// @p G_s scales the normal load and tensions of the frames; frames every
-  /// @p fields_interval from t = 0.
+  /// Creates @p out_dir, takes its lock (out_dir/.lock with the PID: a directory holds
+  /// one run at a time; a lock whose process is gone is stale and taken over), removes
+  /// the files an earlier run wrote there (history.csv, summary.json, fields.xdmf/.h5,
+  /// profile_*.csv, profiles/), creates history.csv and (if @p fields) fields.xdmf on
+  /// the writer rank. A failure on the writer rank is raised on every MPI rank (no rank
+  /// is left waiting in a collective call). @p G_s scales the normal load and tensions
+  /// of the frames; frames every @p fields_interval from t = 0.
   OutputMonitor(const std::string& out_dir, const mesh::SurfaceMesh& reference, double G_s,
                 bool fields, double fields_interval, bool writer);
+  /// Releases the lock.
+  ~OutputMonitor();
+  OutputMonitor(const OutputMonitor&) = delete;
+  OutputMonitor& operator=(const OutputMonitor&) = delete;
 
   /// A row of history.csv for the accepted state at time @p t.
   void history(double t, const geometry::ShapeMeasures& shape);
@@ -48,7 +56,9 @@ private:
   void profiles(const std::string& dir, const std::string& suffix, std::span<const double> x,
                 const geometry::ShapeMeasures& shape) const;
 
-  std::string _dir;
+  void open_outputs();
+
+  std::string _dir, _lock;
   const mesh::SurfaceMesh& _m;
   double _G_s;
   bool _fields, _writer;

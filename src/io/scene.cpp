@@ -28,7 +28,8 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
   TomlReader r{root, where, {}};
   const double inf = INFINITY;
   r.string("capsule.mesh", s.mesh);
-  r.number("capsule.radius", s.radius, 0, inf, true);
+  // Lengths are in units of the radius; far from 1 the areas and moduli overflow.
+  r.number("capsule.radius", s.radius, 1e-6, 1e6, false);
   r.string("capsule.wall", s.wall);
   if (s.wall != "membrane" && s.wall != "shell")
     r.fail("capsule.wall", "= \"" + s.wall + "\": expected \"membrane\" or \"shell\"");
@@ -88,11 +89,11 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
   }
   else if (s.flow_type == "linear")
     r.fail("flow.type", "= \"linear\" needs 'flow.gradient' (3x3, traceless)");
-  r.number("flow.Ca_s", s.Ca_s, 0, inf, true);
+  r.number("flow.Ca_s", s.Ca_s, 1e-6, 1e3, false);
   if (root.at_path("flow.Ca_v").node())
   {
     double cv = 0;
-    r.number("flow.Ca_v", cv, 0, inf, true);
+    r.number("flow.Ca_v", cv, 1e-9, 1e3, false);
     s.Ca_v = cv;
     if (root.at_path("flow.Ca_s").node())
       r.fail("flow.Ca_v", "and 'flow.Ca_s' are both given; give one (Ca_s = Ca_v / alpha, Eq. 17)");
@@ -109,11 +110,19 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     if (root.at_path("capsule.law_parameters").node())
       r.fail("capsule.law_parameters", "applies to the membrane wall only");
   }
-  r.number("time.t_end", s.t_end, 0, inf, true);
+  r.number("time.t_end", s.t_end, 1e-6, 1e6, false);
+  r.number("time.max_steps", s.max_steps, 1, 1e12, false);
   if (root.at_path("time.dt").node())
   {
     double dt = 0;
     r.number("time.dt", dt, 0, s.t_end, true);
+    if (s.t_end / dt > s.max_steps)
+    {
+      std::ostringstream m;
+      m << "= " << dt << " makes " << s.t_end / dt << " steps to t_end = " << s.t_end
+        << ", more than time.max_steps = " << s.max_steps << " (raise it if you mean it)";
+      r.fail("time.dt", m.str());
+    }
     s.dt = dt;
   }
   r.string("time.scheme", s.scheme);
@@ -167,7 +176,8 @@ std::string scene_keys_help()
   capsule.mesh            "icosphere:N_E" (N_E = 320, 1280, 5120, 20480, ...),
                           "octasphere:N_E" (512, 2048, 8192, ...), or a gmsh
                           .geo/.msh path relative to the scene     [icosphere:1280]
-  capsule.radius          radius ell of the sphere meshes (length unit)     [1]
+  capsule.radius          radius ell of the sphere meshes (length unit;
+                          1e-6 .. 1e6)                                     [1]
   capsule.wall            membrane | shell (Reissner-Mindlin MITC3)   [membrane]
   capsule.thickness       alpha = wall thickness / ell (needed by shell, Ca_v)
   capsule.law             membrane law, see 'capsule laws'                 [hooke]
@@ -179,10 +189,12 @@ std::string scene_keys_help()
   flow.gradient           3x3 traceless L for flow.type = "linear", row major,
                           e.g. [[0, 1, 0], [0, 0, 0], [0, 0, 0]] (= shear)
   flow.Ca_s               surface capillary number mu rate ell / G_s (Eq. 17)
-                          with the rate of flow.type; times are in 1/rate  [0.6]
+                          with the rate of flow.type; times are in 1/rate;
+                          1e-6 .. 1e3                                      [0.6]
   flow.Ca_v               bulk capillary number mu rate / G (Eq. 16), instead
                           of Ca_s: Ca_s = Ca_v / alpha (Eq. 17)
-  time.t_end              end time, in 1/gamma_dot                          [4]
+  time.t_end              end time, in 1/gamma_dot (1e-6 .. 1e6)            [4]
+  time.max_steps          refuse runs of more time steps than this        [1e7]
   time.dt                 time step; unset: euler/heun take half the measured
                           Eq. 19 bound, 0.5 * 0.36 dx Ca_s / (ell (1 + Ca_s)),
                           or less if the wall's estimated spectral radius rho

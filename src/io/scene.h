@@ -45,6 +45,7 @@ struct Scene
 
   // [time]
   double t_end = 4.0;          ///< time.t_end in 1/gamma_dot
+  double max_steps = 1e7;      ///< time.max_steps: refuse runs of more steps
   std::optional<double> dt;    ///< time.dt; unset: Eq. 19 (see default_time_step)
   std::string scheme = "euler"; ///< time.scheme: euler (Eq. 15) | heun | rkc
   double tolerance = 1e-4;      ///< time.tolerance: rkc position error per unit time

@@ -1,6 +1,9 @@
 #include "io/toml_reader.h"
 
+#include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <filesystem>
 #include <sstream>
 #include <vector>
@@ -20,6 +23,37 @@ void collect_leaves(const toml::table& t, const std::string& prefix,
     else
       out.push_back(key);
   }
+}
+} // namespace
+
+namespace
+{
+/// Keys nested deeper than this are refused before parsing (toml++ recurses per level:
+/// a 50 000-part dotted key overflowed the stack).
+constexpr int max_key_depth = 32;
+/// Scene files larger than this are refused (a scene is a few hundred bytes).
+constexpr std::uintmax_t max_scene_bytes = 1 << 20;
+
+/// Throw if a line's key part (before '=', or a [table] header) has more than
+/// max_key_depth dotted parts.
+void check_key_depth(const std::string& text, const std::string& where)
+{
+  std::istringstream in(text);
+  std::string line;
+  for (int no = 1; std::getline(in, line); ++no)
+  {
+    const auto eq = line.find('=');
+    const std::string key = line.substr(0, eq);
+    if (std::count(key.begin(), key.end(), '.') >= max_key_depth)
+      throw SceneError(where + ":" + std::to_string(no) + ": a key nested deeper than "
+                       + std::to_string(max_key_depth) + " levels");
+  }
+}
+
+/// The first @p n characters of @p s, with "..." if it was longer.
+std::string shorten(const std::string& s, std::size_t n = 60)
+{
+  return s.size() <= n ? s : s.substr(0, n) + "...";
 }
 } // namespace
 
@@ -77,6 +111,9 @@ void TomlReader::string(const std::string& key, std::string& out)
   if (!n->is_string())
     fail(key, "must be a string");
   out = *n->value<std::string>();
+  if (out.size() > 4096)
+    fail(key, "= \"" + shorten(out) + "\" is " + std::to_string(out.size())
+                  + " characters long (at most 4096)");
 }
 
 void TomlReader::boolean(const std::string& key, bool& out)
@@ -115,15 +152,37 @@ void TomlReader::reject_unknown(const std::string& help) const
       throw SceneError(where + ": unknown key '" + k + "' (see '" + help + "')");
 }
 
+
 toml::table parse_toml_file(const std::string& path)
 {
   if (path.empty())
     return {};
-  if (!std::filesystem::exists(path))
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const auto st = fs::status(path, ec);
+  if (ec || !fs::exists(st))
     throw SceneError("scene file '" + path + "' does not exist");
+  if (fs::is_directory(st))
+    throw SceneError("scene file '" + path + "' is a directory, not a TOML file");
+  if (!fs::is_regular_file(st))
+    throw SceneError("scene file '" + path + "' is not a regular file");
+  const auto size = fs::file_size(path, ec);
+  if (ec)
+    throw SceneError("scene file '" + path + "' cannot be read");
+  if (size > max_scene_bytes)
+    throw SceneError("scene file '" + path + "' is " + std::to_string(size)
+                     + " bytes; a scene is a small TOML file (at most 1 MiB)");
+  std::ifstream f(path, std::ios::binary);
+  std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  if (!f && !f.eof())
+    throw SceneError("scene file '" + path + "' cannot be read");
+  if (text.find_first_not_of(" \t\r\n") == std::string::npos)
+    throw SceneError("scene file '" + path + "' is empty (an empty scene would run every "
+                     "default silently; write at least one key, see 'capsule run --help')");
+  check_key_depth(text, path);
   try
   {
-    return toml::parse_file(path);
+    return toml::parse(text, path);
   }
   catch (const toml::parse_error& e)
   {
@@ -136,9 +195,12 @@ toml::table parse_toml_file(const std::string& path)
 
 void apply_override(toml::table& root, const std::string& ov)
 {
+  if (ov.find_first_of("\n\r") != std::string::npos)
+    throw SceneError("--set '" + shorten(ov) + "': contains a line break; give one "
+                     "section.key=value per --set");
   auto eq = ov.find('=');
   if (eq == std::string::npos || eq == 0)
-    throw SceneError("--set '" + ov + "': expected section.key=value");
+    throw SceneError("--set '" + shorten(ov) + "': expected section.key=value");
   std::string key = ov.substr(0, eq), value = ov.substr(eq + 1);
   while (!key.empty() && key.back() == ' ')
     key.pop_back();
@@ -147,9 +209,12 @@ void apply_override(toml::table& root, const std::string& ov)
   for (std::string p; std::getline(ks, p, '.');)
   {
     if (p.empty())
-      throw SceneError("--set '" + ov + "': empty name in key '" + key + "'");
+      throw SceneError("--set '" + shorten(ov) + "': empty name in key '" + shorten(key) + "'");
     parts.push_back(p);
   }
+  if (parts.size() > static_cast<std::size_t>(max_key_depth))
+    throw SceneError("--set '" + shorten(ov) + "': a key nested deeper than "
+                     + std::to_string(max_key_depth) + " levels");
   toml::table parsed;
   try
   {
@@ -169,7 +234,7 @@ void apply_override(toml::table& root, const std::string& ov)
       n = t->get(parts[i]);
     }
     if (!n->is_table())
-      throw SceneError("--set '" + ov + "': '" + parts[i] + "' is not a section");
+      throw SceneError("--set '" + shorten(ov) + "': '" + parts[i] + "' is not a section");
     t = n->as_table();
   }
   t->insert_or_assign(parts.back(), *parsed.get("v"));

@@ -59,9 +59,19 @@ MeshRepair check_surface_mesh(SurfaceMesh& m, bool closed)
     fail(m, "coordinate or triangle array is not a multiple of 3");
   if (nt < 4)
     fail(m, "has " + std::to_string(nt) + " triangles; a closed surface needs at least 4");
+  // Sizes far from 1 overflow or underflow the areas, volumes and moduli (|x|^4 for the
+  // second moments): refuse them rather than give D12 = null.
+  double xmax = 0;
   for (double c : m.x)
+  {
     if (!std::isfinite(c))
       fail(m, "a node coordinate is not finite");
+    xmax = std::max(xmax, std::abs(c));
+  }
+  if (xmax > 1e6 || xmax < 1e-6)
+    fail(m, "node coordinates of size " + std::to_string(xmax)
+                + " are outside [1e-6, 1e6]: rescale the mesh (lengths are in units of the "
+                  "capsule radius)");
   for (std::size_t t = 0; t < nt; ++t)
     for (int k = 0; k < 3; ++k)
     {
@@ -245,6 +255,17 @@ MeshRepair check_surface_mesh(SurfaceMesh& m, bool closed)
     for (std::size_t t = 0; t < nt; ++t)
       flip(m, t);
     rep.flipped_triangles = nt - rep.flipped_triangles;
+  }
+  // A closed surface that encloses (almost) nothing, e.g. a flattened sphere: the ratio
+  // to the volume of the sphere of the same area (1 for a sphere, 0.04 for a 30:1 disc).
+  if (closed)
+  {
+    const double A = surface_area(m), V = enclosed_volume(m);
+    const double V_sphere = std::pow(A, 1.5) / (6 * std::sqrt(M_PI));
+    if (!(V > 1e-3 * V_sphere))
+      fail(m, "encloses a volume of " + std::to_string(V / V_sphere)
+                  + " times that of the sphere of the same area (below 1e-3): the surface "
+                    "is flat or collapsed");
   }
   return rep;
 }
