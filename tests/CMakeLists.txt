@@ -20,7 +20,8 @@ gtest_discover_tests(test_shell WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} PROPERTIES
 foreach(check bad_input laws_listed unstable_run gmsh_scene volume_conservation small_deformation
               shell_benchmarks shell_locking shell_capsule_short time_convergence
               mpi_two_ranks rkc_order rkc_beyond_eq19 rkc_stages_grow rkc_absurd_tolerance
-              default_dt_stiff_walls flows bad_input_edges output_directory)
+              default_dt_stiff_walls flows bad_input_edges output_directory
+              volume_drift)
   add_test(NAME cli.${check}
            COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/cli_checks.py $<TARGET_FILE:capsule> ${check}
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})

@@ -501,6 +501,17 @@ def check_bad_input_edges():
             expect(r.returncode == 1, f"{what}: exit 1 (got {r.returncode})")
         r = subprocess.run([CAPSULE, "run", "--help"], capture_output=True, text=True)
         expect(r.returncode == 0 and "flow.type" in r.stdout, "--help exits 0 and lists the keys")
+        for c in ("nan", "inf", "1e300", "-1"):
+            r = run("--out", out, *sets(capsule__law="skalak"), "--set", f"capsule.law_parameters.C={c}")
+            expect(r.returncode == 1 and "capsule.law_parameters.C" in r.stderr
+                   and not os.path.exists(out), f"Skalak C = {c}: exit 1, names the parameter and its range")
+        os.mkdir(os.path.join(d, "x.msh"))
+        r = subprocess.run([CAPSULE, "mesh", os.path.join(d, "x.msh")], capture_output=True, text=True)
+        expect(r.returncode == 1 and "not a regular file" in r.stderr, "a directory named x.msh")
+        with open(os.path.join(d, "bad.msh"), "w") as f:
+            f.write("garbage\n")
+        r = subprocess.run([CAPSULE, "mesh", os.path.join(d, "bad.msh")], capture_output=True, text=True)
+        expect(r.returncode == 1 and "gmsh says" in r.stderr, "gmsh's own message is passed on")
         # Mesh coordinates far from the unit size, and a flattened sphere.
         for scale, needle in ((1e200, "outside [1e-6, 1e6]"), (1e-160, "outside [1e-6, 1e6]"),
                               ("flat", "flat or collapsed")):
@@ -508,6 +519,22 @@ def check_bad_input_edges():
             r = run("--out", out, *sets(capsule__mesh=flat))
             expect(r.returncode == 1 and needle in r.stderr and not os.path.exists(out),
                    f"mesh scaled by {scale}: exit 1, '{needle}'")
+
+
+def check_volume_drift():
+    """A coarse mesh run long (icosphere:320, Ca_s = 0.6, to gamma_dot t = 40) drifts in
+    volume by the discretization error until stop.max_volume_change; that is not an
+    instability: the stop says so (status volume_drift) and suggests a finer mesh, not
+    a smaller dt (which cannot help). A real blow-up (dt = 0.2) is still 'unstable'."""
+    with tempfile.TemporaryDirectory() as d:
+        r = run("--out", d, *sets(capsule__mesh="icosphere:320", time__t_end=40,
+                                  output__fields="false"))
+        expect(r.returncode == 3 and "not an instability" in r.stdout and "Try time.dt" not in r.stdout,
+               "drift: exit 3, said to be drift, no dt advice")
+        expect(summary(d)["status"] == "volume_drift", "summary status volume_drift")
+    with tempfile.TemporaryDirectory() as d:
+        r = run("--out", d, *sets(time__dt=0.2, output__fields="false"))
+        expect(r.returncode == 3 and summary(d)["status"] == "unstable", "dt = 0.2: unstable")
 
 
 def write_sphere_msh(path, scale):

@@ -7,6 +7,9 @@ C = Constant(cell)  # area-dilation parameter
 # Default values of this law's constants (read by the build into `capsule laws`
 # and the scene key capsule.law_parameters).
 parameters = {"C": 1.0}
+# Positive area-dilation modulus K_s = G_s (1 + 2 C): C > -1/2. Red blood cell models use
+# C of order 10 to 1000; beyond 1e5 the wall is area-incompressible for any dt.
+parameter_ranges = {"C": (-0.5, 1e5)}
 
 W = G_s / 4 * (I1 ** 2 + 2 * I1 - 2 * I2 + C * I2 ** 2)
 

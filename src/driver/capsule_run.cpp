@@ -228,6 +228,8 @@ int run_capsule(const io::Scene& sc, const std::string& out_dir, std::ostream& l
 
   double t = 0, h_next = adaptive ? std::min(sc.t_end, 1e-2) : dt;
   std::string failure;
+  bool drift = false; // the failure is a slow volume drift, not an instability
+  double last_dv_step = 0;
   std::size_t step = 0;
   bool have_v0 = false; // v0 = f(x) already (the last step's end velocity)
   io::ProgressBar bar(1000, progress && root);
@@ -270,8 +272,15 @@ int run_capsule(const io::Scene& sc, const std::string& out_dir, std::ostream& l
       failure = fmt::format("a node moves at {:.3g} ell*rate, far above the flow speed",
                             velocity.vmax);
     else if (std::abs(dv) > sc.max_volume_change)
+    {
       failure = fmt::format("the volume changed by {:.2f}% (stop.max_volume_change = {})",
                             100 * dv, sc.max_volume_change);
+      // A slow, smooth drift (the last step made under 1 % of the change, nodes at the
+      // flow's speed) is the discretization's volume error, not an instability.
+      last_dv_step = std::abs(sn.volume - shape.volume) / shape0.volume;
+      drift = last_dv_step < 0.01 * std::abs(dv)
+              && velocity.vmax < 3 * std::max(velocity.umax, flow->rate() * ell);
+    }
     else if (ar > sc.max_area_ratio || ar < 1.0 / sc.max_area_ratio)
       failure = fmt::format("the area ratio reached {:.3f} (stop.max_area_ratio = {})", ar,
                             sc.max_area_ratio);
@@ -317,7 +326,7 @@ int run_capsule(const io::Scene& sc, const std::string& out_dir, std::ostream& l
   const double wall_seconds = seconds_since(t_start);
   const double work = velocity.t_wall + velocity.t_fluid;
   nlohmann::json j;
-  j["status"] = failure.empty() ? "ok" : "unstable";
+  j["status"] = failure.empty() ? "ok" : drift ? "volume_drift" : "unstable";
   if (!failure.empty())
     j["message"] = failure;
   j["t"] = t;
@@ -372,6 +381,20 @@ int run_capsule(const io::Scene& sc, const std::string& out_dir, std::ostream& l
   if (root)
     io::write_json_atomically((std::filesystem::path(out_dir) / "summary.json").string(), j);
 
+  if (!failure.empty() && drift)
+  {
+    out << fmt::format(
+        "capsule: the run stopped at t = {:.4g} (step {}): {}.\n"
+        "  The volume drifted slowly ({:.2g} % per unit time on average, {:.2g} % in the last "
+        "step): this is the volume error of the discretization over a long run, not an "
+        "instability, and a smaller dt will not remove it.\n"
+        "  Use a finer mesh (the drift shrinks as the mesh is refined), or raise "
+        "stop.max_volume_change.\n"
+        "  The output in {} stops at the last good step.\n",
+        t, step + 1, failure, 100 * (shape.volume / shape0.volume - 1) / std::max(t, 1e-300),
+        100 * last_dv_step, out_dir);
+    return ExitCode::unstable;
+  }
   if (!failure.empty())
   {
     out << fmt::format("capsule: the run went unstable at t = {:.4g} (step {}): {}.\n", t,

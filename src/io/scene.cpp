@@ -214,6 +214,8 @@ std::string scene_keys_help()
   fluid.singular_points   Gauss points on elements touching the target      [8]
   fluid.far_rule          cheap rule beyond the correction radius: vertex |
                           centroid | dunavant3 | dunavant7 (docs/speed.md) [dunavant3]
+                          (vertex and centroid are degree-1, speed-only rules:
+                          first order at best, 4e-3 error at 1280; not for results)
   fluid.correction_factor accurate rule within this many element diameters
                           of the target, far_rule beyond                   [2]
   output.dir              output directory (--out overrides it)            [out]

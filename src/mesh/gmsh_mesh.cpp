@@ -6,12 +6,35 @@
 
 namespace capsule::mesh
 {
+namespace
+{
+/// gmsh's logged errors and warnings (gmsh::logger::start), as "; gmsh says: ...".
+std::string gmsh_errors()
+{
+  std::vector<std::string> log;
+  try
+  {
+    gmsh::logger::get(log);
+  }
+  catch (...)
+  {
+    return "";
+  }
+  std::string out;
+  for (const auto& l : log)
+    if (l.rfind("Error", 0) == 0 || l.rfind("Warning", 0) == 0)
+      out += (out.empty() ? "; gmsh says: " : " | ") + l.substr(0, 200);
+  return out;
+}
+} // namespace
 
 SurfaceMesh read_gmsh_surface(const std::string& path,
                               const std::map<std::string, double>& parameters)
 {
   if (!std::filesystem::exists(path))
     throw MeshError("mesh file '" + path + "' does not exist");
+  if (!std::filesystem::is_regular_file(path))
+    throw MeshError("mesh file '" + path + "' is not a regular file (a directory?)");
   auto ext = std::filesystem::path(path).extension().string();
   if (ext != ".geo" && ext != ".msh")
     throw MeshError("mesh file '" + path + "': expected a .geo or .msh file");
@@ -23,6 +46,7 @@ SurfaceMesh read_gmsh_surface(const std::string& path,
   {
     gmsh::option::setNumber("General.Terminal", 0);
     gmsh::option::setNumber("General.Verbosity", 1);
+    gmsh::logger::start(); // keep gmsh's own messages for the error text
     for (const auto& [k, v] : parameters)
       gmsh::onelab::setNumber("Parameters/" + k, {v});
     gmsh::open(path);
@@ -92,13 +116,15 @@ SurfaceMesh read_gmsh_surface(const std::string& path,
   }
   catch (const std::exception& e)
   {
+    const std::string log = gmsh_errors();
     gmsh::finalize();
-    throw MeshError("mesh file '" + path + "': gmsh failed: " + e.what());
+    throw MeshError("mesh file '" + path + "': gmsh failed: " + e.what() + log);
   }
   catch (...)
   {
+    const std::string log = gmsh_errors();
     gmsh::finalize();
-    throw MeshError("mesh file '" + path + "': gmsh could not read it");
+    throw MeshError("mesh file '" + path + "': gmsh could not read it" + log);
   }
   gmsh::finalize();
   return m;

@@ -17,7 +17,7 @@ int subdivision_levels(const std::string& spec, long n, long base)
       return k;
   std::string valid;
   c = base;
-  for (int k = 0; k <= 6; ++k, c *= 4)
+  for (int k = 0; k <= 7; ++k, c *= 4)
     valid += (k ? ", " : "") + std::to_string(c);
   throw MeshError("mesh '" + spec + "': the number of triangles must be one of " + valid);
 }

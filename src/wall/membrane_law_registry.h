@@ -22,6 +22,8 @@ struct MembraneLawInfo
   ufcx_expression* (*tensions)(); ///< principal Cauchy tensions (Eq. 8)
   ufcx_function_space* (*function_space)(const char*); ///< P1 vector space
   std::vector<std::pair<std::string, double>> parameters; ///< constants, defaults
+  /// Open interval (lowest, highest) of each parameter, in the order of parameters.
+  std::vector<std::pair<double, double>> parameter_ranges;
 };
 
 /// All laws found in forms/laws/ at build time, sorted by name.

@@ -5,6 +5,7 @@
 #include "wall/nodal_load.h"
 
 #include <dolfinx.h>
+#include <sstream>
 #include <dolfinx/fem/petsc.h>
 #include <dolfinx/la/petsc.h>
 #include <petscksp.h>
@@ -55,6 +56,18 @@ MembraneWall::MembraneWall(const capsule::mesh::SurfaceMesh& reference,
                                   + "' (its parameters: "
                                   + (names.empty() ? "none" : names) + ")");
     }
+    for (std::size_t i = 0; i < info.parameters.size(); ++i)
+      if (info.parameters[i].first == k)
+      {
+        const auto [lo, hi] = info.parameter_ranges[i];
+        if (!(val > lo && val < hi))
+        {
+          std::ostringstream m;
+          m << "capsule.law_parameters." << k << " = " << val << " is outside the range of law '"
+            << law_name << "': (" << lo << ", " << hi << ")";
+          throw std::invalid_argument(m.str());
+        }
+      }
   }
 
   auto dmesh = create_dolfinx_surface(reference);
