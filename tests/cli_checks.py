@@ -195,7 +195,11 @@ def check_shell_capsule_short():
         s, m = summary(d1), summary(d2)
         rel = abs(s["D12"] - m["D12"]) / m["D12"]
         expect(rel < 0.01, f"shell D12 {s['D12']:.5f} vs membrane {m['D12']:.5f}: {100*rel:.3f} %")
-        expect(s["newton_iterations_max"] <= 5, f"Newton iterations max {s['newton_iterations_max']}")
+        # Modified Newton: the factorization is reused (the tangent frames move with the
+        # directors), so a few more iterations, far fewer factorizations than steps.
+        expect(s["newton_iterations_max"] <= 8, f"Newton iterations max {s['newton_iterations_max']}")
+        expect(s["shell_factorizations"] < s["steps"] / 4,
+               f"{s['shell_factorizations']:.0f} factorizations in {s['steps']} steps")
     with tempfile.TemporaryDirectory() as d:
         scene = os.path.join(d, "s.toml")
         with open(scene, "w") as f:
@@ -304,6 +308,18 @@ def check_mpi_two_ranks():
               f"(1 rank: {s1['loop_seconds']:.2f} s with {s1['omp_threads']} threads, "
               f"2 ranks: {s2['loop_seconds']:.2f} s)")
         expect(os.path.exists(os.path.join(d2, "fields.h5")), "rank 0 wrote the fields")
+    # RKC under MPI: every rank takes the same adaptive decisions (same steps).
+    args = sets(time__scheme="rkc", time__tolerance=1e-3, time__t_end=1, output__fields="false")
+    with tempfile.TemporaryDirectory() as d1, tempfile.TemporaryDirectory() as d2:
+        r1 = run("--out", d1, *args)
+        r2 = subprocess.run(["mpirun", "-n", "2", "--oversubscribe", CAPSULE, "run", SCENE,
+                             "--no-progress", "--out", d2, *args], capture_output=True,
+                            text=True, env=env)
+        expect(r1.returncode == 0 and r2.returncode == 0, "rkc serial and 2-rank runs succeed")
+        h1, h2 = history(d1), history(d2)
+        worst = max(abs(float(a[k]) - float(b[k])) for a, b in zip(h1, h2) for k in a)
+        expect(len(h1) == len(h2) and worst < 1e-8,
+               f"rkc: same {len(h1)} steps, histories within {worst:.1e}")
 
 
 def check_rkc_order():

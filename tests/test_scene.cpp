@@ -49,7 +49,7 @@ TEST(Scene, UnknownKeyIsNamed)
   auto msg = error_of("[flow]\nCa = 0.6\n");
   EXPECT_NE(msg.find("unknown key 'flow.Ca'"), std::string::npos) << msg;
   EXPECT_NE(msg.find("capsule_test_scene.toml"), std::string::npos) << msg;
-  msg = error_of("", {"capsule.mesh_size=3"});
+  msg = error_of("[capsule]\n", {"capsule.mesh_size=3"});
   EXPECT_NE(msg.find("capsule.mesh_size"), std::string::npos) << msg;
 }
 
@@ -60,6 +60,27 @@ TEST(Scene, OutOfRangeAndWrongTypeAreNamed)
   EXPECT_NE(error_of("[capsule]\nradius = \"big\"\n").find("'capsule.radius' must be a number"),
             std::string::npos);
   EXPECT_NE(error_of("[time]\nscheme = \"rk9\"\n").find("time.scheme"), std::string::npos);
+}
+
+TEST(Scene, EmptyFilesDirectoriesAndDeepKeysAreRefused)
+{
+  EXPECT_NE(error_of("").find("is empty"), std::string::npos);
+  EXPECT_NE(error_of(" \n\t\n").find("is empty"), std::string::npos);
+  std::string deep = "[flow]\n";
+  for (int i = 0; i < 40; ++i)
+    deep += "a.";
+  EXPECT_NE(error_of(deep + "b = 1\n").find("nested deeper"), std::string::npos);
+  try
+  {
+    load_scene(std::filesystem::temp_directory_path().string());
+    ADD_FAILURE() << "a directory was accepted";
+  }
+  catch (const SceneError& e)
+  {
+    EXPECT_NE(std::string(e.what()).find("is a directory"), std::string::npos) << e.what();
+  }
+  EXPECT_NE(error_of("[flow]\nCa_s = 0.6\n", {"time.t_end=1\nflow.Ca_s=2"}).find("line break"),
+            std::string::npos);
 }
 
 TEST(Scene, SyntaxErrorNamesFileAndLine)

@@ -158,8 +158,10 @@ StepResult Rkc::step(double h, std::span<const double> x, std::span<const double
     _time_since_rho = 0;
     fresh_rho = true;
   };
-  if (_rho == 0 || _steps_since_rho >= _opt.spectral_refresh
-      || _time_since_rho >= _opt.spectral_refresh_time)
+  // A fixed stage count (stability maps) needs no spectral radius.
+  const bool need_rho = !(_opt.fixed_step && _opt.fixed_stages);
+  if (need_rho && (_rho == 0 || _steps_since_rho >= _opt.spectral_refresh
+                   || _time_since_rho >= _opt.spectral_refresh_time))
     refresh_rho();
 
   if (_opt.fixed_step)
