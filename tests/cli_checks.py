@@ -553,6 +553,39 @@ def check_volume_drift():
         expect(r.returncode == 3 and summary(d)["status"] == "unstable", "dt = 0.2: unstable")
 
 
+def check_static_bad_input():
+    """`capsule static` input that was silently dropped or gave NaN/1e11 answers with
+    exit 0 (issue 9): a fix given as a string, a non-string symmetry, no constraints, a
+    constraint set that leaves a rigid motion free (singular stiffness: the solution is
+    refused, nothing written), non-finite loads, a zero probe direction, a mesh
+    parameter the .geo does not define. Each exits 1 naming the key."""
+    import re
+    import shutil
+    src = os.path.join(ROOT, "demos", "shell_benchmarks", "scordelis_lo")
+    base = open(os.path.join(src, "scene.toml")).read()
+    a, b = base.index("[[constraint]]"), base.index("[[probe]]")
+    variants = [
+        (base.replace('fix = ["uy", "uz"]', 'fix = "uy"'), "constraint[2].fix"),
+        (base.replace('symmetry = "y"', "symmetry = 1"), "constraint[1].symmetry"),
+        (base[:a] + base[b:], "'constraint' none given"),
+        (re.sub(r'\[\[constraint\]\]\ngroup = "sym_x"\nsymmetry = "x"\n', "", base), "unbounded"),
+        (base.replace("area_force = [0, 0, -90]", "area_force = [0, 0, nan]"), "loads.area_force"),
+        (base.replace("direction = [0, 0, -1]", "direction = [0, 0, 0]"), "probe[0].direction"),
+        (base.replace("parameters = { N = 8 }", "parameters = { N = 8, M = 3 }"), "mesh.parameters.M"),
+    ]
+    with tempfile.TemporaryDirectory() as d:
+        shutil.copy(os.path.join(src, "roof.geo"), d)
+        out = os.path.join(d, "never")
+        for i, (text, needle) in enumerate(variants):
+            assert text != base, needle
+            scene = os.path.join(d, f"s{i}.toml")
+            open(scene, "w").write(text)
+            r = subprocess.run([CAPSULE, "static", scene, "--out", out], capture_output=True, text=True)
+            print(r.stderr)
+            expect(r.returncode == 1 and needle in r.stderr and not os.path.exists(out),
+                   f"static: exit 1 naming '{needle}', nothing written")
+
+
 def write_sphere_msh(path, scale):
     """An octahedron as a gmsh 2.2 .msh, scaled by @p scale, or flattened to z = 0."""
     pts = [(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)]

@@ -1,5 +1,9 @@
 #include "driver/static_run.h"
 
+#include <cmath>
+#include <fstream>
+#include <iterator>
+
 #include "io/output.h"
 #include "io/toml_reader.h"
 #include "io/xdmf_writer.h"
@@ -71,6 +75,8 @@ std::array<double, 3> vec3(io::TomlReader& r, const toml::node& n, const std::st
     auto x = (*a)[i].value<double>();
     if (!x)
       r.fail(key, "must be an array of three numbers");
+    if (!std::isfinite(*x))
+      r.fail(key, "has a non-finite entry");
     v[i] = *x;
   }
   return v;
@@ -143,6 +149,9 @@ int run_static(const std::string& path, const std::vector<std::string>& override
     r.fail("shell.E", "is required");
   wall::StaticLoads loads;
   r.vector3("loads.area_force", loads.area_force);
+  for (double f : loads.area_force)
+    if (!std::isfinite(f))
+      r.fail("loads.area_force", "has a non-finite entry");
   r.number("loads.pressure", loads.pressure, -INFINITY, INFINITY, false);
   int newton = 1;
   r.integer("solver.newton_iterations", newton, 1, 100);
@@ -156,6 +165,18 @@ int run_static(const std::string& path, const std::vector<std::string>& override
   std::filesystem::path mp(mesh_file);
   if (mp.is_relative())
     mp = (std::filesystem::path(path).parent_path() / mp).lexically_normal();
+  if (!mesh_params.empty())
+  {
+    // A parameter the .geo never reads would be silently ignored: refuse it.
+    if (mp.extension() != ".geo")
+      r.fail("mesh.parameters", "only applies to a .geo file (" + mp.string() + " is not one)");
+    std::ifstream g(mp);
+    const std::string geo((std::istreambuf_iterator<char>(g)), std::istreambuf_iterator<char>());
+    for (const auto& [k, v] : mesh_params)
+      if (geo.find("\"Parameters/" + k + "\"") == std::string::npos)
+        r.fail("mesh.parameters." + k, "is not a parameter of " + mp.string()
+                                           + " (it defines none named \"Parameters/" + k + "\")");
+  }
   mesh::SurfaceMesh m = mesh::read_gmsh_surface(mp.string(), mesh_params);
   mesh::check_surface_mesh(m, closed);
 
@@ -179,6 +200,12 @@ int run_static(const std::string& path, const std::vector<std::string>& override
       r.fail(key, "needs group = \"...\"");
     wall::NodeConstraint c;
     c.nodes = group_nodes(m, where, key + ".group", *g);
+    if (t["fix"] && !t["fix"].as_array())
+      r.fail(key + ".fix", "must be an array, e.g. fix = [\"uy\"]");
+    if (t["symmetry"] && !t["symmetry"].is_string())
+      r.fail(key + ".symmetry", "must be \"x\", \"y\" or \"z\"");
+    if (!t["fix"] && !t["symmetry"])
+      r.fail(key, "fixes nothing: give fix = [...] or symmetry = \"x\" | \"y\" | \"z\"");
     if (const auto* fix = t["fix"].as_array())
       for (const auto& f : *fix)
       {
@@ -213,13 +240,20 @@ int run_static(const std::string& path, const std::vector<std::string>& override
     if (group_nodes(m, where, key + ".group", p.group).size() != 1)
       r.fail(key + ".group", "must name a group of exactly one node");
     if (t["direction"])
+    {
       p.direction = vec3(r, *t["direction"].node(), key + ".direction");
+      if (p.direction[0] == 0 && p.direction[1] == 0 && p.direction[2] == 0)
+        r.fail(key + ".direction", "is the zero vector");
+    }
     if (auto ref = t["reference"].value<double>())
       p.reference = *ref;
     probes.push_back(p);
   }
   if (!out_dir_override.empty())
     out_dir = out_dir_override;
+  if (constraints.empty())
+    r.fail("constraint", "none given: the shell's rigid-body motions make the stiffness "
+                         "singular; add [[constraint]] tables (fix or symmetry)");
 
   // Solve.
   auto res = wall::solve_shell_static(
@@ -229,6 +263,23 @@ int run_static(const std::string& path, const std::vector<std::string>& override
                           : wall::ShellTying::duran_liberman,
       mat,
       constraints, loads, newton);
+  {
+    // A stiffness left singular by the constraints shows as huge or non-finite values.
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (std::size_t i = 0; i < m.num_nodes(); ++i)
+      for (int d = 0; d < 3; ++d)
+        lo[d] = std::min(lo[d], m.x[3 * i + d]), hi[d] = std::max(hi[d], m.x[3 * i + d]);
+    const double size = std::hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]);
+    double umax = 0;
+    bool finite = true;
+    for (double u : res.displacement)
+      finite = finite && std::isfinite(u), umax = std::max(umax, std::abs(u));
+    if (!finite || umax > 1e3 * size)
+      throw io::SceneError(where + ": the solution is unbounded (max |u| = " + std::to_string(umax)
+                           + " for a mesh of size " + std::to_string(size)
+                           + "): the constraints leave a rigid-body motion free (singular "
+                             "stiffness); fix more components or add symmetry planes");
+  }
   double seconds
       = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
