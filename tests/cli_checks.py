@@ -586,6 +586,55 @@ def check_static_bad_input():
                    f"static: exit 1 naming '{needle}', nothing written")
 
 
+def check_signals():
+    """SIGTERM and SIGINT stop a run after the current step (issue 9): exit 143 / 130,
+    summary.json with status "interrupted" and the time reached, a history of complete
+    rows up to that step, the final profiles and field frame; under mpirun -n 2 every
+    rank stops at the same step and rank 0 writes the summary (mpirun's own exit status
+    is then 1)."""
+    import signal
+    import time
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    args = sets(capsule__mesh="icosphere:320", time__t_end=40)
+    for sig, code in ((signal.SIGTERM, 143), (signal.SIGINT, 130)):
+        with tempfile.TemporaryDirectory() as d:
+            p = subprocess.Popen([CAPSULE, "run", SCENE, "--no-progress", "--out", d, *args],
+                                 stdout=subprocess.PIPE, text=True)
+            for _ in range(400):
+                if os.path.exists(os.path.join(d, "history.csv")) and len(open(os.path.join(d, "history.csv")).readlines()) > 20:
+                    break
+                time.sleep(0.05)
+            p.send_signal(sig)
+            out, _ = p.communicate(timeout=60)
+            print(out)
+            expect(p.returncode == code, f"{sig.name}: exit {p.returncode} (expected {code})")
+            s = summary(d)
+            expect(s["status"] == "interrupted" and s["signal"] == sig.name and 0 < s["t"] < 40,
+                   f"{sig.name}: summary interrupted at t = {s['t']:.3f}")
+            rows = open(os.path.join(d, "history.csv")).read().splitlines()
+            expect(all(len(r.split(",")) == 8 for r in rows) and
+                   abs(float(rows[-1].split(",")[0]) - s["t"]) < 1e-9,
+                   f"{sig.name}: {len(rows) - 1} complete history rows, the last at t reached")
+            expect(os.path.exists(os.path.join(d, "profile_yz.csv")), f"{sig.name}: final profiles")
+    with tempfile.TemporaryDirectory() as d:
+        p = subprocess.Popen(["mpirun", "-n", "2", "--oversubscribe", CAPSULE, "run", SCENE,
+                              "--no-progress", "--out", d, *args], stdout=subprocess.PIPE,
+                             text=True, env=env)
+        for _ in range(600):
+            if os.path.exists(os.path.join(d, "history.csv")) and len(open(os.path.join(d, "history.csv")).readlines()) > 20:
+                break
+            time.sleep(0.05)
+        p.send_signal(signal.SIGTERM)  # mpirun forwards it to the ranks
+        try:
+            out, _ = p.communicate(timeout=60)
+        except subprocess.TimeoutExpired:
+            p.kill()
+            expect(False, "mpirun -n 2 stops after SIGTERM")
+        s = summary(d)
+        expect(s["status"] == "interrupted" and s["mpi_ranks"] == 2,
+               f"mpirun -n 2: interrupted at t = {s['t']:.3f}, summary by rank 0")
+
+
 def write_sphere_msh(path, scale):
     """An octahedron as a gmsh 2.2 .msh, scaled by @p scale, or flattened to z = 0."""
     pts = [(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)]

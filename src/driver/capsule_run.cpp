@@ -14,6 +14,8 @@
 #include "wall/wall_factory.h"
 
 #include <chrono>
+#include <csignal>
+#include <signal.h>
 #include <cmath>
 #include <fmt/format.h>
 #include <mpi.h>
@@ -26,6 +28,30 @@ namespace capsule::driver
 {
 namespace
 {
+/// The signal (SIGINT, SIGTERM) received during a run, 0 if none.
+volatile std::sig_atomic_t received_signal = 0;
+extern "C" void on_stop_signal(int sig) { received_signal = sig; }
+
+/// SIGINT and SIGTERM handlers for the lifetime of a run (restored afterwards).
+struct StopSignals
+{
+  struct sigaction old_int{}, old_term{};
+  StopSignals()
+  {
+    received_signal = 0;
+    struct sigaction sa{};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &old_int);
+    sigaction(SIGTERM, &sa, &old_term);
+  }
+  ~StopSignals()
+  {
+    sigaction(SIGINT, &old_int, nullptr);
+    sigaction(SIGTERM, &old_term, nullptr);
+  }
+};
+
 using clock = std::chrono::steady_clock;
 double seconds_since(clock::time_point t0)
 {
@@ -232,6 +258,8 @@ int run_capsule(const io::Scene& sc, const std::string& out_dir, std::ostream& l
   double last_dv_step = 0;
   std::size_t step = 0;
   bool have_v0 = false; // v0 = f(x) already (the last step's end velocity)
+  int stop_signal = 0;   // SIGINT/SIGTERM received: stop after the step
+  StopSignals signals;
   io::ProgressBar bar(1000, progress && root);
   const auto t_loop0 = clock::now();
   for (;;)
@@ -303,6 +331,12 @@ int run_capsule(const io::Scene& sc, const std::string& out_dir, std::ostream& l
     monitor.history(t, shape);
     bar.update(static_cast<std::size_t>(1000 * std::min(1.0, t / sc.t_end)),
                fmt::format("t={:.3f} D12={:.4f}", t, shape.D12));
+    // A stop signal ends the run after this step, on every rank at the same step.
+    stop_signal = received_signal;
+    if (nranks > 1)
+      MPI_Allreduce(MPI_IN_PLACE, &stop_signal, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+    if (stop_signal)
+      break;
   }
   bar.finish();
   const double t_loop = seconds_since(t_loop0);
@@ -326,7 +360,11 @@ int run_capsule(const io::Scene& sc, const std::string& out_dir, std::ostream& l
   const double wall_seconds = seconds_since(t_start);
   const double work = velocity.t_wall + velocity.t_fluid;
   nlohmann::json j;
-  j["status"] = failure.empty() ? "ok" : drift ? "volume_drift" : "unstable";
+  j["status"] = !failure.empty() ? (drift ? "volume_drift" : "unstable")
+                : stop_signal     ? "interrupted"
+                                  : "ok";
+  if (stop_signal)
+    j["signal"] = stop_signal == SIGINT ? "SIGINT" : "SIGTERM";
   if (!failure.empty())
     j["message"] = failure;
   j["t"] = t;
@@ -427,6 +465,15 @@ int run_capsule(const io::Scene& sc, const std::string& out_dir, std::ostream& l
     }
     out << fmt::format("  The output in {} stops at the last good step.\n", out_dir);
     return ExitCode::unstable;
+  }
+  if (stop_signal)
+  {
+    out << fmt::format("capsule: interrupted by {} at t = {:.4g} (step {}, of t_end = {}): "
+                       "D12 = {:.5f}; the output in {} is complete up to that step.\n",
+                       stop_signal == SIGINT ? "SIGINT" : "SIGTERM", t, step, sc.t_end,
+                       shape.D12, out_dir);
+    return stop_signal == SIGINT ? ExitCode::interrupted_by_sigint
+                                 : ExitCode::interrupted_by_sigterm;
   }
   out << fmt::format("capsule: t = {:.4g}: D12 = {:.5f}, theta/pi = {:.4f}, L1/ell = {:.4f}, "
                      "L2/ell = {:.4f}, L3/ell = {:.4f}; volume change {:.2e}, area change "

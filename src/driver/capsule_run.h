@@ -16,12 +16,17 @@ enum ExitCode : int
   ok = 0,
   bad_input = 1,
   unstable = 3,
+  interrupted_by_sigint = 130,  ///< 128 + SIGINT: stopped after the current step
+  interrupted_by_sigterm = 143, ///< 128 + SIGTERM
 };
 
 /// Run @p scene, writing history.csv, summary.json, fields.xdmf/.h5 and profiles into
 /// @p out_dir (created). Everything the run needs is validated before the directory is
 /// created. Prints the result to @p log. Returns ExitCode::unstable (keeping the last
-/// good output) if the run blows up. Throws on bad input (mesh, law, parameters).
+/// good output) if the run blows up. SIGINT or SIGTERM stop the run after the current
+/// step (on every MPI rank at the same step): the final frame, profiles and a summary
+/// with status "interrupted" are written and 128 + the signal is returned.
+/// Throws on bad input (mesh, law, parameters).
 int run_capsule(const io::Scene& scene, const std::string& out_dir, std::ostream& log,
                 bool progress = true);
 
