@@ -74,7 +74,8 @@ int main(int argc, char** argv)
                                         "fields.xdmf/.h5, profiles into the output directory "
                                         "(the files of an earlier run there are replaced; "
                                         "one run at a time per directory).\nExit 0 ok, 1 bad "
-                                        "input (also command-line errors), 3 unstable, 130/143 stopped by SIGINT/SIGTERM "
+                                        "input (also command-line errors), 3 unstable, 4 output error (disk full), 130/143 "
+                                        "stopped by SIGINT/SIGTERM "
                                         "after the current step.");
   std::string scene_path, out_dir;
   std::vector<std::string> sets;

@@ -635,6 +635,60 @@ def check_signals():
                f"mpirun -n 2: interrupted at t = {s['t']:.3f}, summary by rank 0")
 
 
+def check_full_disk():
+    """A full disk (a 300 KiB tmpfs; issue 9: summary.json, fields and profiles were left
+    at 0 bytes, then a segfault in MPI_Finalize; with fields off exit 0 and history.csv cut
+    mid-row): the run stops with exit 4 and a message naming the file, history.csv ends
+    with a complete row, fields.xdmf is valid XML listing only complete frames, no file is
+    left empty; under mpirun -n 2 both ranks stop. Needs root to mount the tmpfs: where
+    mount is not permitted the check reports itself skipped (ctest: exit 77)."""
+    import xml.etree.ElementTree as ET
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    with tempfile.TemporaryDirectory() as mnt:
+        m = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=300k", "tmpfs", mnt],
+                           capture_output=True, text=True)
+        if m.returncode != 0:
+            print("SKIPPED: cannot mount a tmpfs here:", m.stderr)
+            sys.exit(77)
+        try:
+            out = os.path.join(mnt, "r1")
+            r = run("--out", out, *sets(time__t_end=2))
+            expect(r.returncode == 4 and "fields.h5" in r.stdout, "fields fill the disk: exit 4, names fields.h5")
+            s = summary(out)
+            expect(s["status"] == "output_error", "summary.json says output_error")
+            rows = open(os.path.join(out, "history.csv")).read()
+            expect(rows.endswith("\n") and all(len(l.split(",")) == 8 for l in rows.splitlines()),
+                   "history.csv: complete rows only")
+            frames = ET.parse(os.path.join(out, "fields.xdmf")).getroot().findall(".//Time")
+            expect(len(frames) >= 1, f"fields.xdmf is valid and lists {len(frames)} complete frames")
+            empty = [f for f in os.listdir(out) if os.path.isfile(os.path.join(out, f))
+                     and os.path.getsize(os.path.join(out, f)) == 0]
+            expect(not empty, f"no empty files ({empty})")
+            subprocess.run(["rm", "-rf", out])
+            with open(os.path.join(mnt, "filler"), "wb") as f:
+                f.write(b"\0" * 280000)
+            out = os.path.join(mnt, "r2")
+            r = run("--out", out, *sets(time__t_end=4, output__fields="false"))
+            expect(r.returncode == 4 and "history.csv" in r.stdout, "history fills the disk: exit 4")
+            rows = open(os.path.join(out, "history.csv")).read()
+            expect(rows.endswith("\n") and all(len(l.split(",")) == 8 for l in rows.splitlines()),
+                   f"history.csv ends with a complete row ({len(rows.splitlines())} rows)")
+            p = os.path.join(out, "summary.json")
+            expect(not os.path.exists(p) or os.path.getsize(p) > 0, "summary.json absent or whole, never empty")
+            subprocess.run(["rm", "-rf", out, os.path.join(mnt, "filler")])
+            try:
+                r = subprocess.run(["mpirun", "-n", "2", "--oversubscribe", CAPSULE, "run", SCENE,
+                                    "--no-progress", "--out", os.path.join(mnt, "r3"),
+                                    *sets(time__t_end=2)], capture_output=True, text=True,
+                                   env=env, timeout=120)
+                expect(r.returncode != 0 and "output error" in r.stdout,
+                       f"mpirun -n 2 on a full disk: both ranks stop (exit {r.returncode})")
+            except subprocess.TimeoutExpired:
+                expect(False, "mpirun -n 2 on a full disk hangs")
+        finally:
+            subprocess.run(["umount", mnt])
+
+
 def write_sphere_msh(path, scale):
     """An octahedron as a gmsh 2.2 .msh, scaled by @p scale, or flattened to z = 0."""
     pts = [(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)]

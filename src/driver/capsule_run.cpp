@@ -247,10 +247,25 @@ int run_capsule(const io::Scene& sc, const std::string& out_dir, std::ostream& l
                        dt, dt19, rho_hooke, rho0);
 
   out.flush(); // the first line shows at once in a log file
+  // A failed write (full disk, I/O error) stops the run after the step, on every rank;
+  // the files written before stay intact.
+  std::string output_error;
+  auto guarded = [&](auto&& write)
+  {
+    try
+    {
+      write();
+    }
+    catch (const io::OutputError& e)
+    {
+      if (output_error.empty())
+        output_error = e.what();
+    }
+  };
   std::vector<double> x = m.x, xn(3 * nn), v0(3 * nn), vn(3 * nn);
   const auto shape0 = geometry::inertia_ellipsoid(x, m.triangles);
   auto shape = shape0;
-  monitor.history(0.0, shape);
+  guarded([&] { monitor.history(0.0, shape); });
 
   double t = 0, h_next = adaptive ? std::min(sc.t_end, 1e-2) : dt;
   std::string failure;
@@ -259,6 +274,7 @@ int run_capsule(const io::Scene& sc, const std::string& out_dir, std::ostream& l
   std::size_t step = 0;
   bool have_v0 = false; // v0 = f(x) already (the last step's end velocity)
   int stop_signal = 0;   // SIGINT/SIGTERM received: stop after the step
+  bool output_failed = false;
   StopSignals signals;
   io::ProgressBar bar(1000, progress && root);
   const auto t_loop0 = clock::now();
@@ -274,7 +290,10 @@ int run_capsule(const io::Scene& sc, const std::string& out_dir, std::ostream& l
       if (!have_v0)
         velocity(x, v0);
       if (monitor.frame_due(t))
-        monitor.frame(t, x, velocity.q, wall.principal_tensions(), shape); // collective
+      {
+        const auto tensions = wall.principal_tensions(); // collective
+        guarded([&] { monitor.frame(t, x, velocity.q, tensions, shape); });
+      }
       if (adaptive)
       {
         // Land on t_end and on the field-frame times.
@@ -328,14 +347,17 @@ int run_capsule(const io::Scene& sc, const std::string& out_dir, std::ostream& l
       const bool clipped = h < h_next, reduced = res.h < h;
       h_next = clipped && !reduced ? std::max(res.h_next, h_next) : res.h_next;
     }
-    monitor.history(t, shape);
+    guarded([&] { monitor.history(t, shape); });
     bar.update(static_cast<std::size_t>(1000 * std::min(1.0, t / sc.t_end)),
                fmt::format("t={:.3f} D12={:.4f}", t, shape.D12));
-    // A stop signal ends the run after this step, on every rank at the same step.
-    stop_signal = received_signal;
+    // A stop signal or a failed write ends the run after this step, on every rank at
+    // the same step.
+    int flags[2] = {static_cast<int>(received_signal), output_error.empty() ? 0 : 1};
     if (nranks > 1)
-      MPI_Allreduce(MPI_IN_PLACE, &stop_signal, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
-    if (stop_signal)
+      MPI_Allreduce(MPI_IN_PLACE, flags, 2, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+    stop_signal = flags[0];
+    output_failed = flags[1] != 0;
+    if (stop_signal || output_failed)
       break;
   }
   bar.finish();
@@ -347,7 +369,9 @@ int run_capsule(const io::Scene& sc, const std::string& out_dir, std::ostream& l
     {
       if (!have_v0)
         wall.load(x, velocity.q);
-      monitor.frame(t, x, velocity.q, wall.principal_tensions(), shape);
+      const auto tensions = wall.principal_tensions();
+      if (!output_failed)
+        guarded([&] { monitor.frame(t, x, velocity.q, tensions, shape); });
     }
     catch (const std::runtime_error& e)
     {
@@ -355,14 +379,18 @@ int run_capsule(const io::Scene& sc, const std::string& out_dir, std::ostream& l
       out << "capsule: no final field frame (" << e.what() << ")\n";
     }
   }
-  monitor.final_profiles(x, shape);
+  if (!output_failed)
+    guarded([&] { monitor.final_profiles(x, shape); });
 
   const double wall_seconds = seconds_since(t_start);
   const double work = velocity.t_wall + velocity.t_fluid;
   nlohmann::json j;
   j["status"] = !failure.empty() ? (drift ? "volume_drift" : "unstable")
+                : output_failed   ? "output_error"
                 : stop_signal     ? "interrupted"
                                   : "ok";
+  if (output_failed && root)
+    j["message"] = output_error;
   if (stop_signal)
     j["signal"] = stop_signal == SIGINT ? "SIGINT" : "SIGTERM";
   if (!failure.empty())
@@ -417,7 +445,18 @@ int run_capsule(const io::Scene& sc, const std::string& out_dir, std::ostream& l
   j["volume_rel_change"] = shape.volume / shape0.volume - 1;
   j["area_rel_change"] = shape.area / shape0.area - 1;
   if (root)
-    io::write_json_atomically((std::filesystem::path(out_dir) / "summary.json").string(), j);
+    guarded([&]
+            { io::write_json_atomically((std::filesystem::path(out_dir) / "summary.json").string(), j); });
+  if (!output_error.empty() && !output_failed && root)
+    output_failed = true; // the final writes failed
+  if (output_failed)
+  {
+    // Every rank returns the same code; rank 0 has the message.
+    out << fmt::format("capsule: output error: {}.\n  The run stopped at t = {:.4g} (step {}); "
+                       "the files written before are intact.\n",
+                       output_error, t, step);
+    return ExitCode::output_error;
+  }
 
   if (!failure.empty() && drift)
   {

@@ -16,6 +16,7 @@ enum ExitCode : int
   ok = 0,
   bad_input = 1,
   unstable = 3,
+  output_error = 4, ///< a write failed (full disk, I/O error); earlier files intact
   interrupted_by_sigint = 130,  ///< 128 + SIGINT: stopped after the current step
   interrupted_by_sigterm = 143, ///< 128 + SIGTERM
 };

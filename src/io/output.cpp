@@ -1,39 +1,101 @@
 #include "io/output.h"
 
+#include <cerrno>
 #include <cmath>
-#include <filesystem>
+#include <cstring>
+#include <fcntl.h>
 #include <nlohmann/json.hpp>
-#include <stdexcept>
+#include <sstream>
+#include <unistd.h>
 
 namespace capsule::io
 {
-
-HistoryWriter::HistoryWriter(const std::string& path) : _f(path)
+namespace
 {
-  if (!_f)
-    throw std::runtime_error("cannot write '" + path + "'");
-  _f << "t,D12,theta_over_pi,L1,L2,L3,volume,area\n";
-  _f.precision(12);
-  _f.flush();
+/// write(2) all of @p text to @p fd; false (errno set) on failure.
+bool write_all(int fd, const std::string& text)
+{
+  std::size_t done = 0;
+  while (done < text.size())
+  {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR)
+      continue;
+    if (n <= 0)
+    {
+      if (n == 0)
+        errno = EIO;
+      return false;
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  return true;
+}
+
+std::string reason() { return std::strerror(errno); }
+} // namespace
+
+HistoryWriter::HistoryWriter(const std::string& path) : _path(path)
+{
+  _fd = ::open(path.c_str(), O_CREAT | O_TRUNC | O_WRONLY, 0644);
+  if (_fd < 0)
+    throw OutputError("cannot write '" + path + "': " + reason());
+  append("t,D12,theta_over_pi,L1,L2,L3,volume,area\n");
+}
+
+HistoryWriter::~HistoryWriter()
+{
+  if (_fd >= 0)
+    ::close(_fd);
+}
+
+void HistoryWriter::append(const std::string& text)
+{
+  if (!write_all(_fd, text))
+  {
+    const std::string why = reason();
+    // Keep the file ending with a complete row.
+    if (::ftruncate(_fd, _size) == 0)
+      ::lseek(_fd, _size, SEEK_SET);
+    throw OutputError("cannot write '" + _path + "': " + why);
+  }
+  _size += static_cast<long long>(text.size());
 }
 
 void HistoryWriter::write(double t, const geometry::ShapeMeasures& s)
 {
-  _f << t << ',' << s.D12 << ',' << s.theta / M_PI << ',' << s.L1 << ',' << s.L2 << ','
-     << s.L3 << ',' << s.volume << ',' << s.area << '\n';
-  _f.flush();
+  std::ostringstream f;
+  f.precision(12);
+  f << t << ',' << s.D12 << ',' << s.theta / M_PI << ',' << s.L1 << ',' << s.L2 << ','
+    << s.L3 << ',' << s.volume << ',' << s.area << '\n';
+  append(f.str());
+}
+
+void write_file_atomically(const std::string& path, const std::string& text)
+{
+  const std::string tmp = path + ".tmp";
+  int fd = ::open(tmp.c_str(), O_CREAT | O_TRUNC | O_WRONLY, 0644);
+  if (fd < 0)
+    throw OutputError("cannot write '" + tmp + "': " + reason());
+  if (!write_all(fd, text) || ::fsync(fd) != 0)
+  {
+    const std::string why = reason();
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    throw OutputError("cannot write '" + path + "': " + why + " (the previous file, if any, "
+                      "is kept)");
+  }
+  if (::close(fd) != 0 || ::rename(tmp.c_str(), path.c_str()) != 0)
+  {
+    const std::string why = reason();
+    ::unlink(tmp.c_str());
+    throw OutputError("cannot write '" + path + "': " + why);
+  }
 }
 
 void write_json_atomically(const std::string& path, const nlohmann::json& j)
 {
-  std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp);
-    if (!f)
-      throw std::runtime_error("cannot write '" + tmp + "'");
-    f << j.dump(2) << '\n';
-  }
-  std::filesystem::rename(tmp, path);
+  write_file_atomically(path, j.dump(2) + "\n");
 }
 
 } // namespace capsule::io

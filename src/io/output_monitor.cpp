@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fmt/format.h>
 #include <fstream>
+#include <sstream>
 #include <tuple>
 
 namespace capsule::io
@@ -163,7 +164,10 @@ void OutputMonitor::frame(double t, std::span<const double> x, std::span<const d
   _xdmf->end_frame();
   // The profiles of every frame (wrinkle analysis over time, Sec. IV D).
   const auto pdir = std::filesystem::path(_dir) / "profiles";
-  std::filesystem::create_directories(pdir);
+  std::error_code ec;
+  std::filesystem::create_directories(pdir, ec);
+  if (ec)
+    throw OutputError("cannot create '" + pdir.string() + "': " + ec.message());
   profiles(pdir.string(), fmt::format("_t{:.4f}", t), x, shape);
 }
 
@@ -180,11 +184,13 @@ void OutputMonitor::profiles(const std::string& dir, const std::string& suffix,
   for (auto [axis, name, cols] : {std::tuple{2, "profile_xy", "x0,y0,x1,y1"},
                                   std::tuple{0, "profile_yz", "y0,z0,y1,z1"}})
   {
-    std::ofstream f(std::filesystem::path(dir) / (std::string(name) + suffix + ".csv"));
+    std::ostringstream f;
     f << cols << "\n";
     f.precision(10);
     for (const auto& sg : geometry::plane_section(x, _m.triangles, axis, shape.centroid[axis]))
       f << sg[0] << ',' << sg[1] << ',' << sg[2] << ',' << sg[3] << '\n';
+    write_file_atomically(
+        (std::filesystem::path(dir) / (std::string(name) + suffix + ".csv")).string(), f.str());
   }
 }
 

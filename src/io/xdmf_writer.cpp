@@ -1,8 +1,11 @@
 #include "io/xdmf_writer.h"
 
+#include "io/output.h"
+
 #include <filesystem>
 #include <fstream>
 #include <hdf5.h>
+#include <sys/statvfs.h>
 #include <sstream>
 #include <stdexcept>
 
@@ -16,17 +19,21 @@ XdmfWriter::XdmfWriter(const std::string& dir, const std::string& name,
   _xdmf = (std::filesystem::path(dir) / (name + ".xdmf")).string();
   _h5name = name + ".h5";
   std::string h5path = (std::filesystem::path(dir) / _h5name).string();
+  _h5path = h5path;
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); // errors are reported by OutputError
   hid_t f = H5Fcreate(h5path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
   if (f < 0)
-    throw std::runtime_error("cannot create '" + h5path + "'");
+    throw OutputError("cannot create '" + h5path + "'");
   _h5 = f;
   hsize_t dims[2] = {_nt, 3};
   hid_t space = H5Screate_simple(2, dims, nullptr);
   hid_t ds = H5Dcreate2(f, "/topology", H5T_STD_I32LE, space, H5P_DEFAULT, H5P_DEFAULT,
                         H5P_DEFAULT);
-  H5Dwrite(ds, H5T_NATIVE_INT32, H5S_ALL, H5S_ALL, H5P_DEFAULT, triangles.data());
+  const herr_t w = H5Dwrite(ds, H5T_NATIVE_INT32, H5S_ALL, H5S_ALL, H5P_DEFAULT, triangles.data());
   H5Dclose(ds);
   H5Sclose(space);
+  if (ds < 0 || w < 0 || H5Fflush(f, H5F_SCOPE_GLOBAL) < 0)
+    throw OutputError("cannot write '" + h5path + "' (disk full or I/O error)");
 }
 
 XdmfWriter::~XdmfWriter()
@@ -45,16 +52,36 @@ std::string XdmfWriter::write_dataset(const std::string& path, std::span<const d
   hid_t ds = H5Dcreate2(static_cast<hid_t>(_h5), path.c_str(), H5T_IEEE_F64LE, space, lcpl,
                         H5P_DEFAULT, H5P_DEFAULT);
   if (ds < 0)
-    throw std::runtime_error("cannot write HDF5 dataset " + path);
-  H5Dwrite(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+    throw OutputError("cannot write dataset " + path + " of '" + _h5path
+                      + "' (disk full or I/O error); the frames before it are intact");
+  const herr_t w = H5Dwrite(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
   H5Dclose(ds);
   H5Pclose(lcpl);
   H5Sclose(space);
+  if (w < 0 || H5Fflush(static_cast<hid_t>(_h5), H5F_SCOPE_GLOBAL) < 0)
+    throw OutputError("cannot write dataset " + path + " of '" + _h5path
+                      + "' (disk full or I/O error); the frames before it are intact");
   return path;
 }
 
 void XdmfWriter::begin_frame(double t, std::span<const double> x)
 {
+  // HDF5 does not survive running out of space (its file stays open and crashes the
+  // library's shutdown in MPI_Finalize): check the room for the frame before writing.
+  // A frame is positions, displacement, load and normal load per node and two
+  // tensions per triangle: ~8 (10 nn + 2 nt) bytes of data plus HDF5's metadata.
+  const double frame_bytes = 8.0 * (10.0 * _nn + 2.0 * _nt) + 16384;
+  struct statvfs fs{};
+  if (::statvfs(std::filesystem::path(_h5path).parent_path().c_str(), &fs) == 0)
+  {
+    const double avail = double(fs.f_bavail) * double(fs.f_frsize);
+    if (avail < 2 * frame_bytes + 65536)
+      throw OutputError("not enough space left for the field frame at t = " + std::to_string(t)
+                        + " in '" + _h5path + "' (" + std::to_string(static_cast<long long>(avail))
+                        + " bytes free, a frame takes ~"
+                        + std::to_string(static_cast<long long>(frame_bytes))
+                        + "); the frames before it are intact");
+  }
   std::string g = "/frame" + std::to_string(_frames.size());
   _frames.push_back({t, write_dataset(g + "/position", x, 3), {}});
 }
@@ -81,7 +108,8 @@ void XdmfWriter::cell_field(const std::string& name, std::span<const double> val
 
 void XdmfWriter::end_frame()
 {
-  H5Fflush(static_cast<hid_t>(_h5), H5F_SCOPE_GLOBAL);
+  if (H5Fflush(static_cast<hid_t>(_h5), H5F_SCOPE_GLOBAL) < 0)
+    throw OutputError("cannot write '" + _h5path + "' (disk full or I/O error)");
   write_index();
 }
 
@@ -112,12 +140,7 @@ void XdmfWriter::write_index() const
     o << "</Grid>\n";
   }
   o << "</Grid>\n</Domain>\n</Xdmf>\n";
-  std::string tmp = _xdmf + ".tmp";
-  {
-    std::ofstream f(tmp);
-    f << o.str();
-  }
-  std::filesystem::rename(tmp, _xdmf);
+  write_file_atomically(_xdmf, o.str());
 }
 
 } // namespace capsule::io

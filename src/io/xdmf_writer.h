@@ -10,8 +10,9 @@
 namespace capsule::io
 {
 
-/// Writes DIR/NAME.xdmf and DIR/NAME.h5. The .xdmf index is rewritten after each frame,
-/// so the file is valid even if the run stops.
+/// Writes DIR/NAME.xdmf and DIR/NAME.h5. The .xdmf index is rewritten (atomically)
+/// after each frame, so the file is valid even if the run stops; every HDF5 write is
+/// checked and flushed, a failure throws OutputError.
 class XdmfWriter
 {
 public:
@@ -47,7 +48,7 @@ private:
   std::string write_dataset(const std::string& path, std::span<const double> v, int cols);
   void write_index() const;
 
-  std::string _xdmf, _h5name;
+  std::string _xdmf, _h5name, _h5path;
   long long _h5 = -1;
   std::size_t _nn, _nt;
   std::vector<Frame> _frames;
