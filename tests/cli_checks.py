@@ -717,7 +717,7 @@ def check_output_directory():
     with tempfile.TemporaryDirectory() as d:
         out = os.path.join(d, "run")
         first = subprocess.Popen([CAPSULE, "run", SCENE, "--no-progress", "--out", out,
-                                  *sets(time__t_end=2)], stdout=subprocess.PIPE, text=True)
+                                  *sets(time__t_end=4)], stdout=subprocess.PIPE, text=True)
         for _ in range(200):
             if os.path.exists(os.path.join(out, ".lock")):
                 break
@@ -728,7 +728,7 @@ def check_output_directory():
         first.wait()
         expect(first.returncode == 0, "the first run finishes")
         h = history(out)
-        expect(abs(float(h[-1]["t"]) - 2) < 1e-9, "the first run's history is complete")
+        expect(abs(float(h[-1]["t"]) - 4) < 1e-9, "the first run's history is complete")
         expect(not os.path.exists(os.path.join(out, ".lock")), "the lock is released")
         with open(os.path.join(out, ".lock"), "w") as f:
             f.write("999999999\n")
