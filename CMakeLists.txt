@@ -90,7 +90,8 @@ add_library(capsule_core STATIC
   src/io/output.cpp
   src/io/xdmf_writer.cpp
   src/io/progress.cpp
-  src/io/output_monitor.cpp)
+  src/io/output_monitor.cpp
+  src/io/checkpoint.cpp)
 target_include_directories(capsule_core PUBLIC ${CMAKE_SOURCE_DIR}/src ${GMSH_INCLUDE_DIR} ${HDF5_INCLUDE_DIRS})
 target_link_libraries(capsule_core PUBLIC OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus
   nlohmann_json::nlohmann_json fmt::fmt Eigen3::Eigen ${GMSH_LIBRARY} ${HDF5_C_LIBRARIES} MPI::MPI_C)
@@ -121,6 +122,14 @@ target_link_libraries(capsule_wall PUBLIC capsule_core dolfinx)
 
 add_library(capsule_driver STATIC src/driver/capsule_run.cpp src/driver/static_run.cpp)
 target_link_libraries(capsule_driver PUBLIC capsule_wall)
+# The build's version, recorded in checkpoints (with a hash of the executable itself).
+execute_process(COMMAND git describe --always --dirty WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE CAPSULE_GIT_VERSION OUTPUT_STRIP_TRAILING_WHITESPACE
+                ERROR_QUIET)
+if(NOT CAPSULE_GIT_VERSION)
+  set(CAPSULE_GIT_VERSION "unknown")
+endif()
+target_compile_definitions(capsule_driver PRIVATE CAPSULE_VERSION="${CAPSULE_GIT_VERSION}")
 
 add_executable(capsule src/main.cpp)
 target_link_libraries(capsule PRIVATE capsule_driver CLI11::CLI11)

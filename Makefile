@@ -1,6 +1,6 @@
 # Thin driver over CMake. Both targets install missing Debian packages first (root).
 #   make demo   - build and run the default demo (demos/shear_membrane)
-#   make test   - build and run the default test suite (ctest label "unit|short")
+#   make test   - build and run the default test suite (ctest labels "unit|short|fuzz")
 #   make validate - the longer validations (ctest label "validation", ~3 min)
 BUILD ?= build
 JOBS ?= 2
@@ -18,7 +18,7 @@ demo: build
 	@bash demos/shear_membrane/run
 
 test: build
-	@cd $(BUILD) && ctest --output-on-failure -L "unit|short" -j 1
+	@cd $(BUILD) && ctest --output-on-failure -L "unit|short|fuzz" -j 1
 
 validate: build
 	@cd $(BUILD) && ctest --output-on-failure -L validation -j 1

@@ -1,6 +1,7 @@
 // capsule: elastic capsules in Stokes shear flow (Dupont et al., Phys. Fluids 2015).
 #include "driver/capsule_run.h"
 #include "driver/static_run.h"
+#include "io/checkpoint.h"
 #include "io/scene.h"
 #include "mesh/mesh_source.h"
 #include "wall/membrane_law_registry.h"
@@ -84,7 +85,22 @@ int main(int argc, char** argv)
   run->add_option("--set", sets, "Override a scene key: section.key=value (repeatable)");
   run->add_option("--out", out_dir, "Output directory (overrides output.dir)");
   run->add_flag("--no-progress", quiet, "No progress bar");
+  bool resume = false;
+  run->add_flag("--resume", resume,
+                "Continue the run from the checkpoint in the output directory (written "
+                "every output.checkpoint_minutes, output.checkpoint_interval and on "
+                "SIGINT/SIGTERM): the same results as a run that never stopped. Refused "
+                "if the scene, mesh or build differ");
   run->footer(capsule::io::scene_keys_help());
+
+  auto* res = app.add_subcommand("resume", "Continue a stopped run from the checkpoint in "
+                                           "its output directory, with the scene file and "
+                                           "--set values it was started with (same as "
+                                           "capsule run SCENE --out DIR --resume)");
+  std::string resume_dir;
+  bool resume_quiet = false;
+  res->add_option("dir", resume_dir, "Output directory of the stopped run")->required();
+  res->add_flag("--no-progress", resume_quiet, "No progress bar");
 
   auto* stat = app.add_subcommand("static", "Static shell solve (MITC3 or untied) of a "
                                             "scene with constraints, loads and probes");
@@ -132,10 +148,20 @@ int main(int argc, char** argv)
                                  "without mpirun");
       return capsule::driver::run_static(static_path, static_sets, static_out, std::cout);
     }
+    if (res->parsed())
+    {
+      // The scene file and --set values are those recorded in the checkpoint.
+      PetscSession petsc;
+      const auto ck = capsule::io::read_checkpoint(resume_dir);
+      const auto file = ck.meta.value("scene_file", std::string());
+      const auto ov = ck.meta.value("overrides", std::vector<std::string>());
+      capsule::io::Scene scene = capsule::io::load_scene(file, ov);
+      return capsule::driver::run_capsule(scene, resume_dir, std::cout, !resume_quiet, true);
+    }
     capsule::io::Scene scene = capsule::io::load_scene(scene_path, sets);
     PetscSession petsc;
     return capsule::driver::run_capsule(scene, out_dir.empty() ? scene.out_dir : out_dir,
-                                      std::cout, !quiet);
+                                      std::cout, !quiet, resume);
   }
   catch (const std::exception& e)
   {

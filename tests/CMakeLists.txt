@@ -21,7 +21,7 @@ foreach(check bad_input laws_listed unstable_run gmsh_scene volume_conservation 
               shell_benchmarks shell_locking shell_capsule_short time_convergence
               mpi_two_ranks rkc_order rkc_beyond_eq19 rkc_stages_grow rkc_absurd_tolerance
               default_dt_stiff_walls flows bad_input_edges output_directory
-              volume_drift static_bad_input signals)
+              volume_drift static_bad_input signals resume)
   add_test(NAME cli.${check}
            COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/cli_checks.py $<TARGET_FILE:capsule> ${check}
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
@@ -40,4 +40,15 @@ foreach(check small_deformation_fine mesh_convergence shell_membrane_limit)
            COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/cli_checks.py $<TARGET_FILE:capsule> ${check}
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(validation.${check} PROPERTIES LABELS "validation" TIMEOUT 3600)
+endforeach()
+
+# Fuzzing (issue 9): libFuzzer targets of the scene reader, the .msh reader and the
+# surface-mesh checks, built with clang + ASan/UBSan by tests/fuzz/run_fuzz.sh and run
+# for CAPSULE_FUZZ_SECONDS (default 60) each from the seed corpus in tests/fuzz/.
+# make test runs them (ctest label "fuzz").
+foreach(target scene mesh mesh_check)
+  add_test(NAME fuzz.${target}
+           COMMAND bash ${CMAKE_SOURCE_DIR}/tests/fuzz/run_fuzz.sh ${target} 60 ${CMAKE_BINARY_DIR}
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  set_tests_properties(fuzz.${target} PROPERTIES LABELS "fuzz" TIMEOUT 900)
 endforeach()

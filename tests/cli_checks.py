@@ -689,6 +689,173 @@ def check_full_disk():
             subprocess.run(["umount", mnt])
 
 
+RESUME_CASES = [
+    # (name, mesh, settings): each run is a few seconds, long enough to be killed mid-run.
+    ("euler/membrane", "icosphere:1280", dict(time__scheme="euler")),
+    ("heun/membrane", "icosphere:1280", dict(time__scheme="heun")),
+    ("rkc/membrane", "icosphere:1280", dict(time__scheme="rkc", time__tolerance=1e-5)),
+    ("euler/shell", "icosphere:320", dict(capsule__wall="shell", capsule__thickness=0.02,
+                                          time__scheme="euler")),
+    ("heun/shell", "icosphere:320", dict(capsule__wall="shell", capsule__thickness=0.02,
+                                         time__scheme="heun")),
+    ("rkc/shell", "icosphere:320", dict(capsule__wall="shell", capsule__thickness=0.02,
+                                        time__scheme="rkc", time__tolerance=1e-5)),
+]
+# summary.json keys that are not results: timings and the checkpoint bookkeeping.
+NOT_RESULTS = ("seconds", "checkpoints_written", "resumed_from_step", "omp_threads")
+
+
+def same_outputs(a, b, what):
+    """history.csv, fields.xdmf and every profile byte for byte, summary.json equal in
+    every value but timings."""
+    for f in ("history.csv", "fields.xdmf", "profile_xy.csv", "profile_yz.csv"):
+        expect(open(os.path.join(a, f), "rb").read() == open(os.path.join(b, f), "rb").read(),
+               f"{what}: {f} identical byte for byte")
+    pa, pb = sorted(os.listdir(os.path.join(a, "profiles"))), sorted(os.listdir(os.path.join(b, "profiles")))
+    expect(pa == pb and all(open(os.path.join(a, "profiles", f), "rb").read()
+                            == open(os.path.join(b, "profiles", f), "rb").read() for f in pa),
+           f"{what}: the {len(pa)} frame profiles identical")
+    sa, sb = summary(a), summary(b)
+    diff = [k for k in set(sa) | set(sb) if not any(n in k for n in NOT_RESULTS)
+            and sa.get(k) != sb.get(k)]
+    expect(not diff, f"{what}: summary.json equal in every result ({len(sa)} keys)"
+           + (f"; differ: {[(k, sa.get(k), sb.get(k)) for k in diff]}" if diff else ""))
+
+
+def check_resume():
+    """Checkpoint and resume (issue 9): for Euler, Heun and RKC on the membrane and the
+    shell wall, a run killed by SIGKILL at a random step (checkpoints every 0.1 of flow
+    time, frames every 0.05, so the kill lands between checkpoints with frames written
+    after the last one) and resumed with --resume gives history.csv, fields.xdmf and the
+    profiles identical byte for byte, and summary.json equal in every result, to the run
+    that was never stopped (and that wrote no checkpoints). Then: SIGTERM writes a
+    checkpoint and `capsule resume DIR` completes the run identically; a checkpoint of
+    another scene is refused naming the key; a corrupt one is refused; --resume without a
+    checkpoint exits 1."""
+    import random
+    import signal
+    import time
+    seed = int(os.environ.get("CAPSULE_RESUME_SEED", random.randrange(1 << 30)))
+    rng = random.Random(seed)
+    print(f"random kill steps with seed {seed} (CAPSULE_RESUME_SEED to repeat)")
+    base = dict(time__t_end=1.0, output__fields_interval=0.05)
+    for name, mesh, extra in RESUME_CASES:
+        args = sets(capsule__mesh=mesh, **base, **extra)
+        with tempfile.TemporaryDirectory() as td:
+            ref, cut = os.path.join(td, "ref"), os.path.join(td, "cut")
+            r = run("--out", ref, *args)
+            expect(r.returncode == 0, f"{name}: reference run")
+            times = [float(h["t"]) for h in history(ref)]
+            rows = [i for i, t in enumerate(times) if 0.15 <= t <= 0.85]
+            k = rng.choice(rows)
+            ck = sets(output__checkpoint_interval=0.1)
+            p = subprocess.Popen([CAPSULE, "run", SCENE, "--no-progress", "--out", cut,
+                                  *args, *ck], stdout=subprocess.DEVNULL)
+            hist = os.path.join(cut, "history.csv")
+            while p.poll() is None:
+                try:
+                    if len(open(hist).readlines()) > k + 1:
+                        break
+                except OSError:
+                    pass
+                time.sleep(0.002)
+            p.send_signal(signal.SIGKILL)
+            p.wait()
+            n_cut = len(open(hist).readlines()) - 1
+            expect(p.returncode == -signal.SIGKILL and not os.path.exists(os.path.join(cut, "summary.json")),
+                   f"{name}: killed by SIGKILL at history row {n_cut} of {len(times)} (t = {times[min(n_cut, len(times) - 1)]:.3f})")
+            r = run("--out", cut, *args, *ck, "--resume")
+            expect(r.returncode == 0 and "resumed from the checkpoint" in r.stdout,
+                   f"{name}: resumed ({r.stdout.split('resumed from the checkpoint at ')[-1].split(' in ')[0]})")
+            same_outputs(cut, ref, name)
+            expect(not os.path.exists(os.path.join(cut, "checkpoint")),
+                   f"{name}: the completed run removed its checkpoint")
+    # SIGTERM: checkpoint on the signal, then `capsule resume DIR`.
+    args = sets(capsule__mesh="icosphere:1280", **base, time__scheme="rkc", time__tolerance=1e-5)
+    with tempfile.TemporaryDirectory() as td:
+        ref, cut = os.path.join(td, "ref"), os.path.join(td, "cut")
+        expect(run("--out", ref, *args).returncode == 0, "SIGTERM case: reference run")
+        p = subprocess.Popen([CAPSULE, "run", SCENE, "--no-progress", "--out", cut, *args],
+                             stdout=subprocess.PIPE, text=True)
+        while p.poll() is None:
+            try:
+                if len(open(os.path.join(cut, "history.csv")).readlines()) > 20:
+                    break
+            except OSError:
+                pass
+            time.sleep(0.005)
+        p.send_signal(signal.SIGTERM)
+        out, _ = p.communicate()
+        expect(p.returncode == 143 and "capsule resume" in out and
+               os.path.exists(os.path.join(cut, "checkpoint", "latest")),
+               "SIGTERM: exit 143, a checkpoint, and the message says how to resume")
+        r = subprocess.run([CAPSULE, "resume", cut, "--no-progress"], capture_output=True, text=True)
+        print(r.stdout, r.stderr)
+        expect(r.returncode == 0, "capsule resume DIR completes the run")
+        same_outputs(cut, ref, "SIGTERM + capsule resume")
+        # Refusals: another scene, a corrupt checkpoint, no checkpoint.
+        cut = os.path.join(td, "cut2")
+        p = subprocess.Popen([CAPSULE, "run", SCENE, "--no-progress", "--out", cut, *args],
+                             stdout=subprocess.DEVNULL)
+        while p.poll() is None:
+            try:
+                if len(open(os.path.join(cut, "history.csv")).readlines()) > 20:
+                    break
+            except OSError:
+                pass
+            time.sleep(0.005)
+        p.send_signal(signal.SIGTERM)
+        p.wait()
+        hist_before = open(os.path.join(cut, "history.csv"), "rb").read()
+        r = run("--out", cut, *args, *sets(flow__Ca_s=0.5), "--resume")
+        expect(r.returncode == 1 and "flow.Ca_s: checkpoint 0.6, this scene 0.5" in r.stderr,
+               "a checkpoint of another Ca_s is refused, naming flow.Ca_s and both values")
+        expect(open(os.path.join(cut, "history.csv"), "rb").read() == hist_before,
+               "the refused resume left the output untouched")
+        cdir = os.path.join(cut, "checkpoint")
+        binf = [f for f in os.listdir(cdir) if f.endswith(".bin")][0]
+        data = open(os.path.join(cdir, binf), "rb").read()
+        open(os.path.join(cdir, binf), "wb").write(data[:-100] + bytes(100))
+        r = run("--out", cut, *args, "--resume")
+        expect(r.returncode == 1 and "corrupt" in r.stderr, "a corrupt checkpoint is refused")
+        r = run("--out", os.path.join(td, "empty"), *args, "--resume")
+        expect(r.returncode == 1 and "no checkpoint" in r.stderr,
+               "--resume without a checkpoint exits 1")
+    # Under mpirun -n 2 (membrane; the wall partition is deterministic): SIGTERM, then
+    # `mpirun -n 2 capsule resume`; a serial resume of it is refused.
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    mpi = ["mpirun", "-n", "2", "--oversubscribe"]
+    args = sets(capsule__mesh="icosphere:1280", time__t_end=2.0, time__scheme="heun",
+                output__fields_interval=0.05)
+    with tempfile.TemporaryDirectory() as td:
+        ref, cut = os.path.join(td, "ref"), os.path.join(td, "cut")
+        r = subprocess.run([*mpi, CAPSULE, "run", SCENE, "--no-progress", "--out", ref, *args],
+                           capture_output=True, text=True, env=env)
+        expect(r.returncode == 0, "mpirun -n 2: reference run")
+        p = subprocess.Popen([*mpi, CAPSULE, "run", SCENE, "--no-progress", "--out", cut, *args],
+                             stdout=subprocess.DEVNULL, env=env)
+        while p.poll() is None:
+            try:
+                if len(open(os.path.join(cut, "history.csv")).readlines()) > 40:
+                    break
+            except OSError:
+                pass
+            time.sleep(0.005)
+        p.send_signal(signal.SIGTERM)
+        p.wait()
+        ck = os.listdir(os.path.join(cut, "checkpoint"))
+        expect(sorted(f for f in ck if f.endswith(".bin"))[-1].endswith("rank1.bin"),
+               f"mpirun -n 2: SIGTERM wrote one checkpoint part per rank ({sorted(ck)})")
+        r = run("--out", cut, *args, "--resume")
+        expect(r.returncode == 1 and "2 MPI rank" in r.stderr,
+               "a 2-rank checkpoint resumed on 1 rank is refused, saying so")
+        r = subprocess.run([*mpi, CAPSULE, "resume", cut, "--no-progress"], capture_output=True,
+                           text=True, env=env)
+        print(r.stdout, r.stderr)
+        expect(r.returncode == 0, "mpirun -n 2 capsule resume completes the run")
+        same_outputs(cut, ref, "mpirun -n 2 SIGTERM + resume")
+
+
 def write_sphere_msh(path, scale):
     """An octahedron as a gmsh 2.2 .msh, scaled by @p scale, or flattened to z = 0."""
     pts = [(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)]

@@ -83,6 +83,37 @@ TEST(Scene, EmptyFilesDirectoriesAndDeepKeysAreRefused)
             std::string::npos);
 }
 
+TEST(Scene, FuzzFindings)
+{
+  // Found by tests/fuzz (libFuzzer + UBSan): a --set key of spaces only called back() on
+  // an empty vector (capsule run segfaulted, exit 139).
+  EXPECT_NE(error_of("[flow]\nCa_s = 0.6\n", {" =1"}).find("expected section.key=value"),
+            std::string::npos);
+  EXPECT_NE(error_of("[flow]\nCa_s = 0.6\n", {"   = x"}).find("expected section.key=value"),
+            std::string::npos);  // A non-ASCII character outside strings reached undefined behaviour in toml++ 3.3
+  // (U+0419 here); inside strings and comments non-ASCII text stays valid.
+  EXPECT_NE(error_of("[flow]\ntype = \"linear\"\ngradient = [0, 1, \xD0\x99\n").find(":3: a non-ASCII"),
+            std::string::npos);
+  const std::string p = (std::filesystem::temp_directory_path() / "capsule_utf8.toml").string();
+  {
+    std::ofstream f(p);
+    f << "\xEF\xBB\xBF# \xC3\xA9t\xC3\xA9 \"quoted\" 'x'\n[output]\ndir = \"r\xC3\xA9sultats\" # \xC3\xA9\n"
+         "[capsule]\nlaw = '''h\xC3\xA9\nhooke'''\n[flow]\ntype = \"\"\"sh\\\"\xC3\xA9\"\"\"\n";
+  }
+  try
+  {
+    load_scene(p);
+    ADD_FAILURE() << "expected the unknown law and flow to be refused";
+  }
+  catch (const SceneError& e)
+  {
+    // Parsed (non-ASCII only in strings and comments): the error is about the values.
+    EXPECT_EQ(std::string(e.what()).find("non-ASCII"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(load_scene("", {"output.dir=/tmp/r\xC3\xA9sultats"}).out_dir, "/tmp/r\xC3\xA9sultats");
+}
+
+
 TEST(Scene, SyntaxErrorNamesFileAndLine)
 {
   auto msg = error_of("[flow\nCa_s = 1\n");

@@ -3,6 +3,7 @@
 #include "flow/flow_factory.h"
 #include "fluid/stokeslet.h"
 #include "geometry/inertia_ellipsoid.h"
+#include "io/checkpoint.h"
 #include "io/output.h"
 #include "io/output_monitor.h"
 #include "io/progress.h"
@@ -14,6 +15,9 @@
 #include "wall/wall_factory.h"
 
 #include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <csignal>
 #include <signal.h>
 #include <cmath>
@@ -22,6 +26,7 @@
 #include <nlohmann/json.hpp>
 #include <omp.h>
 #include <ostream>
+#include <set>
 #include <sstream>
 
 namespace capsule::driver
@@ -133,6 +138,68 @@ std::unique_ptr<time::Integrator> make_integrator(const io::Scene& sc)
   return std::make_unique<time::ExplicitEuler>();
 }
 
+/// FNV-1a hash of the running executable: two builds of different code never share it.
+std::string executable_hash()
+{
+  std::ifstream f("/proc/self/exe", std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  return fmt::format("{:016x}", io::fnv1a(bytes.data(), bytes.size()));
+}
+
+/// What a checkpoint must share with the run that resumes it: every setting of the
+/// scene, the mesh (node and triangle hash), the time step, the MPI ranks and the build.
+nlohmann::json run_identity(const io::Scene& sc, const mesh::SurfaceMesh& m, double dt,
+                            int nranks)
+{
+  nlohmann::json id;
+  for (const auto& [k, v] : io::scene_settings(sc))
+    id["scene"][k] = v;
+  std::uint64_t h = io::fnv1a(m.x.data(), m.x.size() * sizeof(double));
+  h = io::fnv1a(m.triangles.data(), m.triangles.size() * sizeof(m.triangles[0]), h);
+  id["mesh"] = fmt::format("{} ({} nodes, {} triangles, hash {:016x})", m.source,
+                           m.num_nodes(), m.num_triangles(), h);
+  id["dt"] = io::hex_bits(dt);
+  id["mpi_ranks"] = nranks;
+  id["build"] = fmt::format("{} (executable hash {})", CAPSULE_VERSION, executable_hash());
+  return id;
+}
+
+/// Throws CheckpointError listing every difference between a checkpoint's identity and
+/// this run's.
+void check_identity(const nlohmann::json& ck, const nlohmann::json& now, const std::string& dir)
+{
+  std::vector<std::string> diff;
+  auto text = [](const nlohmann::json& j) { return j.is_string() ? j.get<std::string>() : j.dump(); };
+  for (const auto& key : {"mesh", "dt", "mpi_ranks", "build"})
+    if (ck.value(key, nlohmann::json()) != now[key])
+      diff.push_back(fmt::format("{}: checkpoint {}, this run {}", key,
+                                 text(ck.value(key, nlohmann::json("none"))), text(now[key])));
+  const auto& a = ck.value("scene", nlohmann::json::object());
+  const auto& b = now["scene"];
+  std::set<std::string> keys;
+  for (auto it = a.begin(); it != a.end(); ++it)
+    keys.insert(it.key());
+  for (auto it = b.begin(); it != b.end(); ++it)
+    keys.insert(it.key());
+  for (const auto& k : keys)
+  {
+    const auto va = a.contains(k) ? text(a[k]) : std::string("(absent)");
+    const auto vb = b.contains(k) ? text(b[k]) : std::string("(absent)");
+    if (va != vb)
+      diff.push_back(fmt::format("{}: checkpoint {}, this scene {}", k, va, vb));
+  }
+  if (!diff.empty())
+  {
+    std::string msg = "the checkpoint in '" + dir + "' belongs to another run, so it cannot "
+                      "be resumed here:";
+    for (const auto& d : diff)
+      msg += "\n  " + d;
+    msg += "\n  Resume with the scene and build that wrote it, or start afresh without "
+           "--resume.";
+    throw io::CheckpointError(msg);
+  }
+}
+
 std::string scheme_title(const std::string& s)
 {
   return s == "heun" ? "Heun" : s == "rkc" ? "RKC" : "Explicit Euler";
@@ -140,7 +207,7 @@ std::string scheme_title(const std::string& s)
 } // namespace
 
 int run_capsule(const io::Scene& sc, const std::string& out_dir, std::ostream& log,
-                bool progress)
+                bool progress, bool resume)
 {
   const auto t_start = clock::now();
   // --- Everything that can fail on input, before any output is written.
@@ -230,7 +297,33 @@ int run_capsule(const io::Scene& sc, const std::string& out_dir, std::ostream& l
   const auto nsteps
       = adaptive ? std::size_t(0) : static_cast<std::size_t>(std::ceil(sc.t_end / dt - 1e-9));
 
-  io::OutputMonitor monitor(out_dir, m, wp.G_s, sc.fields, fields_dt, root);
+  // --- Resume: the checkpoint must come from this scene, mesh and build (read on every
+  // rank, each its own part; any rank's failure stops all).
+  const nlohmann::json identity = run_identity(sc, m, dt, nranks);
+  io::CheckpointData ck;
+  if (resume)
+  {
+    std::string err;
+    try
+    {
+      ck = io::read_checkpoint(out_dir);
+      check_identity(ck.meta.value("identity", nlohmann::json::object()), identity, out_dir);
+    }
+    catch (const std::exception& e)
+    {
+      err = e.what();
+    }
+    int bad = err.empty() ? 0 : 1;
+    if (nranks > 1)
+      MPI_Allreduce(MPI_IN_PLACE, &bad, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+    if (bad)
+      throw io::CheckpointError(err.empty() ? "another MPI rank could not read its part of "
+                                              "the checkpoint"
+                                            : err);
+  }
+  const nlohmann::json ck_output = resume ? ck.meta.at("output") : nlohmann::json();
+  io::OutputMonitor monitor(out_dir, m, wp.G_s, sc.fields, fields_dt, root,
+                            resume ? &ck_output : nullptr);
   if (adaptive)
     out << fmt::format("capsule: {} ({} triangles, {} nodes, dx/ell = {:.4f}), {}, {}, Ca_s = {}, "
                        "rkc with time.tolerance = {:.3g} (adaptive dt) to t = {}\n",
@@ -265,7 +358,8 @@ int run_capsule(const io::Scene& sc, const std::string& out_dir, std::ostream& l
   std::vector<double> x = m.x, xn(3 * nn), v0(3 * nn), vn(3 * nn);
   const auto shape0 = geometry::inertia_ellipsoid(x, m.triangles);
   auto shape = shape0;
-  guarded([&] { monitor.history(0.0, shape); });
+  if (!resume)
+    guarded([&] { monitor.history(0.0, shape); });
 
   double t = 0, h_next = adaptive ? std::min(sc.t_end, 1e-2) : dt;
   std::string failure;
@@ -275,6 +369,68 @@ int run_capsule(const io::Scene& sc, const std::string& out_dir, std::ostream& l
   bool have_v0 = false; // v0 = f(x) already (the last step's end velocity)
   int stop_signal = 0;   // SIGINT/SIGTERM received: stop after the step
   bool output_failed = false;
+  if (resume)
+  {
+    // The state after the checkpoint's step, bit for bit.
+    const auto& md = ck.meta;
+    auto arr = [&](const std::string& k) -> std::vector<double>&
+    {
+      auto it = ck.arrays.find(k);
+      if (it == ck.arrays.end() || it->second.size() != 3 * nn)
+        throw io::CheckpointError("the checkpoint in '" + out_dir + "' has no valid '" + k + "'");
+      return it->second;
+    };
+    x = arr("driver_x");
+    t = md.at("t").get<double>();
+    step = md.at("step").get<std::size_t>();
+    h_next = md.at("h_next").get<double>();
+    have_v0 = md.at("have_v0").get<bool>();
+    if (have_v0)
+      v0 = arr("driver_v0");
+    velocity.q = arr("driver_q");
+    velocity.evaluations = md.at("evaluations").get<long>();
+    velocity.t_wall = md.at("seconds_wall_model").get<double>();
+    velocity.t_fluid = md.at("seconds_fluid").get<double>();
+    integrator->restore_state(ck.arrays);
+    wall.restore_state(ck.arrays);
+    shape = geometry::inertia_ellipsoid(x, m.triangles);
+    out << fmt::format("capsule: resumed from the checkpoint at t = {:.6g} (step {}) in {}/checkpoint\n",
+                       t, step, out_dir);
+  }
+  // Checkpoints: every output.checkpoint_interval of flow time, every
+  // output.checkpoint_minutes of wall-clock time, and on SIGINT/SIGTERM.
+  double t_last_checkpoint = t;
+  auto clock_last_checkpoint = clock::now();
+  long checkpoints_written = 0;
+  auto write_checkpoint = [&]
+  {
+    io::CheckpointData d;
+    d.meta["identity"] = identity;
+    d.meta["scene_file"] = sc.file.empty() ? std::string()
+                                           : std::filesystem::absolute(sc.file).string();
+    d.meta["overrides"] = sc.overrides;
+    d.meta["t"] = t;
+    d.meta["step"] = step;
+    d.meta["h_next"] = h_next;
+    d.meta["have_v0"] = have_v0;
+    d.meta["evaluations"] = velocity.evaluations;
+    d.meta["seconds_wall_model"] = velocity.t_wall;
+    d.meta["seconds_fluid"] = velocity.t_fluid;
+    d.meta["output"] = monitor.state();
+    d.meta["output"]["t"] = t;
+    d.arrays["driver_x"] = x;
+    d.arrays["driver_q"] = velocity.q;
+    if (have_v0)
+      d.arrays["driver_v0"] = v0;
+    for (auto& [k, v] : integrator->state())
+      d.arrays[k] = std::move(v);
+    for (auto& [k, v] : wall.state())
+      d.arrays[k] = std::move(v);
+    io::write_checkpoint(out_dir, static_cast<long>(step), d);
+    t_last_checkpoint = t;
+    clock_last_checkpoint = clock::now();
+    ++checkpoints_written;
+  };
   StopSignals signals;
   io::ProgressBar bar(1000, progress && root);
   const auto t_loop0 = clock::now();
@@ -352,11 +508,25 @@ int run_capsule(const io::Scene& sc, const std::string& out_dir, std::ostream& l
                fmt::format("t={:.3f} D12={:.4f}", t, shape.D12));
     // A stop signal or a failed write ends the run after this step, on every rank at
     // the same step.
-    int flags[2] = {static_cast<int>(received_signal), output_error.empty() ? 0 : 1};
+    const bool clock_due = sc.checkpoint_minutes > 0
+                           && seconds_since(clock_last_checkpoint) >= 60 * sc.checkpoint_minutes;
+    int flags[3] = {static_cast<int>(received_signal), output_error.empty() ? 0 : 1,
+                    clock_due ? 1 : 0};
     if (nranks > 1)
-      MPI_Allreduce(MPI_IN_PLACE, flags, 2, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+      MPI_Allreduce(MPI_IN_PLACE, flags, 3, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
     stop_signal = flags[0];
     output_failed = flags[1] != 0;
+    const bool finished = adaptive ? t >= sc.t_end * (1 - 1e-12) : step >= nsteps;
+    if (!output_failed && !finished
+        && (stop_signal || flags[2]
+            || (sc.checkpoint_interval && t >= t_last_checkpoint + *sc.checkpoint_interval - 1e-12)))
+    {
+      guarded(write_checkpoint);
+      int f = output_error.empty() ? 0 : 1;
+      if (nranks > 1)
+        MPI_Allreduce(MPI_IN_PLACE, &f, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+      output_failed = f != 0;
+    }
     if (stop_signal || output_failed)
       break;
   }
@@ -393,6 +563,9 @@ int run_capsule(const io::Scene& sc, const std::string& out_dir, std::ostream& l
     j["message"] = output_error;
   if (stop_signal)
     j["signal"] = stop_signal == SIGINT ? "SIGINT" : "SIGTERM";
+  if (resume)
+    j["resumed_from_step"] = ck.meta.at("step");
+  j["checkpoints_written"] = checkpoints_written;
   if (!failure.empty())
     j["message"] = failure;
   j["t"] = t;
@@ -447,6 +620,9 @@ int run_capsule(const io::Scene& sc, const std::string& out_dir, std::ostream& l
   if (root)
     guarded([&]
             { io::write_json_atomically((std::filesystem::path(out_dir) / "summary.json").string(), j); });
+  // A completed run needs no checkpoint (a stopped or failed one keeps its last).
+  if (j["status"] == "ok" && output_error.empty())
+    io::remove_checkpoint(out_dir);
   if (!output_error.empty() && !output_failed && root)
     output_failed = true; // the final writes failed
   if (output_failed)
@@ -508,9 +684,12 @@ int run_capsule(const io::Scene& sc, const std::string& out_dir, std::ostream& l
   if (stop_signal)
   {
     out << fmt::format("capsule: interrupted by {} at t = {:.4g} (step {}, of t_end = {}): "
-                       "D12 = {:.5f}; the output in {} is complete up to that step.\n",
+                       "D12 = {:.5f}; the output in {} is complete up to that step{}.\n",
                        stop_signal == SIGINT ? "SIGINT" : "SIGTERM", t, step, sc.t_end,
-                       shape.D12, out_dir);
+                       shape.D12, out_dir,
+                       checkpoints_written ? fmt::format(", and its checkpoint continues "
+                                                         "it: capsule resume {}", out_dir)
+                                           : std::string());
     return stop_signal == SIGINT ? ExitCode::interrupted_by_sigint
                                  : ExitCode::interrupted_by_sigterm;
   }

@@ -27,8 +27,13 @@ enum ExitCode : int
 /// good output) if the run blows up. SIGINT or SIGTERM stop the run after the current
 /// step (on every MPI rank at the same step): the final frame, profiles and a summary
 /// with status "interrupted" are written and 128 + the signal is returned.
+/// With @p resume, continues the run from the checkpoint in out_dir/checkpoint (written
+/// every output.checkpoint_interval / output.checkpoint_minutes and on a stop signal),
+/// bit for bit as if it had not stopped; a checkpoint of another scene, mesh, build or
+/// rank count is refused (io::CheckpointError, naming what differs). A completed run
+/// removes its checkpoint.
 /// Throws on bad input (mesh, law, parameters).
 int run_capsule(const io::Scene& scene, const std::string& out_dir, std::ostream& log,
-                bool progress = true);
+                bool progress = true, bool resume = false);
 
 } // namespace capsule::driver

@@ -43,6 +43,31 @@ HistoryWriter::HistoryWriter(const std::string& path) : _path(path)
   append("t,D12,theta_over_pi,L1,L2,L3,volume,area\n");
 }
 
+HistoryWriter::HistoryWriter(const std::string& path, long long size) : _path(path)
+{
+  _fd = ::open(path.c_str(), O_WRONLY);
+  if (_fd < 0)
+    throw OutputError("cannot reopen '" + path + "' to resume: " + reason());
+  const off_t end = ::lseek(_fd, 0, SEEK_END);
+  if (end < size)
+  {
+    ::close(_fd);
+    _fd = -1;
+    throw OutputError("'" + path + "' has " + std::to_string(end) + " bytes, fewer than the "
+                      + std::to_string(size) + " of the checkpoint: it was changed after "
+                      "the checkpoint; cannot resume");
+  }
+  if (::ftruncate(_fd, size) != 0 || ::lseek(_fd, size, SEEK_SET) != size)
+    throw OutputError("cannot cut '" + path + "' to the checkpoint: " + reason());
+  _size = size;
+}
+
+void HistoryWriter::sync()
+{
+  if (_fd >= 0 && ::fsync(_fd) != 0)
+    throw OutputError("cannot write '" + _path + "': " + reason());
+}
+
 HistoryWriter::~HistoryWriter()
 {
   if (_fd >= 0)

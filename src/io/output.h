@@ -26,11 +26,18 @@ class HistoryWriter
 public:
   /// Create (truncate) @p path and write the header.
   explicit HistoryWriter(const std::string& path);
+  /// Reopen @p path of a resumed run, cut to its first @p size bytes (the rows up to
+  /// the checkpoint), and append from there. Throws OutputError if it is shorter.
+  HistoryWriter(const std::string& path, long long size);
   ~HistoryWriter();
   HistoryWriter(const HistoryWriter&) = delete;
   HistoryWriter& operator=(const HistoryWriter&) = delete;
   /// Append the row of time @p t.
   void write(double t, const geometry::ShapeMeasures& s);
+  /// Bytes of complete rows written.
+  long long size() const { return _size; }
+  /// fsync the file (before a checkpoint records its size). Throws OutputError.
+  void sync();
 
 private:
   void append(const std::string& text);

@@ -5,6 +5,8 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstdlib>
+#include <set>
 #include <cstring>
 #include <fcntl.h>
 #include <mpi.h>
@@ -20,7 +22,8 @@ namespace capsule::io
 {
 
 OutputMonitor::OutputMonitor(const std::string& out_dir, const mesh::SurfaceMesh& reference,
-                             double G_s, bool fields, double fields_interval, bool writer)
+                             double G_s, bool fields, double fields_interval, bool writer,
+                             const nlohmann::json* resume)
     : _dir(out_dir), _m(reference), _G_s(G_s), _fields(fields), _writer(writer),
       _interval(fields_interval)
 {
@@ -30,13 +33,19 @@ OutputMonitor::OutputMonitor(const std::string& out_dir, const mesh::SurfaceMesh
   {
     try
     {
-      open_outputs();
+      open_outputs(resume);
     }
     catch (const std::exception& e)
     {
       ok = 0;
       msg = e.what();
     }
+  }
+  if (resume && ok)
+  {
+    // Every rank decides when frames are due.
+    _next = resume->at("next_frame").get<double>();
+    _last_frame = resume->at("last_frame").get<double>();
   }
   int mpi = 0;
   MPI_Initialized(&mpi);
@@ -66,7 +75,7 @@ OutputMonitor::~OutputMonitor()
     ::unlink(_lock.c_str());
 }
 
-void OutputMonitor::open_outputs()
+void OutputMonitor::open_outputs(const nlohmann::json* resume)
 {
   namespace fs = std::filesystem;
   std::error_code ec;
@@ -105,6 +114,33 @@ void OutputMonitor::open_outputs()
   }
   if (_lock.empty())
     throw std::runtime_error("cannot take the lock '" + lock + "'");
+  if (resume)
+  {
+    // Continue the files of the interrupted run: they hold everything up to the
+    // checkpoint, and whatever the run wrote after it is written again.
+    // The profiles of the checkpoint's frames stay; later ones (and the frame a stop
+    // signal wrote after the checkpoint) go.
+    std::set<std::string> kept;
+    for (const auto& fr : resume->at("frames"))
+      for (const char* name : {"profile_xy", "profile_yz"})
+        kept.insert(fmt::format("{}_t{:.4f}.csv", name, fr.at("t").get<double>()));
+    for (const char* f : {"summary.json", "profile_xy.csv", "profile_yz.csv"})
+      fs::remove(fs::path(_dir) / f, ec);
+    const fs::path pdir = fs::path(_dir) / "profiles";
+    if (fs::is_directory(pdir))
+      for (const auto& e : fs::directory_iterator(pdir, ec))
+      {
+        const std::string n = e.path().filename().string();
+        if (n.rfind("profile_", 0) == 0 && e.path().extension() == ".csv" && !kept.count(n))
+          fs::remove(e.path(), ec);
+      }
+    _history = std::make_unique<HistoryWriter>((fs::path(_dir) / "history.csv").string(),
+                                               resume->at("history_bytes").get<long long>());
+    if (_fields)
+      _xdmf = std::make_unique<XdmfWriter>(_dir, "fields", _m.num_triangles(), _m.num_nodes(),
+                                           resume->at("frames"));
+    return;
+  }
   // The files of an earlier run in this directory: none may sit beside the new ones.
   for (const char* f : {"history.csv", "summary.json", "fields.xdmf", "fields.h5",
                         "profile_xy.csv", "profile_yz.csv"})
@@ -120,9 +156,25 @@ void OutputMonitor::open_outputs()
     }
     fs::remove(pdir, ec); // only if now empty
   }
+  // A checkpoint of an earlier run does not belong to this one.
+  fs::remove_all(fs::path(_dir) / "checkpoint", ec);
   _history = std::make_unique<HistoryWriter>((fs::path(_dir) / "history.csv").string());
   if (_fields)
     _xdmf = std::make_unique<XdmfWriter>(_dir, "fields", _m.triangles, _m.num_nodes());
+}
+
+nlohmann::json OutputMonitor::state()
+{
+  nlohmann::json j{{"next_frame", _next}, {"last_frame", _last_frame},
+                   {"history_bytes", 0}, {"frames", nlohmann::json::array()}};
+  if (_history)
+  {
+    _history->sync();
+    j["history_bytes"] = _history->size();
+  }
+  if (_xdmf)
+    j["frames"] = _xdmf->frames_json();
+  return j;
 }
 
 void OutputMonitor::history(double t, const geometry::ShapeMeasures& shape)

@@ -8,6 +8,7 @@
 #include "mesh/surface_mesh.h"
 
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <span>
 #include <string>
 
@@ -26,8 +27,13 @@ public:
   /// the writer rank. A failure on the writer rank is raised on every MPI rank (no rank
   /// is left waiting in a collective call). @p G_s scales the normal load and tensions
   /// of the frames; frames every @p fields_interval from t = 0.
+  /// With @p resume (the state() of a checkpoint), the directory's files are kept
+  /// and continued instead: history.csv cut to the checkpoint's rows, fields.h5 reopened
+  /// with the checkpoint's frames, the profiles of later frames and the final files
+  /// (summary.json, profile_*.csv) removed.
   OutputMonitor(const std::string& out_dir, const mesh::SurfaceMesh& reference, double G_s,
-                bool fields, double fields_interval, bool writer);
+                bool fields, double fields_interval, bool writer,
+                const nlohmann::json* resume = nullptr);
   /// Releases the lock.
   ~OutputMonitor();
   OutputMonitor(const OutputMonitor&) = delete;
@@ -49,6 +55,10 @@ public:
   void frame(double t, std::span<const double> x, std::span<const double> q,
              std::span<const double> tensions, const geometry::ShapeMeasures& shape);
 
+  /// What a resumed run needs to continue the files (writer rank; history.csv is
+  /// fsync'ed first so that its recorded size is on disk). Throws OutputError.
+  nlohmann::json state();
+
   /// profile_xy.csv and profile_yz.csv of the final shape.
   void final_profiles(std::span<const double> x, const geometry::ShapeMeasures& shape);
 
@@ -56,7 +66,7 @@ private:
   void profiles(const std::string& dir, const std::string& suffix, std::span<const double> x,
                 const geometry::ShapeMeasures& shape) const;
 
-  void open_outputs();
+  void open_outputs(const nlohmann::json* resume);
 
   std::string _dir, _lock;
   const mesh::SurfaceMesh& _m;

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fmt/format.h>
 #include <set>
 #include <sstream>
 #include <toml++/toml.h>
@@ -162,12 +163,58 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     r.number("output.fields_interval", fi, 0, inf, true);
     s.fields_interval = fi;
   }
+  if (root.at_path("output.checkpoint_interval").node())
+  {
+    double ci = 0;
+    r.number("output.checkpoint_interval", ci, 0, inf, true);
+    s.checkpoint_interval = ci;
+  }
+  r.number("output.checkpoint_minutes", s.checkpoint_minutes, 0, 1e6, false);
   r.number("stop.max_volume_change", s.max_volume_change, 0, 1, true);
   r.number("stop.max_area_ratio", s.max_area_ratio, 1, inf, true);
 
   r.reject_unknown("capsule run --help");
   s.given = r.used;
+  s.overrides = overrides;
   return s;
+}
+
+std::map<std::string, std::string> scene_settings(const Scene& s)
+{
+  auto num = [](double v) { return fmt::format("{}", v); };
+  auto opt = [&](const std::optional<double>& v) { return v ? num(*v) : std::string("unset"); };
+  std::map<std::string, std::string> m{
+      {"capsule.mesh", s.mesh},
+      {"capsule.radius", num(s.radius)},
+      {"capsule.wall", s.wall},
+      {"capsule.thickness", opt(s.thickness)},
+      {"capsule.law", s.law},
+      {"flow.type", s.flow_type},
+      {"flow.Ca_s", num(s.Ca_s)},
+      {"flow.Ca_v", opt(s.Ca_v)},
+      {"time.t_end", num(s.t_end)},
+      {"time.max_steps", num(s.max_steps)},
+      {"time.dt", opt(s.dt)},
+      {"time.scheme", s.scheme},
+      {"time.tolerance", num(s.tolerance)},
+      {"time.spectral_refresh", std::to_string(s.spectral_refresh)},
+      {"time.max_stages", std::to_string(s.max_stages)},
+      {"time.stages", std::to_string(s.stages)},
+      {"fluid.near_factor", num(s.near_factor)},
+      {"fluid.singular_points", std::to_string(s.singular_points)},
+      {"fluid.far_rule", s.far_rule},
+      {"fluid.correction_factor", num(s.correction_factor)},
+      {"output.fields", s.fields ? "true" : "false"},
+      {"output.fields_interval", opt(s.fields_interval)},
+      {"stop.max_volume_change", num(s.max_volume_change)},
+      {"stop.max_area_ratio", num(s.max_area_ratio)}};
+  std::string g;
+  for (double v : s.gradient)
+    g += (g.empty() ? "" : ",") + num(v);
+  m["flow.gradient"] = g;
+  for (const auto& [k, v] : s.law_parameters)
+    m["capsule.law_parameters." + k] = num(v);
+  return m;
 }
 
 std::string scene_keys_help()
@@ -221,6 +268,10 @@ std::string scene_keys_help()
   output.dir              output directory (--out overrides it)            [out]
   output.fields           write fields.xdmf/.h5 for ParaView                [true]
   output.fields_interval  time between field frames                  [t_end/40]
+  output.checkpoint_interval  a checkpoint (DIR/checkpoint/) every this much
+                          flow time; resume with --resume           [unset]
+  output.checkpoint_minutes   and every this many minutes of wall-clock time
+                          (0: none by the clock); also on SIGINT/SIGTERM  [10]
   stop.max_volume_change  stop as unstable beyond this relative volume change [0.05]
   stop.max_area_ratio     stop as unstable beyond this area / initial area  [4]
 )";

@@ -63,18 +63,29 @@ struct Scene
   std::string out_dir = "out";      ///< output.dir
   bool fields = true;               ///< output.fields: write fields.xdmf
   std::optional<double> fields_interval; ///< output.fields_interval (default t_end/40)
+  /// output.checkpoint_interval: a checkpoint every this much flow time (unset: none
+  /// by flow time).
+  std::optional<double> checkpoint_interval;
+  double checkpoint_minutes = 10; ///< output.checkpoint_minutes: and every this many
+                                  ///< minutes of wall-clock time (0: none by the clock)
 
   // [stop] run-away detection
   double max_volume_change = 0.05; ///< stop.max_volume_change (relative)
   double max_area_ratio = 4.0;     ///< stop.max_area_ratio (area / initial area)
 
   std::set<std::string> given; ///< keys present in the file or --set
+  std::vector<std::string> overrides; ///< the --set strings, as given
 };
 
 /// Read @p path (may be "" for defaults) and apply @p overrides of the form
 /// "section.key=value" (value in TOML syntax; bare words are taken as strings).
 /// Unknown keys, wrong types and out-of-range values throw SceneError naming the key.
 Scene load_scene(const std::string& path, const std::vector<std::string>& overrides = {});
+
+/// Every setting that changes a run's numbers, as key -> exact value text (doubles in
+/// shortest round-trip form): what a checkpoint must agree on. Leaves out output.dir
+/// and the checkpoint keys.
+std::map<std::string, std::string> scene_settings(const Scene& scene);
 
 /// Text listing every scene key with its default, for --help.
 std::string scene_keys_help();

@@ -50,6 +50,64 @@ void check_key_depth(const std::string& text, const std::string& where)
   }
 }
 
+/// Throw if a non-ASCII byte stands outside a string or a comment. TOML 1.0 allows none
+/// there (bare keys are ASCII), and toml++ 3.3's whitespace test reaches
+/// __builtin_unreachable on code points U+00A1..U+0499 there (undefined behaviour,
+/// found by tests/fuzz with UBSan): such input is refused before it is parsed.
+void check_ascii_outside_strings(const std::string& text, const std::string& where)
+{
+  const std::size_t n = text.size();
+  int line = 1;
+  const std::size_t i0 = text.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0; // UTF-8 BOM
+  auto starts = [&](std::size_t i, const char* s) { return text.compare(i, 3, s) == 0; };
+  for (std::size_t i = i0; i < n; ++i)
+  {
+    const char c = text[i];
+    if (c == '\n')
+      ++line;
+    else if (c == '#')
+    {
+      while (i + 1 < n && text[i + 1] != '\n')
+        ++i;
+    }
+    else if (c == '"' || c == '\'')
+    {
+      const bool multi = i + 2 < n && starts(i, c == '"' ? "\"\"\"" : "'''");
+      const bool escapes = c == '"';
+      i += multi ? 3 : 1;
+      for (; i < n; ++i)
+      {
+        if (text[i] == '\n')
+        {
+          ++line;
+          if (!multi)
+            break; // an unterminated string: toml++ reports it
+        }
+        else if (escapes && text[i] == '\\')
+        {
+          if (i + 1 < n && text[i + 1] == '\n')
+            ++line;
+          ++i;
+        }
+        else if (text[i] == c && (!multi || (i + 2 < n && starts(i, c == '"' ? "\"\"\"" : "'''"))))
+        {
+          if (multi)
+          {
+            i += 2;
+            while (i + 1 < n && text[i + 1] == c) // """" closes with a quote inside
+              ++i;
+          }
+          break;
+        }
+      }
+    }
+    else if (static_cast<unsigned char>(c) >= 0x80)
+      throw SceneError(where + ":" + std::to_string(line)
+                       + ": a non-ASCII character outside a string or comment (TOML keys and "
+                         "values other than strings are ASCII)");
+  }
+}
+
 /// The first @p n characters of @p s, with "..." if it was longer.
 std::string shorten(const std::string& s, std::size_t n = 60)
 {
@@ -180,6 +238,7 @@ toml::table parse_toml_file(const std::string& path)
     throw SceneError("scene file '" + path + "' is empty (an empty scene would run every "
                      "default silently; write at least one key, see 'capsule run --help')");
   check_key_depth(text, path);
+  check_ascii_outside_strings(text, path);
   try
   {
     return toml::parse(text, path);
@@ -212,13 +271,20 @@ void apply_override(toml::table& root, const std::string& ov)
       throw SceneError("--set '" + shorten(ov) + "': empty name in key '" + shorten(key) + "'");
     parts.push_back(p);
   }
+  if (parts.empty()) // a key of spaces only (found by fuzzing: back() of an empty vector)
+    throw SceneError("--set '" + shorten(ov) + "': expected section.key=value");
   if (parts.size() > static_cast<std::size_t>(max_key_depth))
     throw SceneError("--set '" + shorten(ov) + "': a key nested deeper than "
                      + std::to_string(max_key_depth) + " levels");
   toml::table parsed;
   try
   {
+    check_ascii_outside_strings("v = " + value, "--set");
     parsed = toml::parse("v = " + value);
+  }
+  catch (const SceneError&)
+  {
+    parsed = toml::table{{"v", value}}; // non-ASCII bare word (e.g. a path): a string
   }
   catch (const toml::parse_error&)
   {

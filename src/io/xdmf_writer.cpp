@@ -36,6 +36,59 @@ XdmfWriter::XdmfWriter(const std::string& dir, const std::string& name,
     throw OutputError("cannot write '" + h5path + "' (disk full or I/O error)");
 }
 
+XdmfWriter::XdmfWriter(const std::string& dir, const std::string& name,
+                       std::size_t num_triangles, std::size_t num_nodes,
+                       const nlohmann::json& frames)
+    : _nn(num_nodes), _nt(num_triangles)
+{
+  _xdmf = (std::filesystem::path(dir) / (name + ".xdmf")).string();
+  _h5name = name + ".h5";
+  _h5path = (std::filesystem::path(dir) / _h5name).string();
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  hid_t f = H5Fopen(_h5path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  if (f < 0)
+    throw OutputError("cannot reopen '" + _h5path + "' to resume the run (missing or not "
+                      "HDF5)");
+  _h5 = f;
+  for (const auto& fr : frames)
+  {
+    Frame F{fr.at("t").get<double>(), fr.at("geometry").get<std::string>(), {}};
+    for (const auto& fl : fr.at("fields"))
+      F.fields.push_back({fl.at("name").get<std::string>(), fl.at("dataset").get<std::string>(),
+                          fl.at("node").get<bool>(), fl.at("components").get<int>()});
+    if (H5Lexists(f, F.geometry.c_str(), H5P_DEFAULT) <= 0)
+      throw OutputError("'" + _h5path + "' has no " + F.geometry + ": it does not belong to "
+                        "the checkpoint; cannot resume");
+    _frames.push_back(std::move(F));
+  }
+  // Frames written after the checkpoint are written again.
+  for (std::size_t k = _frames.size();; ++k)
+  {
+    const std::string g = "/frame" + std::to_string(k);
+    if (H5Lexists(f, g.c_str(), H5P_DEFAULT) <= 0)
+      break;
+    if (H5Ldelete(f, g.c_str(), H5P_DEFAULT) < 0)
+      throw OutputError("cannot remove " + g + " from '" + _h5path + "'");
+  }
+  if (H5Fflush(f, H5F_SCOPE_GLOBAL) < 0)
+    throw OutputError("cannot write '" + _h5path + "' (disk full or I/O error)");
+  write_index();
+}
+
+nlohmann::json XdmfWriter::frames_json() const
+{
+  nlohmann::json a = nlohmann::json::array();
+  for (const auto& fr : _frames)
+  {
+    nlohmann::json f{{"t", fr.t}, {"geometry", fr.geometry}, {"fields", nlohmann::json::array()}};
+    for (const auto& fl : fr.fields)
+      f["fields"].push_back({{"name", fl.name}, {"dataset", fl.dataset}, {"node", fl.node},
+                             {"components", fl.components}});
+    a.push_back(f);
+  }
+  return a;
+}
+
 XdmfWriter::~XdmfWriter()
 {
   if (_h5 >= 0)

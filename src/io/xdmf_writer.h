@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <span>
 #include <string>
 #include <vector>
@@ -19,7 +20,13 @@ public:
   /// @p triangles: 3 node indices per triangle (written once).
   XdmfWriter(const std::string& dir, const std::string& name,
              std::span<const std::int32_t> triangles, std::size_t num_nodes);
+  /// Reopen DIR/NAME.h5 of a resumed run with the frames @p frames (frames_json() of
+  /// the checkpoint): later frames are unlinked and the index rewritten.
+  XdmfWriter(const std::string& dir, const std::string& name, std::size_t num_triangles,
+             std::size_t num_nodes, const nlohmann::json& frames);
   ~XdmfWriter();
+  /// The frames written so far (times and dataset paths), for a checkpoint.
+  nlohmann::json frames_json() const;
   XdmfWriter(const XdmfWriter&) = delete;
   XdmfWriter& operator=(const XdmfWriter&) = delete;
 

@@ -1,6 +1,13 @@
 #include "mesh/gmsh_mesh.h"
 
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
 #include <filesystem>
+#include <stdexcept>
+#include <sys/wait.h>
+#include <fcntl.h>
+#include <unistd.h>
 #include <gmsh.h>
 #include <unordered_map>
 
@@ -28,8 +35,9 @@ std::string gmsh_errors()
 }
 } // namespace
 
-SurfaceMesh read_gmsh_surface(const std::string& path,
-                              const std::map<std::string, double>& parameters)
+/// Read through the gmsh API in this process.
+static SurfaceMesh read_gmsh_in_process(const std::string& path,
+                                 const std::map<std::string, double>& parameters)
 {
   if (!std::filesystem::exists(path))
     throw MeshError("mesh file '" + path + "' does not exist");
@@ -128,6 +136,156 @@ SurfaceMesh read_gmsh_surface(const std::string& path,
   }
   gmsh::finalize();
   return m;
+}
+
+namespace
+{
+/// Byte stream of a mesh (or an error message) from the reading child to the parent.
+struct Packet
+{
+  std::string bytes;
+  template <class T> void put(const T& v) { bytes.append(reinterpret_cast<const char*>(&v), sizeof v); }
+  template <class T> void put_vector(const std::vector<T>& v)
+  {
+    put<std::uint64_t>(v.size());
+    bytes.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+  }
+  void put_string(const std::string& s) { put_vector(std::vector<char>(s.begin(), s.end())); }
+};
+
+struct Reader
+{
+  const std::string& bytes;
+  std::size_t pos = 0;
+  template <class T> T get()
+  {
+    if (pos + sizeof(T) > bytes.size())
+      throw std::out_of_range("short packet");
+    T v;
+    std::memcpy(&v, bytes.data() + pos, sizeof v);
+    pos += sizeof v;
+    return v;
+  }
+  template <class T> std::vector<T> get_vector()
+  {
+    const auto n = get<std::uint64_t>();
+    if (n > (bytes.size() - pos) / sizeof(T))
+      throw std::out_of_range("short packet");
+    std::vector<T> v(n);
+    std::memcpy(v.data(), bytes.data() + pos, n * sizeof(T));
+    pos += n * sizeof(T);
+    return v;
+  }
+  std::string get_string()
+  {
+    auto v = get_vector<char>();
+    return std::string(v.begin(), v.end());
+  }
+};
+} // namespace
+
+SurfaceMesh read_gmsh_surface(const std::string& path,
+                              const std::map<std::string, double>& parameters)
+{
+  // gmsh 4.8 crashes (heap corruption, SIGSEGV) on some malformed .msh files (found by
+  // tests/fuzz): the file is read in a child process, which sends the mesh back through
+  // a pipe, so that a crash inside gmsh becomes a MeshError naming the file.
+  int fd[2];
+  if (::pipe(fd) != 0)
+    return read_gmsh_in_process(path, parameters);
+  std::fflush(nullptr);
+  const pid_t pid = ::fork();
+  if (pid < 0)
+  {
+    ::close(fd[0]), ::close(fd[1]);
+    return read_gmsh_in_process(path, parameters);
+  }
+  if (pid == 0)
+  {
+    ::close(fd[0]);
+    // A crash report of gmsh's (glibc's heap check) would reach the user's terminal as
+    // noise: the parent reports it. gmsh's own messages go through its logger.
+    if (int dn = ::open("/dev/null", O_WRONLY); dn >= 0)
+      ::dup2(dn, 2), ::close(dn);
+    Packet p;
+    try
+    {
+      SurfaceMesh m = read_gmsh_in_process(path, parameters);
+      p.put<char>(1);
+      p.put_vector(m.x);
+      p.put_vector(m.triangles);
+      p.put_vector(m.node_tags);
+      p.put<std::uint64_t>(m.node_groups.size());
+      for (const auto& [name, nodes] : m.node_groups)
+      {
+        p.put_string(name);
+        p.put_vector(nodes);
+      }
+    }
+    catch (const std::exception& e)
+    {
+      p = Packet{};
+      p.put<char>(0);
+      p.put_string(e.what());
+    }
+    std::size_t done = 0;
+    while (done < p.bytes.size())
+    {
+      const ssize_t w = ::write(fd[1], p.bytes.data() + done, p.bytes.size() - done);
+      if (w < 0 && errno == EINTR)
+        continue;
+      if (w <= 0)
+        break;
+      done += std::size_t(w);
+    }
+    ::_exit(done == p.bytes.size() ? 0 : 2); // no atexit handlers, no MPI in the child
+  }
+  ::close(fd[1]);
+  std::string bytes;
+  char buf[65536];
+  for (;;)
+  {
+    const ssize_t r = ::read(fd[0], buf, sizeof buf);
+    if (r < 0 && errno == EINTR)
+      continue;
+    if (r <= 0)
+      break;
+    bytes.append(buf, std::size_t(r));
+  }
+  ::close(fd[0]);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR)
+  {
+  }
+  if (WIFSIGNALED(status))
+    throw MeshError("mesh file '" + path + "': gmsh crashed reading it (signal "
+                    + std::to_string(WTERMSIG(status)) + ", " + ::strsignal(WTERMSIG(status))
+                    + "): the file is malformed or not a mesh gmsh can read");
+  try
+  {
+    Reader r{bytes};
+    if (!(WIFEXITED(status) && WEXITSTATUS(status) == 0))
+      throw std::out_of_range("child failed");
+    if (r.get<char>() == 0)
+      throw MeshError(r.get_string());
+    SurfaceMesh m;
+    m.source = path;
+    m.x = r.get_vector<double>();
+    m.triangles = r.get_vector<std::int32_t>();
+    m.node_tags = r.get_vector<decltype(m.node_tags)::value_type>();
+    const auto ng = r.get<std::uint64_t>();
+    for (std::uint64_t k = 0; k < ng; ++k)
+    {
+      const std::string name = r.get_string();
+      m.node_groups[name] = r.get_vector<std::int32_t>();
+    }
+    return m;
+  }
+  catch (const std::out_of_range&)
+  {
+    throw MeshError("mesh file '" + path + "': the gmsh reader process failed (exit "
+                    + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")");
+  }
 }
 
 } // namespace capsule::mesh

@@ -7,6 +7,7 @@
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace capsule::time
 {
@@ -60,6 +61,15 @@ public:
 
   /// Counters and measured quantities (evaluations, stages, rejected steps, ...).
   virtual std::map<std::string, double> statistics() const { return {}; }
+
+  /// What the next step() depends on besides its arguments (estimates, controller
+  /// history, counters) as named arrays, for checkpoints; none for Euler and Heun.
+  virtual std::map<std::string, std::vector<double>> state() const { return {}; }
+  /// Restore a state(); throws std::runtime_error on a missing array.
+  virtual void restore_state(const std::map<std::string, std::vector<double>>& state)
+  {
+    (void)state;
+  }
 };
 
 } // namespace capsule::time

@@ -265,3 +265,37 @@ std::map<std::string, double> Rkc::statistics() const
 }
 
 } // namespace capsule::time
+
+namespace capsule::time
+{
+
+std::map<std::string, std::vector<double>> Rkc::state() const
+{
+  // Every member that a later step reads, so that a resumed run takes the same steps.
+  return {{"rkc_scalars",
+           {_rho, _rho_max, _rho_min, double(_steps_since_rho), double(_last_stages),
+            _time_since_rho, _last_rejected ? 1.0 : 0.0, _err_prev, _h_prev,
+            double(_accepted), double(_rejected), double(_failed_evaluations),
+            double(_evaluations), double(_power_evaluations), double(_power_estimates),
+            double(_stages_total), double(_stages_max)}},
+          {"rkc_eigenvector", _eig}};
+}
+
+void Rkc::restore_state(const std::map<std::string, std::vector<double>>& st)
+{
+  auto sc = st.find("rkc_scalars");
+  auto ev = st.find("rkc_eigenvector");
+  if (sc == st.end() || sc->second.size() != 17 || ev == st.end())
+    throw std::runtime_error("the checkpoint holds no RKC state (was it written by another "
+                             "time.scheme?)");
+  const auto& v = sc->second;
+  _rho = v[0], _rho_max = v[1], _rho_min = v[2];
+  _steps_since_rho = int(v[3]), _last_stages = int(v[4]);
+  _time_since_rho = v[5], _last_rejected = v[6] != 0, _err_prev = v[7], _h_prev = v[8];
+  _accepted = long(v[9]), _rejected = long(v[10]), _failed_evaluations = long(v[11]);
+  _evaluations = long(v[12]), _power_evaluations = long(v[13]),
+  _power_estimates = long(v[14]), _stages_total = long(v[15]), _stages_max = int(v[16]);
+  _eig = ev->second;
+}
+
+} // namespace capsule::time

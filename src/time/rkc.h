@@ -58,6 +58,8 @@ public:
                   std::span<double> x_new, std::span<double> v_end,
                   const VelocityFunction& f) override;
   std::map<std::string, double> statistics() const override;
+  std::map<std::string, std::vector<double>> state() const override;
+  void restore_state(const std::map<std::string, std::vector<double>>& state) override;
 
   /// beta(s) = (2/3)(s^2 - 1)(1 - 2 eps / 15) for s stages.
   static double real_stability_interval(int s);

@@ -15,6 +15,47 @@
 namespace capsule::wall
 {
 
+namespace
+{
+/// Deterministic graph partition: node g of N goes to rank g nparts / N (contiguous
+/// blocks of the input triangle order), with the owners of its graph neighbours as the
+/// ghost ranks. PT-SCOTCH (DOLFINx's default) gave a different partition from one run
+/// to the next here, and with it a different summation order in the assembly: MPI runs
+/// (and runs resumed from a checkpoint) then agreed only to rounding.
+dolfinx::graph::AdjacencyList<std::int32_t>
+block_partition(MPI_Comm comm, int nparts, const dolfinx::graph::AdjacencyList<std::int64_t>& g,
+                bool ghosting)
+{
+  std::int64_t n_local = g.num_nodes(), offset = 0, n_global = 0;
+  MPI_Exscan(&n_local, &offset, 1, MPI_INT64_T, MPI_SUM, comm);
+  MPI_Allreduce(&n_local, &n_global, 1, MPI_INT64_T, MPI_SUM, comm);
+  int rank = 0;
+  MPI_Comm_rank(comm, &rank);
+  if (rank == 0)
+    offset = 0;
+  auto owner = [&](std::int64_t k)
+  { return static_cast<std::int32_t>(k * nparts / std::max<std::int64_t>(n_global, 1)); };
+  std::vector<std::int32_t> dests, offsets(1, 0);
+  for (std::int32_t i = 0; i < g.num_nodes(); ++i)
+  {
+    const std::int32_t own = owner(offset + i);
+    dests.push_back(own);
+    if (ghosting)
+    {
+      std::vector<std::int32_t> ghosts;
+      for (std::int64_t nb : g.links(i))
+        if (owner(nb) != own)
+          ghosts.push_back(owner(nb));
+      std::sort(ghosts.begin(), ghosts.end());
+      ghosts.erase(std::unique(ghosts.begin(), ghosts.end()), ghosts.end());
+      dests.insert(dests.end(), ghosts.begin(), ghosts.end());
+    }
+    offsets.push_back(static_cast<std::int32_t>(dests.size()));
+  }
+  return dolfinx::graph::AdjacencyList<std::int32_t>(std::move(dests), std::move(offsets));
+}
+} // namespace
+
 std::shared_ptr<dolfinx::mesh::Mesh> create_dolfinx_surface(const mesh::SurfaceMesh& m)
 {
   // Rank 0 passes the whole mesh, the partitioner distributes it.
@@ -31,7 +72,8 @@ std::shared_ptr<dolfinx::mesh::Mesh> create_dolfinx_surface(const mesh::SurfaceM
       MPI_COMM_WORLD, adj, element,
       std::span<const double>(m.x.data(), rank == 0 ? m.x.size() : 0),
       {rank == 0 ? m.num_nodes() : 0, 3},
-      dolfinx::mesh::GhostMode::shared_facet));
+      dolfinx::mesh::GhostMode::shared_facet,
+      dolfinx::mesh::create_cell_partitioner(&block_partition)));
   dm->topology_mutable().create_entities(1);
   dm->topology_mutable().create_connectivity(1, 2);
   dm->topology_mutable().create_entity_permutations();

@@ -152,4 +152,25 @@ std::map<std::string, double> MembraneWall::diagnostics() const
           {"membrane_seconds_mass_solve", _impl->load_solver->seconds_solve()}};
 }
 
+std::map<std::string, std::vector<double>> MembraneWall::state() const
+{
+  // The mass-matrix CG starts from the previous q: the one state a load() depends on.
+  auto qa = _impl->q->x()->array();
+  return {{"membrane_q", std::vector<double>(qa.begin(), qa.end())}};
+}
+
+void MembraneWall::restore_state(const std::map<std::string, std::vector<double>>& st)
+{
+  auto it = st.find("membrane_q");
+  if (it == st.end())
+    throw std::runtime_error("the checkpoint holds no membrane state (was it written by "
+                             "another capsule.wall?)");
+  auto qa = _impl->q->x()->mutable_array();
+  if (it->second.size() != qa.size())
+    throw std::runtime_error("the checkpoint's membrane state has "
+                             + std::to_string(it->second.size()) + " values, this mesh needs "
+                             + std::to_string(qa.size()));
+  std::copy(it->second.begin(), it->second.end(), qa.begin());
+}
+
 } // namespace capsule::wall

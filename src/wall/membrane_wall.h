@@ -36,6 +36,9 @@ public:
   /// Cells of the distributed DOLFINx mesh on the least and most loaded rank, and the
   /// seconds spent in assembly (R_s, M) and in the mass-matrix solve.
   std::map<std::string, double> diagnostics() const override;
+  /// The warm start of the mass-matrix solve (rank-local).
+  std::map<std::string, std::vector<double>> state() const override;
+  void restore_state(const std::map<std::string, std::vector<double>>& state) override;
 
 private:
   struct Impl;

@@ -59,6 +59,8 @@ struct ShellWall::Impl
   double worst_residual = 0;          // max over calls of the final |r| / G_s
   /// Refactor when |r_k+1| > max_rate |r_k| with a reused matrix.
   double max_rate = 0.2;
+  /// The (w, u, frames) at which the current factorization was computed.
+  std::vector<double> factor_w, factor_u, factor_frames;
 
   /// Current nodal directors (3 per node), read from w.
   std::vector<double> directors() const
@@ -78,6 +80,71 @@ struct ShellWall::Impl
     frames = transport_frames(frames, frame_directors, d);
     frame_directors.swap(d);
     red->update(frames);
+  }
+
+  /// Build the frame reduction Q for the current frames and the condensation of the
+  /// tying fields (once: the pattern never changes).
+  void init_reduction()
+  {
+    const std::size_t n_full = rw->array().size();
+    red = std::make_unique<FrameReduction>(n_full, theta_dofs, frames);
+    VecCreateSeq(PETSC_COMM_SELF, red->size(), &r_red);
+    VecDuplicate(r_red, &d_red);
+    // Reduced indices: rotations (two frame parameters per node), then the tied
+    // strain and multiplier of each edge, paired through the cells' local edges.
+    std::vector<PetscInt> t, g, p;
+    for (std::size_t i = 0; i < nn; ++i)
+      for (int a = 0; a < 2; ++a)
+        t.push_back(red->frame_parameter(i, a));
+    auto Wg = W->sub({1}), Wp = W->sub({2});
+    std::vector<char> seen(n_full, 0);
+    const auto ncells = dmesh->topology().index_map(2)->size_local();
+    for (std::int32_t c = 0; c < ncells; ++c)
+    {
+      auto cg = Wg->dofmap()->cell_dofs(c);
+      auto cp = Wp->dofmap()->cell_dofs(c);
+      for (std::size_t k = 0; k < cg.size(); ++k)
+        if (!seen[cg[k]])
+        {
+          seen[cg[k]] = 1;
+          g.push_back(red->reduced(cg[k]));
+          p.push_back(red->reduced(cp[k]));
+        }
+    }
+    condensed = std::make_unique<TyingCondensation>(t, g, p);
+  }
+
+  /// Assemble the Newton matrix at the current w, u and frames, reduce and factor it;
+  /// remembers (w, u, frames) so that a resumed run can rebuild the same factorization.
+  void factor_newton_matrix()
+  {
+    {
+      auto wa = w->x()->array();
+      auto ua = u->x()->array();
+      factor_w.assign(wa.begin(), wa.end());
+      factor_u.assign(ua.begin(), ua.end());
+      factor_frames = frames;
+    }
+    auto t0 = std::chrono::steady_clock::now();
+    auto since = [](std::chrono::steady_clock::time_point a)
+    { return std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count(); };
+    Mat J = Jmat->mat();
+    MatZeroEntries(J);
+    fem::assemble_matrix(la::petsc::Matrix::set_block_fn(J, ADD_VALUES), *J_w, {});
+    MatAssemblyBegin(J, MAT_FINAL_ASSEMBLY);
+    MatAssemblyEnd(J, MAT_FINAL_ASSEMBLY);
+    t_assemble += since(t0);
+    t0 = std::chrono::steady_clock::now();
+    if (!K)
+      MatPtAP(J, red->Q(), MAT_INITIAL_MATRIX, 2.0, &K);
+    else
+      MatPtAP(J, red->Q(), MAT_REUSE_MATRIX, 2.0, &K);
+    t_ptap += since(t0);
+    t0 = std::chrono::steady_clock::now();
+    condensed->factor(K);
+    t_factor += since(t0);
+    ++factorizations;
+    refactor = false;
   }
 
   /// Renormalize the nodal directors in w (retraction on the unit sphere).
@@ -203,36 +270,11 @@ void ShellWall::load(std::span<const double> x, std::span<double> q)
 
   // Newton on Eq. 24b, warm-started from the last directors and tying fields; each
   // director increment is tangent to the current nodal director, then renormalized.
-  const std::size_t n_full = s.rw->array().size();
   if (!s.red)
   {
     s.frame_directors = s.directors();
     s.frames = tangent_frames(s.frame_directors);
-    s.red = std::make_unique<FrameReduction>(n_full, s.theta_dofs, s.frames);
-    VecCreateSeq(PETSC_COMM_SELF, s.red->size(), &s.r_red);
-    VecDuplicate(s.r_red, &s.d_red);
-    // Reduced indices: rotations (two frame parameters per node), then the tied
-    // strain and multiplier of each edge, paired through the cells' local edges.
-    std::vector<PetscInt> t, g, p;
-    for (std::size_t i = 0; i < s.nn; ++i)
-      for (int a = 0; a < 2; ++a)
-        t.push_back(s.red->frame_parameter(i, a));
-    auto Wg = s.W->sub({1}), Wp = s.W->sub({2});
-    std::vector<char> seen(n_full, 0);
-    const auto ncells = s.dmesh->topology().index_map(2)->size_local();
-    for (std::int32_t c = 0; c < ncells; ++c)
-    {
-      auto cg = Wg->dofmap()->cell_dofs(c);
-      auto cp = Wp->dofmap()->cell_dofs(c);
-      for (std::size_t k = 0; k < cg.size(); ++k)
-        if (!seen[cg[k]])
-        {
-          seen[cg[k]] = 1;
-          g.push_back(s.red->reduced(cg[k]));
-          p.push_back(s.red->reduced(cp[k]));
-        }
-    }
-    s.condensed = std::make_unique<TyingCondensation>(t, g, p);
+    s.init_reduction();
   }
   else
     s.update_frames();
@@ -271,24 +313,7 @@ void ShellWall::load(std::span<const double> x, std::span<double> q)
     rprev = rn;
     if (s.refactor)
     {
-      t0 = clk::now();
-      Mat J = s.Jmat->mat();
-      MatZeroEntries(J);
-      fem::assemble_matrix(la::petsc::Matrix::set_block_fn(J, ADD_VALUES), *s.J_w, {});
-      MatAssemblyBegin(J, MAT_FINAL_ASSEMBLY);
-      MatAssemblyEnd(J, MAT_FINAL_ASSEMBLY);
-      s.t_assemble += since(t0);
-      t0 = clk::now();
-      if (!K)
-        MatPtAP(J, red->Q(), MAT_INITIAL_MATRIX, 2.0, &K);
-      else
-        MatPtAP(J, red->Q(), MAT_REUSE_MATRIX, 2.0, &K);
-      s.t_ptap += since(t0);
-      t0 = clk::now();
-      s.condensed->factor(K);
-      s.t_factor += since(t0);
-      ++s.factorizations;
-      s.refactor = false;
+      s.factor_newton_matrix();
       last_fresh = true;
     }
     else
@@ -351,6 +376,83 @@ std::map<std::string, double> ShellWall::diagnostics() const
           {"shell_factorizations", double(s.factorizations)},
           {"shell_seconds_newton_reduction", s.t_ptap},
           {"shell_seconds_load_and_mass", s.t_load}};
+}
+
+std::map<std::string, std::vector<double>> ShellWall::state() const
+{
+  const Impl& s = *_impl;
+  auto wa = s.w->x()->array();
+  auto qa = s.q->x()->array();
+  std::map<std::string, std::vector<double>> st;
+  st["shell_w"].assign(wa.begin(), wa.end());
+  st["shell_q"].assign(qa.begin(), qa.end()); // warm start of M q = R_s
+  st["shell_frames"] = s.frames;
+  st["shell_frame_directors"] = s.frame_directors;
+  st["shell_factor_w"] = s.factor_w;
+  st["shell_factor_u"] = s.factor_u;
+  st["shell_factor_frames"] = s.factor_frames;
+  st["shell_counters"] = {double(s.red != nullptr), double(s.K != nullptr),
+                          double(s.refactor), double(s.factorizations),
+                          double(s.last_iterations), double(s.total_iterations),
+                          double(s.solves), double(s.max_iterations), s.worst_relative_residual,
+                          s.worst_residual, s.t_assemble, s.t_solve, s.t_load, s.t_ptap,
+                          s.t_factor};
+  return st;
+}
+
+void ShellWall::restore_state(const std::map<std::string, std::vector<double>>& st)
+{
+  Impl& s = *_impl;
+  auto get = [&](const std::string& k) -> const std::vector<double>&
+  {
+    auto it = st.find(k);
+    if (it == st.end())
+      throw std::runtime_error("the checkpoint holds no shell state '" + k
+                               + "' (was it written by another capsule.wall?)");
+    return it->second;
+  };
+  auto set_array = [](std::span<double> a, const std::vector<double>& v, const std::string& k)
+  {
+    if (v.size() != a.size())
+      throw std::runtime_error("the checkpoint's shell state '" + k + "' has "
+                               + std::to_string(v.size()) + " values, this mesh needs "
+                               + std::to_string(a.size()));
+    std::copy(v.begin(), v.end(), a.begin());
+  };
+  const auto& c = get("shell_counters");
+  if (c.size() != 15)
+    throw std::runtime_error("the checkpoint's shell counters have the wrong size");
+  s.frames = get("shell_frames");
+  s.frame_directors = get("shell_frame_directors");
+  if (c[0] != 0)
+  {
+    if (!s.red)
+      s.init_reduction();
+    if (c[1] != 0)
+    {
+      // Rebuild the factorization the interrupted run was reusing: the Newton matrix at
+      // the (w, u, frames) it was computed at, then the current state on top.
+      set_array(s.w->x()->mutable_array(), get("shell_factor_w"), "shell_factor_w");
+      set_array(s.u->x()->mutable_array(), get("shell_factor_u"), "shell_factor_u");
+      std::vector<double> fr = get("shell_factor_frames");
+      std::swap(s.frames, fr); // the factorization's frames
+      s.red->update(s.frames);
+      s.factor_newton_matrix();
+      std::swap(s.frames, fr); // the current frames
+    }
+    s.red->update(s.frames);
+  }
+  set_array(s.w->x()->mutable_array(), get("shell_w"), "shell_w");
+  set_array(s.q->x()->mutable_array(), get("shell_q"), "shell_q");
+  s.refactor = c[2] != 0;
+  s.factorizations = long(c[3]);
+  s.last_iterations = int(c[4]);
+  s.total_iterations = long(c[5]);
+  s.solves = long(c[6]);
+  s.max_iterations = int(c[7]);
+  s.worst_relative_residual = c[8], s.worst_residual = c[9];
+  s.t_assemble = c[10], s.t_solve = c[11], s.t_load = c[12], s.t_ptap = c[13];
+  s.t_factor = c[14];
 }
 
 int ShellWall::last_newton_iterations() const { return _impl->last_iterations; }

@@ -38,6 +38,18 @@ public:
   /// "nu") and solver statistics accumulated over all load() calls (e.g. Newton
   /// iterations). A membrane reports no thickness and no K_b.
   virtual std::map<std::string, double> diagnostics() const { return {}; }
+
+  /// Internal state that the next load() depends on (warm starts, reused
+  /// factorizations, counters), as named arrays local to this MPI rank: with it a run
+  /// resumed from a checkpoint continues bit for bit. A stateless wall returns none.
+  virtual std::map<std::string, std::vector<double>> state() const { return {}; }
+
+  /// Restore a state() of a wall built on the same mesh with the same parameters.
+  /// Throws std::runtime_error if an array is missing or has the wrong size.
+  virtual void restore_state(const std::map<std::string, std::vector<double>>& state)
+  {
+    (void)state;
+  }
 };
 
 } // namespace capsule::wall

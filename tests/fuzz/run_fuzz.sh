@@ -1,0 +1,61 @@
+#!/usr/bin/env bash
+# Build and run one libFuzzer target (issue 9): tests/fuzz/run_fuzz.sh TARGET SECONDS [BUILD_DIR]
+#   TARGET: scene | mesh | mesh_check.  The readers' sources are compiled with clang and
+#   -fsanitize=fuzzer,address,undefined (coverage-guided, every error a crash); the
+#   seed corpus is tests/fuzz/corpus_TARGET/, the working corpus BUILD_DIR/fuzz/corpus_TARGET/
+#   (grows over runs). Exit 0 if no crash, leak, timeout or finding; otherwise the
+#   reproducer is in BUILD_DIR/fuzz/ (crash-*, timeout-*) and the exit is 1.
+set -euo pipefail
+target=$1
+seconds=${CAPSULE_FUZZ_SECONDS:-$2}
+here=$(cd "$(dirname "$0")" && pwd)
+src=$(cd "$here/../.." && pwd)
+build=${3:-$src/build}
+out=$build/fuzz
+mkdir -p "$out/corpus_$target"
+CXX=${CLANGXX:-clang++}
+if ! command -v "$CXX" >/dev/null; then
+  echo "run_fuzz: $CXX not found (scripts/install-deps.sh installs clang)" >&2
+  exit 1
+fi
+# toml++ is compiled in (header-only, instrumented) with NDEBUG as in Debian's shared
+# library that capsule links: its debug assertions are not what users run.
+flags=(-std=c++20 -O1 -g -DNDEBUG -fsanitize=fuzzer,address,undefined
+       -fno-sanitize-recover=undefined -I"$src/src" -I/usr/include/gmsh)
+case $target in
+  scene) sources=("$here/fuzz_scene.cpp" "$src/src/io/scene.cpp" "$src/src/io/toml_reader.cpp")
+         libs=(-ltomlplusplus -lfmt) ;;
+  mesh)  sources=("$here/fuzz_mesh.cpp" "$src/src/mesh/surface_mesh.cpp" "$src/src/mesh/sphere_mesh.cpp"
+                  "$src/src/mesh/gmsh_mesh.cpp" "$src/src/mesh/mesh_source.cpp")
+         libs=(-lgmsh -lfmt) ;;
+  mesh_check) sources=("$here/fuzz_mesh_check.cpp" "$src/src/mesh/surface_mesh.cpp")
+         libs=(-lfmt) ;;
+  *) echo "run_fuzz: unknown target '$target' (scene | mesh | mesh_check)" >&2; exit 1 ;;
+esac
+bin=$out/fuzz_$target
+stale=1
+if [ -x "$bin" ]; then
+  stale=0
+  for f in "${sources[@]}" "$src"/src/io/*.h "$src"/src/mesh/*.h; do
+    [ "$f" -nt "$bin" ] && stale=1
+  done
+fi
+if [ "$stale" = 1 ]; then
+  echo "run_fuzz: building $bin"
+  "$CXX" "${flags[@]}" "${sources[@]}" "${libs[@]}" -o "$bin"
+fi
+cd "$out"
+rm -f crash-* leak-* timeout-* oom-*
+# gmsh (not instrumented) keeps global state: leaks inside it are not ours.
+export ASAN_OPTIONS=detect_leaks=0:abort_on_error=1
+export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+status=0
+"$bin" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=4096 -print_final_stats=1 \
+  $( [ -f "$here/$target.dict" ] && echo "-dict=$here/$target.dict" ) "corpus_$target" "$here/corpus_$target" 2>&1 | tee "fuzz_$target.log" \
+  | grep -E "^#[0-9]+ +(INITED|DONE)|stat::|ERROR|SUMMARY|fuzz_$target:|Test unit written" || true
+status=${PIPESTATUS[0]}
+if ls crash-* leak-* timeout-* oom-* >/dev/null 2>&1; then
+  echo "run_fuzz: $target: finding(s) written to $out: $(ls crash-* leak-* timeout-* oom-* 2>/dev/null)"
+  exit 1
+fi
+exit "$status"
