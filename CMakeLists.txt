@@ -91,7 +91,9 @@ add_library(capsule_core STATIC
   src/io/xdmf_writer.cpp
   src/io/progress.cpp
   src/io/output_monitor.cpp
-  src/io/checkpoint.cpp)
+  src/io/checkpoint.cpp
+  src/analysis/wrinkles.cpp
+  src/analysis/wrinkles_report.cpp)
 target_include_directories(capsule_core PUBLIC ${CMAKE_SOURCE_DIR}/src ${GMSH_INCLUDE_DIR} ${HDF5_INCLUDE_DIRS})
 target_link_libraries(capsule_core PUBLIC OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus
   nlohmann_json::nlohmann_json fmt::fmt Eigen3::Eigen ${GMSH_LIBRARY} ${HDF5_C_LIBRARIES} MPI::MPI_C)

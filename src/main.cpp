@@ -1,4 +1,5 @@
 // capsule: elastic capsules in Stokes shear flow (Dupont et al., Phys. Fluids 2015).
+#include "analysis/wrinkles_report.h"
 #include "driver/capsule_run.h"
 #include "driver/static_run.h"
 #include "io/checkpoint.h"
@@ -14,7 +15,9 @@
 #include <petscsys.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
+#include <sstream>
 
 namespace
 {
@@ -111,6 +114,21 @@ int main(int argc, char** argv)
   stat->add_option("--out", static_out, "Output directory (overrides output.dir)");
   stat->footer(capsule::driver::static_scene_help());
 
+  auto* wr = app.add_subcommand("wrinkles", "Wrinkle wavelength and amplitude of a run "
+                                            "(Sec. IV D, Fig. 8): the yz section minus the "
+                                            "inertia ellipse, extrema within |s/ell| <= "
+                                            "window; per instant and pooled. Writes "
+                                            "DIR/wrinkles.json");
+  std::string wr_dir;
+  std::string wr_times = "3,3.5,4,4.5";
+  double wr_window = 1.28;
+  wr->add_option("dir", wr_dir, "Output directory of a run (with field frames)")->required();
+  wr->add_option("--times", wr_times, "Instants to pool (frame times), comma-separated")
+      ->capture_default_str();
+  wr->add_option("--window", wr_window, "Half-width of the window in s/ell")
+      ->capture_default_str()
+      ->check(CLI::Range(0.01, 3.2));
+
   auto* laws = app.add_subcommand("laws", "List the membrane laws compiled from forms/laws/");
   auto* minfo = app.add_subcommand("mesh", "Check a mesh and print N_E, N_N and dx/ell "
                                            "(Table I)");
@@ -136,6 +154,21 @@ int main(int argc, char** argv)
   {
     if (laws->parsed())
       return list_laws();
+    if (wr->parsed())
+    {
+      std::vector<double> times;
+      std::stringstream ss(wr_times);
+      for (std::string t; std::getline(ss, t, ',');)
+      {
+        char* end = nullptr;
+        const double v = std::strtod(t.c_str(), &end);
+        if (t.empty() || *end != 0 || !std::isfinite(v) || v < 0)
+          throw std::runtime_error("--times: '" + t + "' is not a time (e.g. --times 3,3.5,4,4.5)");
+        times.push_back(v);
+      }
+      capsule::analysis::report_wrinkles(wr_dir, times, wr_window, std::cout);
+      return 0;
+    }
     if (minfo->parsed())
       return mesh_info(spec, radius);
     if (stat->parsed())

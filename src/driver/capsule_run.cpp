@@ -598,6 +598,7 @@ int run_capsule(const io::Scene& sc, const std::string& out_dir, std::ostream& l
   j["n_elements"] = m.num_triangles();
   j["n_nodes"] = nn;
   j["mesh"] = m.source;
+  j["radius"] = ell;
   j["dx_over_ell"] = dx / ell;
   j["wall"] = sc.wall;
   j["model"] = wall.name();
