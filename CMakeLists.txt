@@ -93,7 +93,8 @@ add_library(capsule_core STATIC
   src/io/output_monitor.cpp
   src/io/checkpoint.cpp
   src/analysis/wrinkles.cpp
-  src/analysis/wrinkles_report.cpp)
+  src/analysis/wrinkles_report.cpp
+  src/analysis/characterize.cpp)
 target_include_directories(capsule_core PUBLIC ${CMAKE_SOURCE_DIR}/src ${GMSH_INCLUDE_DIR} ${HDF5_INCLUDE_DIRS})
 target_link_libraries(capsule_core PUBLIC OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus
   nlohmann_json::nlohmann_json fmt::fmt Eigen3::Eigen ${GMSH_LIBRARY} ${HDF5_C_LIBRARIES} MPI::MPI_C)
@@ -133,7 +134,24 @@ if(NOT CAPSULE_GIT_VERSION)
 endif()
 target_compile_definitions(capsule_driver PRIVATE CAPSULE_VERSION="${CAPSULE_GIT_VERSION}")
 
+# Data shipped with the binary (capsule characterize), embedded at configure time.
+set(SHIPPED_D12 "")
+set(SHIPPED_LAW "")
+foreach(f d12_curve.csv wrinkle_law.json)
+  if(EXISTS ${CMAKE_SOURCE_DIR}/data/${f})
+    set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/data/${f})
+  endif()
+endforeach()
+if(EXISTS ${CMAKE_SOURCE_DIR}/data/d12_curve.csv)
+  file(READ ${CMAKE_SOURCE_DIR}/data/d12_curve.csv SHIPPED_D12)
+endif()
+if(EXISTS ${CMAKE_SOURCE_DIR}/data/wrinkle_law.json)
+  file(READ ${CMAKE_SOURCE_DIR}/data/wrinkle_law.json SHIPPED_LAW)
+endif()
+configure_file(src/analysis/shipped_data.h.in ${CMAKE_BINARY_DIR}/generated/shipped_data.h @ONLY)
+
 add_executable(capsule src/main.cpp)
+target_include_directories(capsule PRIVATE ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(capsule PRIVATE capsule_driver CLI11::CLI11)
 
 # ---------------------------------------------------------------------------

@@ -1,5 +1,7 @@
 // capsule: elastic capsules in Stokes shear flow (Dupont et al., Phys. Fluids 2015).
+#include "analysis/characterize.h"
 #include "analysis/wrinkles_report.h"
+#include "shipped_data.h"
 #include "driver/capsule_run.h"
 #include "driver/static_run.h"
 #include "io/checkpoint.h"
@@ -10,6 +12,8 @@
 #include <CLI/CLI.hpp>
 #include <dolfinx/common/log.h>
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
+#include <optional>
 #include <iostream>
 #include <omp.h>
 #include <petscsys.h>
@@ -50,6 +54,106 @@ int list_laws()
     if (!params.empty())
       std::cout << fmt::format("{:<14} parameters (capsule.law_parameters): {}\n", "", params);
   }
+  return 0;
+}
+
+/// capsule characterize (see its --help).
+int characterize_command(const std::string& radius, const std::string& mu, const std::string& rate,
+                         const std::string& d12, const std::string& axes, const std::string& gs,
+                         const std::string& lambda, const std::string& nu,
+                         const std::string& law_name, bool json)
+{
+  namespace an = capsule::analysis;
+  an::CharacterizeInput in;
+  try
+  {
+    in.radius = an::parse_range(radius, "--radius");
+    const int given = !d12.empty() + !axes.empty() + !gs.empty();
+    if (given != 1)
+      throw std::invalid_argument("give exactly one of --D12, --axes L1,L2 or --Gs");
+    if (gs.empty() && (mu.empty() || rate.empty()))
+      throw std::invalid_argument("--D12 and --axes need --viscosity and --shear-rate");
+    in.viscosity = mu.empty() ? an::Range{1, 1, 1} : an::parse_range(mu, "--viscosity");
+    in.shear_rate = rate.empty() ? an::Range{1, 1, 1} : an::parse_range(rate, "--shear-rate");
+    if (!d12.empty())
+      in.D12 = an::parse_range(d12, "--D12");
+    if (!axes.empty())
+    {
+      const auto k = axes.find(',');
+      if (k == std::string::npos)
+        throw std::invalid_argument("--axes '" + axes + "': expected L1,L2");
+      in.L1 = an::parse_range(axes.substr(0, k), "--axes L1");
+      in.L2 = an::parse_range(axes.substr(k + 1), "--axes L2");
+    }
+    if (!gs.empty())
+      in.G_s = an::parse_range(gs, "--Gs");
+    if (!lambda.empty())
+      in.wavelength = an::parse_range(lambda, "--wavelength");
+    {
+      // nu may be zero or negative: parse it without the positivity check.
+      char* end = nullptr;
+      const double v = std::strtod(nu.c_str(), &end);
+      if (nu.empty() || *end != 0 || !std::isfinite(v))
+        throw std::invalid_argument("--poisson '" + nu + "': not a number");
+      in.poisson = {v, v, v};
+    }
+  }
+  catch (const std::invalid_argument& e)
+  {
+    std::cerr << "capsule characterize: " << e.what() << "\n";
+    return capsule::driver::ExitCode::bad_input;
+  }
+  const an::D12Curve curve = std::string(an::shipped::d12_curve_csv).empty()
+                                 ? an::D12Curve{}
+                                 : an::parse_d12_curve(an::shipped::d12_curve_csv);
+  std::optional<an::WavelengthLaw> law;
+  if (law_name == "eq28")
+    law = an::eq28_law();
+  else if (!std::string(an::shipped::wrinkle_law_json).empty())
+  {
+    const auto j = nlohmann::json::parse(an::shipped::wrinkle_law_json);
+    an::WavelengthLaw w;
+    w.name = j.at("name").get<std::string>();
+    w.c = j.at("c").get<double>(), w.c_se = j.at("c_se").get<double>();
+    w.p = j.at("p").get<double>();
+    w.alpha_min = j.at("alpha_min").get<double>(), w.alpha_max = j.at("alpha_max").get<double>();
+    law = w;
+  }
+  else if (!lambda.empty())
+  {
+    std::cerr << "capsule characterize: this build ships no fitted wavelength law "
+                 "(data/wrinkle_law.json); use --wavelength-law eq28\n";
+    return capsule::driver::ExitCode::bad_input;
+  }
+  nlohmann::json r;
+  try
+  {
+    r = an::characterize(in, curve, law);
+  }
+  catch (const std::invalid_argument& e)
+  {
+    std::cerr << "capsule characterize: " << e.what() << "\n";
+    return capsule::driver::ExitCode::bad_input;
+  }
+  if (!gs.empty() && (mu.empty() || rate.empty()))
+    r.erase("Ca_s"); // G_s given without the flow: no capillary number
+  if (json)
+  {
+    std::cout << r.dump(2) << "\n";
+    return 0;
+  }
+  std::cout << fmt::format("{:<16} {:>12} {:>12} {:>12}  {}\n", "quantity", "value", "lo", "hi",
+                           "unit");
+  for (const char* k : {"Ca_s", "G_s", "alpha", "thickness", "G", "E", "bending_modulus"})
+    if (r.contains(k))
+      std::cout << fmt::format("{:<16} {:>12.4g} {:>12.4g} {:>12.4g}  {}\n", k,
+                               r[k]["value"].get<double>(), r[k]["lo"].get<double>(),
+                               r[k]["hi"].get<double>(), r[k]["unit"].get<std::string>());
+  std::cout << "D12 curve: " << r["D12_curve"].get<std::string>() << "\n";
+  if (r.contains("wavelength_law"))
+    std::cout << "wavelength law: " << r["wavelength_law"].get<std::string>() << "\n";
+  for (const auto& n : r["notes"])
+    std::cout << "note: " << n.get<std::string>() << "\n";
   return 0;
 }
 
@@ -129,6 +233,34 @@ int main(int argc, char** argv)
       ->capture_default_str()
       ->check(CLI::Range(0.01, 3.2));
 
+  auto* chz = app.add_subcommand(
+      "characterize",
+      "Wall properties of a real capsule from a shear experiment (Sec. V): Ca_s from the "
+      "steady D12(Ca_s) curve shipped with capsule (data/d12_curve.csv), G_s = mu "
+      "gamma_dot ell / Ca_s (Eq. 17); with --wavelength: alpha from the wavelength law, "
+      "thickness h = alpha ell, G = G_s / h, E = 2 G (1 + nu), bending modulus M_b = E h^3 "
+      "/ (12 (1 - nu^2)) (Eq. 13). SI units; each number may be a range lo:hi, propagated "
+      "to every output (with the fit's uncertainty).");
+  std::string c_radius, c_mu, c_rate, c_d12, c_axes, c_gs, c_lambda, c_nu = "0.5",
+                                                                    c_law = "fit";
+  bool c_json = false;
+  chz->add_option("--radius", c_radius, "Capsule radius ell [m]")->required();
+  chz->add_option("--viscosity", c_mu, "Viscosity mu of the suspending liquid [Pa s]");
+  chz->add_option("--shear-rate", c_rate, "Shear rate gamma_dot [1/s]");
+  chz->add_option("--D12", c_d12, "Steady Taylor parameter in the shear plane");
+  chz->add_option("--axes", c_axes, "Steady semi-axes L1,L2 in the shear plane (any unit)");
+  chz->add_option("--Gs", c_gs, "Surface shear modulus G_s [N/m], if known (instead of "
+                                "--D12/--axes with --viscosity and --shear-rate)");
+  chz->add_option("--wavelength", c_lambda, "Measured fold wavelength lambda_e [m]");
+  chz->add_option("--poisson", c_nu, "Poisson ratio nu of the wall material")
+      ->capture_default_str();
+  chz->add_option("--wavelength-law", c_law, "fit (this project's wrinkle study, "
+                                             "data/wrinkle_law.json) or eq28 (the paper's "
+                                             "lambda_e/ell = 2.5 sqrt(alpha))")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"fit", "eq28"}));
+  chz->add_flag("--json", c_json, "Print JSON instead of a table");
+
   auto* laws = app.add_subcommand("laws", "List the membrane laws compiled from forms/laws/");
   auto* minfo = app.add_subcommand("mesh", "Check a mesh and print N_E, N_N and dx/ell "
                                            "(Table I)");
@@ -154,6 +286,9 @@ int main(int argc, char** argv)
   {
     if (laws->parsed())
       return list_laws();
+    if (chz->parsed())
+      return characterize_command(c_radius, c_mu, c_rate, c_d12, c_axes, c_gs, c_lambda, c_nu,
+                                  c_law, c_json);
     if (wr->parsed())
     {
       std::vector<double> times;

@@ -856,6 +856,57 @@ def check_resume():
         same_outputs(cut, ref, "mpirun -n 2 SIGTERM + resume")
 
 
+def check_characterize():
+    """`capsule characterize` (Sec. V) on the paper's Koleva & Rehage capsule (ell = 163
+    um, G_s = 0.219 N/m, folds of 10.4-12.9 um) with Eq. 28: the thickness h = alpha ell
+    with alpha = (lambda_e / (2.5 ell))^2 and M_b = E h^3 / (12 (1 - nu^2)), E = 2 G (1 +
+    nu), G = G_s / h (Eq. 13), computed here independently, and the paper's published
+    h = 107-163 nm (its M_b "0.8-1.9e-3 N.m" is 0.82-1.95e-15 N m: a units slip of 1e-12
+    in the paper). D12 input: Ca_s by the shipped curve, G_s = mu gamma_dot ell / Ca_s;
+    ranges propagate; bad inputs exit 1 naming the input."""
+    cmd = [CAPSULE, "characterize", "--radius", "163e-6", "--Gs", "0.219",
+           "--wavelength", "10.4e-6:12.9e-6", "--wavelength-law", "eq28", "--json"]
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    print(r.stdout, r.stderr)
+    expect(r.returncode == 0, "Koleva & Rehage example runs")
+    j = json.loads(r.stdout)
+    ell, Gs, nu = 163e-6, 0.219, 0.5
+    for lam, key in ((10.4e-6, "lo"), (12.9e-6, "hi")):
+        a = (lam / (2.5 * ell)) ** 2
+        h = a * ell
+        E = 2 * (Gs / h) * (1 + nu)
+        Mb = E * h ** 3 / (12 * (1 - nu ** 2))
+        ekey = "hi" if key == "lo" else "lo"  # E = 3 G_s / h falls as h grows
+        expect(abs(j["alpha"][key] / a - 1) < 1e-9 and abs(j["thickness"][key] / h - 1) < 1e-9
+               and abs(j["E"][ekey] / E - 1) < 1e-9 and
+               abs(j["bending_modulus"][key] / Mb - 1) < 1e-9,
+               f"lambda_e = {lam * 1e6} um: alpha = {a:.4g}, h = {h * 1e9:.1f} nm, M_b = {Mb:.3g} N m (Eqs. 28, 13)")
+    expect(abs(j["thickness"]["lo"] * 1e9 - 107) < 1.5 and abs(j["thickness"]["hi"] * 1e9 - 163) < 1.5,
+           f"h = {j['thickness']['lo'] * 1e9:.1f}-{j['thickness']['hi'] * 1e9:.1f} nm vs the paper's 107-163 nm")
+    expect("Ca_s" not in j and j["G_s"]["value"] == 0.219, "G_s given: no Ca_s invented")
+    # D12 in the small-deformation range: Ca_s from the curve agrees with Eq. 29 to a few %.
+    r = subprocess.run([CAPSULE, "characterize", "--radius", "1e-4", "--viscosity", "1",
+                        "--shear-rate", "10", "--D12", "0.05:0.06", "--json"], capture_output=True, text=True)
+    print(r.stdout, r.stderr)
+    expect(r.returncode == 0, "D12 input runs")
+    j = json.loads(r.stdout)
+    ca = j["Ca_s"]
+    expect(ca["lo"] < ca["value"] < ca["hi"] and abs(ca["value"] / (12 / 25 * 0.055) - 1) < 0.15,
+           f"Ca_s = {ca['value']:.4g} ({ca['lo']:.4g}-{ca['hi']:.4g}) vs Eq. 29 {12 / 25 * 0.055:.4g}")
+    expect(abs(j["G_s"]["value"] - 1 * 10 * 1e-4 / ca["value"]) / j["G_s"]["value"] < 1e-12
+           and j["G_s"]["lo"] < j["G_s"]["hi"], "G_s = mu gamma_dot ell / Ca_s with its range")
+    bad = [(["--radius", "-1", "--Gs", "0.2"], "--radius"),
+           (["--radius", "1e-4", "--viscosity", "1", "--shear-rate", "1", "--axes", "1,2"], "L1"),
+           (["--radius", "1e-4", "--viscosity", "1", "--shear-rate", "1", "--D12", "0.95"], "beyond"),
+           (["--radius", "1e-4", "--D12", "0.1"], "--viscosity"),
+           (["--radius", "1e-4", "--Gs", "0.2", "--wavelength", "abc"], "--wavelength"),
+           (["--radius", "1e-4", "--Gs", "0.2", "--wavelength", "2e-5", "--poisson", "0.7",
+             "--wavelength-law", "eq28"], "Poisson")]
+    for args, word in bad:
+        r = subprocess.run([CAPSULE, "characterize", *args], capture_output=True, text=True)
+        expect(r.returncode == 1 and word in r.stderr, f"{' '.join(args)}: exit 1 naming {word!r}")
+
+
 def write_sphere_msh(path, scale):
     """An octahedron as a gmsh 2.2 .msh, scaled by @p scale, or flattened to z = 0."""
     pts = [(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)]
