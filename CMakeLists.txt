@@ -94,7 +94,8 @@ add_library(capsule_core STATIC
   src/io/checkpoint.cpp
   src/analysis/wrinkles.cpp
   src/analysis/wrinkles_report.cpp
-  src/analysis/characterize.cpp)
+  src/analysis/characterize.cpp
+  src/io/field_reader.cpp)
 target_include_directories(capsule_core PUBLIC ${CMAKE_SOURCE_DIR}/src ${GMSH_INCLUDE_DIR} ${HDF5_INCLUDE_DIRS})
 target_link_libraries(capsule_core PUBLIC OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus
   nlohmann_json::nlohmann_json fmt::fmt Eigen3::Eigen ${GMSH_LIBRARY} ${HDF5_C_LIBRARIES} MPI::MPI_C)

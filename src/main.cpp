@@ -1,6 +1,8 @@
 // capsule: elastic capsules in Stokes shear flow (Dupont et al., Phys. Fluids 2015).
 #include "analysis/characterize.h"
 #include "analysis/wrinkles_report.h"
+#include "io/field_reader.h"
+#include "io/output.h"
 #include "shipped_data.h"
 #include "driver/capsule_run.h"
 #include "driver/static_run.h"
@@ -232,6 +234,10 @@ int main(int argc, char** argv)
   wr->add_option("--window", wr_window, "Half-width of the window in s/ell")
       ->capture_default_str()
       ->check(CLI::Range(0.01, 3.2));
+  double wr_surface = -1;
+  wr->add_option("--surface", wr_surface, "Also write DIR/surface_tT.csv (x,y,z,normal load "
+                                          "q.n/G_s per node) of the frame nearest this time, "
+                                          "for plots of the wrinkled shape (Fig. 7)");
 
   auto* chz = app.add_subcommand(
       "characterize",
@@ -302,6 +308,20 @@ int main(int argc, char** argv)
         times.push_back(v);
       }
       capsule::analysis::report_wrinkles(wr_dir, times, wr_window, std::cout);
+      if (wr_surface >= 0)
+      {
+        const auto fr = capsule::io::read_field_frame(wr_dir, wr_surface);
+        const auto& qn = fr.node_fields.at("normal_load_over_Gs");
+        std::ostringstream o;
+        o << "x,y,z,normal_load_over_Gs\n";
+        o.precision(7);
+        for (std::size_t i = 0; i < qn.size(); ++i)
+          o << fr.position[3 * i] << ',' << fr.position[3 * i + 1] << ',' << fr.position[3 * i + 2]
+            << ',' << qn[i] << '\n';
+        const std::string path = wr_dir + fmt::format("/surface_t{:.4f}.csv", fr.t);
+        capsule::io::write_file_atomically(path, o.str());
+        std::cout << "wrote " << path << "\n";
+      }
       return 0;
     }
     if (minfo->parsed())
