@@ -9,7 +9,7 @@ pkgs=(
   libgtest-dev libbenchmark-dev libcli11-dev libtomlplusplus-dev
   nlohmann-json3-dev libfmt-dev libeigen3-dev
   python3-matplotlib python3-numpy
-  clang libclang-rt-14-dev
+  clang libclang-rt-14-dev parallel
 )
 missing=()
 for p in "${pkgs[@]}"; do

@@ -907,6 +907,49 @@ def check_characterize():
         expect(r.returncode == 1 and word in r.stderr, f"{' '.join(args)}: exit 1 naming {word!r}")
 
 
+def check_wrinkle_study_jobs():
+    """The wrinkle study's job lists (issue 10): `demos/wrinkles/study jobs` writes one
+    independent, resumable command per run; GNU parallel runs them (2 at once); `study
+    list` then reports them done, a second pass skips them in under a second each, the
+    Slurm array script is valid bash with one task per run, and `capsule wrinkles`
+    analyses a finished run."""
+    import shutil
+    import time
+    study = os.path.join(ROOT, "demos", "wrinkles", "study")
+    if not shutil.which("parallel"):
+        expect(False, "GNU parallel is installed (scripts/install-deps.sh)")
+    with tempfile.TemporaryDirectory() as td:
+        env = dict(os.environ, CAPSULE_BIN=os.path.abspath(CAPSULE), OMP_NUM_THREADS="1")
+        r = subprocess.run(["/usr/bin/python3", study, "jobs", "--list", "tiny", "--root", td],
+                           capture_output=True, text=True, env=env)
+        print(r.stdout, r.stderr)
+        jobs = open(os.path.join(td, "jobs.txt")).read().splitlines()
+        expect(r.returncode == 0 and len(jobs) == 2, f"{len(jobs)} job lines")
+        t0 = time.time()
+        r = subprocess.run(["parallel", "-j", "2"], input="\n".join(jobs) + "\n",
+                           capture_output=True, text=True, env=env)
+        print(r.stdout, r.stderr)
+        expect(r.returncode == 0, f"GNU parallel ran both jobs ({time.time() - t0:.1f} s)")
+        r = subprocess.run(["/usr/bin/python3", study, "list", "--list", "tiny", "--root", td],
+                           capture_output=True, text=True, env=env)
+        print(r.stdout)
+        expect(r.stdout.count(" done ") == 2, "study list: both runs done")
+        t0 = time.time()
+        r = subprocess.run(["parallel", "-j", "2"], input="\n".join(jobs) + "\n",
+                           capture_output=True, text=True, env=env)
+        expect(r.returncode == 0 and time.time() - t0 < 10, f"a second pass skips them ({time.time() - t0:.1f} s)")
+        r = subprocess.run(["bash", "-n", os.path.join(td, "jobs.slurm")], capture_output=True, text=True)
+        slurm = open(os.path.join(td, "jobs.slurm")).read()
+        expect(r.returncode == 0 and "#SBATCH --array=1-2" in slurm, "jobs.slurm: bash syntax ok, --array=1-2")
+        run_dir = [os.path.join(td, d) for d in os.listdir(td) if os.path.isdir(os.path.join(td, d))][0]
+        r = subprocess.run([CAPSULE, "wrinkles", run_dir, "--times", "0.1,0.2,0.3"], capture_output=True, text=True)
+        print(r.stdout, r.stderr)
+        expect(r.returncode == 0 and os.path.exists(os.path.join(run_dir, "wrinkles.json")),
+               "capsule wrinkles analyses a finished run")
+        r = subprocess.run([CAPSULE, "wrinkles", run_dir, "--times", "7"], capture_output=True, text=True)
+        expect(r.returncode == 1 and "no field frame at t = 7" in r.stderr, "a missing instant is named")
+
+
 def write_sphere_msh(path, scale):
     """An octahedron as a gmsh 2.2 .msh, scaled by @p scale, or flattened to z = 0."""
     pts = [(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)]
