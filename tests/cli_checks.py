@@ -950,6 +950,48 @@ def check_wrinkle_study_jobs():
         expect(r.returncode == 1 and "no field frame at t = 7" in r.stderr, "a missing instant is named")
 
 
+def check_steady_and_warnings():
+    """Issue 11, first part: stop.steady_tolerance stops a run once D12 and Theta have
+    settled (neo-Hookean, Ca_s = 0.6, icosphere:1280, which overshoots and settles late),
+    at a D12 within 1 % of the same run continued to t = 16; a run that is not steady at
+    t_end says so; a Hooke membrane at Ca_s = 0.01 (compressive tensions, it buckles:
+    Lac et al. 2004) warns and advises the shell; a thin shell on a coarse mesh warns
+    that its wrinkles are not resolved. Warnings are printed and in summary.json."""
+    base = sets(capsule__mesh="icosphere:320", time__scheme="rkc", time__tolerance=1e-3,
+                output__fields="false")
+    with tempfile.TemporaryDirectory() as d:
+        fine = sets(capsule__mesh="icosphere:1280")
+        r = run("--out", d, *base, *fine, *sets(capsule__law="neo_hookean", time__t_end=30,
+                                                 stop__steady_tolerance=1e-3))
+        s = summary(d)
+        expect(r.returncode == 0 and "steady" in s.get("stopped", "") and s["t"] < 30,
+               f"neo-Hookean Ca_s = 0.6 stopped steady at t = {s['t']:.2f}, D12 = {s['D12']:.5f}")
+        d12_steady = s["D12"]
+        r = run("--out", d, *base, *fine, *sets(capsule__law="neo_hookean", time__t_end=16))
+        s = summary(d)
+        expect(abs(d12_steady / s["D12"] - 1) < 0.01,
+               f"within 1 % of D12 = {s['D12']:.5f} at t = 16 ({100 * (d12_steady / s['D12'] - 1):+.2f} %)")
+        r = run("--out", d, *base, *sets(capsule__law="neo_hookean", time__t_end=4))
+        s = summary(d)
+        expect(any("not steady" in w for w in s["warnings"]) and "not steady" in r.stdout,
+               f"t_end = 4 (overshoot): warns 'not steady' (D12 change {s['D12_change_last_unit_time']:+.2g})")
+        r = run("--out", d, *base, *sets(flow__Ca_s=0.01, time__t_end=2))
+        s = summary(d)
+        expect(any("compressive tensions" in w and "shell" in w for w in s["warnings"])
+               and s["compressed_area_fraction"] > 0.1 and s["min_tension_over_Gs"] < 0,
+               f"Hooke membrane Ca_s = 0.01: compressive tensions on {100 * s['compressed_area_fraction']:.0f} % "
+               f"(min {s['min_tension_over_Gs']:.3g} G_s), advice: the shell")
+        r = run("--out", d, *base, *fine, *sets(flow__Ca_s=0.6, time__t_end=4))
+        s = summary(d)
+        expect(not any("compressive" in w for w in s["warnings"]),
+               f"Hooke membrane Ca_s = 0.6 (icosphere:1280): no compression warning (fraction {s['compressed_area_fraction']:.3f})")
+        r = run("--out", d, *base, *sets(flow__Ca_s=0.1, capsule__wall="shell", capsule__thickness=0.01,
+                                          time__t_end=2))
+        s = summary(d)
+        expect(any("not resolved" in w for w in s["warnings"]),
+               "shell alpha = 0.01 on icosphere:320: wrinkles not resolved by the mesh")
+
+
 def write_sphere_msh(path, scale):
     """An octahedron as a gmsh 2.2 .msh, scaled by @p scale, or flattened to z = 0."""
     pts = [(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)]

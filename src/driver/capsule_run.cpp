@@ -14,7 +14,9 @@
 #include "time/time_step.h"
 #include "wall/wall_factory.h"
 
+#include <array>
 #include <chrono>
+#include <deque>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -369,6 +371,11 @@ int run_capsule(const io::Scene& sc, const std::string& out_dir, std::ostream& l
   bool have_v0 = false; // v0 = f(x) already (the last step's end velocity)
   int stop_signal = 0;   // SIGINT/SIGTERM received: stop after the step
   bool output_failed = false;
+  // The recent (t, D12, Theta) for the steady-state test and the final "is it steady"
+  // check: the last max(1, stop.steady_window) of flow time.
+  std::deque<std::array<double, 3>> recent{{t, shape.D12, shape.theta}};
+  const double recent_span = std::max(1.0, sc.steady_window);
+  bool stopped_steady = false;
   if (resume)
   {
     // The state after the checkpoint's step, bit for bit.
@@ -394,6 +401,10 @@ int run_capsule(const io::Scene& sc, const std::string& out_dir, std::ostream& l
     integrator->restore_state(ck.arrays);
     wall.restore_state(ck.arrays);
     shape = geometry::inertia_ellipsoid(x, m.triangles);
+    recent.clear();
+    if (auto it = ck.arrays.find("driver_recent"); it != ck.arrays.end())
+      for (std::size_t k = 0; k + 2 < it->second.size(); k += 3)
+        recent.push_back({it->second[k], it->second[k + 1], it->second[k + 2]});
     out << fmt::format("capsule: resumed from the checkpoint at t = {:.6g} (step {}) in {}/checkpoint\n",
                        t, step, out_dir);
   }
@@ -419,6 +430,8 @@ int run_capsule(const io::Scene& sc, const std::string& out_dir, std::ostream& l
     d.meta["output"] = monitor.state();
     d.meta["output"]["t"] = t;
     d.arrays["driver_x"] = x;
+    for (const auto& r : recent)
+      d.arrays["driver_recent"].insert(d.arrays["driver_recent"].end(), r.begin(), r.end());
     d.arrays["driver_q"] = velocity.q;
     if (have_v0)
       d.arrays["driver_v0"] = v0;
@@ -504,6 +517,19 @@ int run_capsule(const io::Scene& sc, const std::string& out_dir, std::ostream& l
       h_next = clipped && !reduced ? std::max(res.h_next, h_next) : res.h_next;
     }
     guarded([&] { monitor.history(t, shape); });
+    recent.push_back({t, shape.D12, shape.theta});
+    while (recent.size() > 2 && recent[1][0] <= t - recent_span)
+      recent.pop_front();
+    if (sc.steady_tolerance && t >= sc.steady_window && recent.front()[0] <= t - sc.steady_window)
+    {
+      double dlo = INFINITY, dhi = -INFINITY, tlo = INFINITY, thi = -INFINITY;
+      for (const auto& r : recent)
+        if (r[0] >= t - sc.steady_window - 1e-12)
+          dlo = std::min(dlo, r[1]), dhi = std::max(dhi, r[1]), tlo = std::min(tlo, r[2]),
+          thi = std::max(thi, r[2]);
+      stopped_steady = dhi - dlo <= *sc.steady_tolerance * std::abs(shape.D12)
+                       && thi - tlo <= *sc.steady_tolerance * M_PI;
+    }
     bar.update(static_cast<std::size_t>(1000 * std::min(1.0, t / sc.t_end)),
                fmt::format("t={:.3f} D12={:.4f}", t, shape.D12));
     // A stop signal or a failed write ends the run after this step, on every rank at
@@ -527,7 +553,7 @@ int run_capsule(const io::Scene& sc, const std::string& out_dir, std::ostream& l
         MPI_Allreduce(MPI_IN_PLACE, &f, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
       output_failed = f != 0;
     }
-    if (stop_signal || output_failed)
+    if (stop_signal || output_failed || stopped_steady)
       break;
   }
   bar.finish();
@@ -618,6 +644,83 @@ int run_capsule(const io::Scene& sc, const std::string& out_dir, std::ostream& l
   j["omp_threads"] = omp_get_max_threads();
   j["volume_rel_change"] = shape.volume / shape0.volume - 1;
   j["area_rel_change"] = shape.area / shape0.area - 1;
+  // Where the model or the run may not give what the user wants (issue 11).
+  std::vector<std::string> warnings;
+  if (stopped_steady)
+    j["stopped"] = fmt::format("steady: D12 and Theta settled to stop.steady_tolerance = {:g} "
+                               "over the last {:g} of flow time", *sc.steady_tolerance,
+                               sc.steady_window);
+  if (failure.empty() && recent.size() > 1 && recent.front()[0] <= t - 1 + 1e-9)
+  {
+    // The change of D12 over the last unit of flow time (from the last entry at or
+    // before t - 1).
+    double d_ago = recent.front()[1];
+    for (const auto& r : recent)
+      if (r[0] <= t - 1 + 1e-9)
+        d_ago = r[1];
+    const double dD = shape.D12 - d_ago;
+    j["D12_change_last_unit_time"] = dD;
+    if (!stopped_steady && std::abs(dD) > 1e-3 * std::abs(shape.D12))
+      warnings.push_back(fmt::format(
+          "not steady: D12 changed by {:+.2g} ({:+.2g} %) over the last unit of flow time; "
+          "run longer (time.t_end) or set stop.steady_tolerance", dD, 100 * dD / shape.D12));
+  }
+  if (failure.empty() && !output_failed)
+  {
+    // Compressive tensions: a membrane has no bending stiffness and buckles at the mesh
+    // scale where the smaller principal tension is negative (Lac et al. 2004).
+    std::vector<double> tens;
+    try
+    {
+      tens = wall.principal_tensions(); // collective, at the last load
+    }
+    catch (const std::exception&)
+    {
+    }
+    if (tens.size() == 2 * m.num_triangles())
+    {
+      double area = 0, comp = 0, tmin = INFINITY;
+      for (std::size_t e = 0; e < m.num_triangles(); ++e)
+      {
+        const auto* tr = &m.triangles[3 * e];
+        double a[3], b[3];
+        for (int k = 0; k < 3; ++k)
+          a[k] = x[3 * tr[1] + k] - x[3 * tr[0] + k], b[k] = x[3 * tr[2] + k] - x[3 * tr[0] + k];
+        const double c0 = a[1] * b[2] - a[2] * b[1], c1 = a[2] * b[0] - a[0] * b[2],
+                     c2 = a[0] * b[1] - a[1] * b[0];
+        const double A = 0.5 * std::sqrt(c0 * c0 + c1 * c1 + c2 * c2);
+        area += A;
+        const double t2 = tens[2 * e + 1] / wp.G_s;
+        tmin = std::min(tmin, t2);
+        if (t2 < -1e-3)
+          comp += A;
+      }
+      j["compressed_area_fraction"] = comp / area;
+      j["min_tension_over_Gs"] = tmin;
+      if (comp > 0.01 * area && sc.wall == "membrane")
+        warnings.push_back(fmt::format(
+            "compressive tensions on {:.0f} % of the wall (smallest principal tension {:.2g} "
+            "G_s): a membrane has no bending stiffness and buckles there at the mesh scale "
+            "(Lac et al. 2004), which changes D12 and Theta; use capsule.wall = \"shell\" "
+            "with the wall's thickness (its wrinkles have lambda_e ~ 2.5 sqrt(alpha) ell, "
+            "Eq. 28)",
+            100 * comp / area, tmin));
+      if (comp > 0.01 * area && sc.wall == "shell" && sc.thickness)
+      {
+        const double lam = 2.5 * std::sqrt(*sc.thickness) * ell; // Eq. 28
+        // Measured (docs/wrinkles.md, Fig. 9 series at alpha = 0.01): lambda_e is within
+        // 2 % of the finest mesh at 3.7 dx per wavelength, 14 % off at 3.4, 50 % at 2.8.
+        if (lam < 4 * dx)
+          warnings.push_back(fmt::format(
+              "compressive tensions on {:.0f} % of the wall: wrinkles of lambda_e ~ {:.3g} "
+              "ell (Eq. 28, alpha = {:g}) are expected, under 4 dx = {:.3g} ell of this "
+              "mesh: they are not resolved (their wavelength is set by the mesh, Fig. 9 of "
+              "docs/wrinkles.md); refine the mesh for wrinkle results",
+              100 * comp / area, lam / ell, *sc.thickness, 4 * dx / ell));
+      }
+    }
+  }
+  j["warnings"] = warnings;
   if (root)
     guarded([&]
             { io::write_json_atomically((std::filesystem::path(out_dir) / "summary.json").string(), j); });
@@ -694,6 +797,8 @@ int run_capsule(const io::Scene& sc, const std::string& out_dir, std::ostream& l
     return stop_signal == SIGINT ? ExitCode::interrupted_by_sigint
                                  : ExitCode::interrupted_by_sigterm;
   }
+  for (const auto& w : warnings)
+    out << "capsule: warning: " << w << "\n";
   out << fmt::format("capsule: t = {:.4g}: D12 = {:.5f}, theta/pi = {:.4f}, L1/ell = {:.4f}, "
                      "L2/ell = {:.4f}, L3/ell = {:.4f}; volume change {:.2e}, area change "
                      "{:.2e}; {:.1f} s ({:.3g} s/step)\n",

@@ -172,6 +172,13 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
   r.number("output.checkpoint_minutes", s.checkpoint_minutes, 0, 1e6, false);
   r.number("stop.max_volume_change", s.max_volume_change, 0, 1, true);
   r.number("stop.max_area_ratio", s.max_area_ratio, 1, inf, true);
+  if (root.at_path("stop.steady_tolerance").node())
+  {
+    double st = 0;
+    r.number("stop.steady_tolerance", st, 1e-12, 1, false);
+    s.steady_tolerance = st;
+  }
+  r.number("stop.steady_window", s.steady_window, 0, 1e6, true);
 
   r.reject_unknown("capsule run --help");
   s.given = r.used;
@@ -207,7 +214,9 @@ std::map<std::string, std::string> scene_settings(const Scene& s)
       {"output.fields", s.fields ? "true" : "false"},
       {"output.fields_interval", opt(s.fields_interval)},
       {"stop.max_volume_change", num(s.max_volume_change)},
-      {"stop.max_area_ratio", num(s.max_area_ratio)}};
+      {"stop.max_area_ratio", num(s.max_area_ratio)},
+      {"stop.steady_tolerance", opt(s.steady_tolerance)},
+      {"stop.steady_window", num(s.steady_window)}};
   std::string g;
   for (double v : s.gradient)
     g += (g.empty() ? "" : ",") + num(v);
@@ -274,6 +283,10 @@ std::string scene_keys_help()
                           (0: none by the clock); also on SIGINT/SIGTERM  [10]
   stop.max_volume_change  stop as unstable beyond this relative volume change [0.05]
   stop.max_area_ratio     stop as unstable beyond this area / initial area  [4]
+  stop.steady_tolerance   stop before t_end once steady: over the last
+                          stop.steady_window the range of D12 is below this
+                          times D12 and that of Theta below this times pi [unset]
+  stop.steady_window      flow time over which steadiness is judged          [2]
 )";
 }
 

@@ -72,6 +72,11 @@ struct Scene
   // [stop] run-away detection
   double max_volume_change = 0.05; ///< stop.max_volume_change (relative)
   double max_area_ratio = 4.0;     ///< stop.max_area_ratio (area / initial area)
+  /// stop.steady_tolerance: stop before t_end once D12 has settled: over the last
+  /// stop.steady_window of flow time its range is below this times D12 and the range of
+  /// Theta below this times pi (unset: run to t_end).
+  std::optional<double> steady_tolerance;
+  double steady_window = 2.0; ///< stop.steady_window
 
   std::set<std::string> given; ///< keys present in the file or --set
   std::vector<std::string> overrides; ///< the --set strings, as given
