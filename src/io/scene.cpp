@@ -219,7 +219,11 @@ std::map<std::string, std::string> scene_settings(const Scene& s)
       {"stop.steady_window", num(s.steady_window)}};
   std::string g;
   for (double v : s.gradient)
-    g += (g.empty() ? "" : ",") + num(v);
+  {
+    if (!g.empty())
+      g += ',';
+    g += num(v);
+  }
   m["flow.gradient"] = g;
   for (const auto& [k, v] : s.law_parameters)
     m["capsule.law_parameters." + k] = num(v);
