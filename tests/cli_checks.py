@@ -722,6 +722,19 @@ def same_outputs(a, b, what):
            + (f"; differ: {[(k, sa.get(k), sb.get(k)) for k in diff]}" if diff else ""))
 
 
+def wait_for_rows(p, history_csv, rows, poll=0.005):
+    """Wait until the running process @p p has written more than @p rows lines to
+    @p history_csv (header included), or has ended."""
+    import time
+    while p.poll() is None:
+        try:
+            if len(open(history_csv).readlines()) > rows:
+                return
+        except OSError:
+            pass
+        time.sleep(poll)
+
+
 def check_resume():
     """Checkpoint and resume (issue 9): for Euler, Heun and RKC on the membrane and the
     shell wall, a run killed by SIGKILL at a random step (checkpoints every 0.1 of flow
@@ -752,13 +765,7 @@ def check_resume():
             p = subprocess.Popen([CAPSULE, "run", SCENE, "--no-progress", "--out", cut,
                                   *args, *ck], stdout=subprocess.DEVNULL)
             hist = os.path.join(cut, "history.csv")
-            while p.poll() is None:
-                try:
-                    if len(open(hist).readlines()) > k + 1:
-                        break
-                except OSError:
-                    pass
-                time.sleep(0.002)
+            wait_for_rows(p, hist, k + 1, poll=0.002)
             p.send_signal(signal.SIGKILL)
             p.wait()
             n_cut = len(open(hist).readlines()) - 1
@@ -777,13 +784,7 @@ def check_resume():
         expect(run("--out", ref, *args).returncode == 0, "SIGTERM case: reference run")
         p = subprocess.Popen([CAPSULE, "run", SCENE, "--no-progress", "--out", cut, *args],
                              stdout=subprocess.PIPE, text=True)
-        while p.poll() is None:
-            try:
-                if len(open(os.path.join(cut, "history.csv")).readlines()) > 20:
-                    break
-            except OSError:
-                pass
-            time.sleep(0.005)
+        wait_for_rows(p, os.path.join(cut, "history.csv"), 20)
         p.send_signal(signal.SIGTERM)
         out, _ = p.communicate()
         expect(p.returncode == 143 and "capsule resume" in out and
@@ -797,13 +798,7 @@ def check_resume():
         cut = os.path.join(td, "cut2")
         p = subprocess.Popen([CAPSULE, "run", SCENE, "--no-progress", "--out", cut, *args],
                              stdout=subprocess.DEVNULL)
-        while p.poll() is None:
-            try:
-                if len(open(os.path.join(cut, "history.csv")).readlines()) > 20:
-                    break
-            except OSError:
-                pass
-            time.sleep(0.005)
+        wait_for_rows(p, os.path.join(cut, "history.csv"), 20)
         p.send_signal(signal.SIGTERM)
         p.wait()
         hist_before = open(os.path.join(cut, "history.csv"), "rb").read()
@@ -834,13 +829,7 @@ def check_resume():
         expect(r.returncode == 0, "mpirun -n 2: reference run")
         p = subprocess.Popen([*mpi, CAPSULE, "run", SCENE, "--no-progress", "--out", cut, *args],
                              stdout=subprocess.DEVNULL, env=env)
-        while p.poll() is None:
-            try:
-                if len(open(os.path.join(cut, "history.csv")).readlines()) > 40:
-                    break
-            except OSError:
-                pass
-            time.sleep(0.005)
+        wait_for_rows(p, os.path.join(cut, "history.csv"), 40)
         p.send_signal(signal.SIGTERM)
         p.wait()
         ck = os.listdir(os.path.join(cut, "checkpoint"))
