@@ -8,6 +8,7 @@
 #include "wall/shell_wall.h"
 #include "wall/tying_condensation.h"
 
+#include <Eigen/Dense>
 #include <petscksp.h>
 
 #include <cmath>
@@ -66,6 +67,10 @@ TEST(ShellWall, RigidRotationInSmallStepsGivesNoLoad)
   // are retracted to their shorter reference length, the Newton contraction is slower).
   EXPECT_LE(w.diagnostics().at("shell_factorizations"),
             tying == wall::ShellTying::mitc3 ? 3 : 4);
+  // A rigidly rotated, unstrained wall is a strict minimum of its director energy: the
+  // condensed director Hessian is positive definite at every factorization.
+  EXPECT_EQ(w.diagnostics().at("shell_negative_pivots_max"), 0);
+  EXPECT_EQ(w.diagnostics().at("shell_saddle_factorizations"), 0);
   }
 }
 
@@ -233,6 +238,42 @@ TEST(TyingCondensation, SolvesTheSaddlePointSystemLikeADirectLU)
   KSPDestroy(&ksp);
   VecDestroy(&r), VecDestroy(&d), VecDestroy(&dref);
   MatDestroy(&J);
+}
+
+TEST(TyingCondensation, NegativePivotsCountTheNegativeEigenvaluesOfTheCondensedMatrix)
+{
+  // The inertia of S = K + C^T D^-1 A D^-1 C is that of the whole matrix J minus the m
+  // positive and m negative eigenvalues of its tying block [[A, D], [D, 0]] (Haynsworth):
+  // counted here from the eigenvalues of the dense J, independently of MUMPS. Shifting
+  // K's diagonal down by sigma makes S indefinite with more negative eigenvalues.
+  const int n = 12, m = 20;
+  int seen_indefinite = 0;
+  for (double sigma : {0.0, 5.0, 10.0, 40.0})
+  {
+    std::vector<PetscInt> t, g, p;
+    Mat J = tying_matrix(n, m, t, g, p);
+    for (PetscInt k : t)
+      MatSetValue(J, k, k, -sigma, ADD_VALUES);
+    MatAssemblyBegin(J, MAT_FINAL_ASSEMBLY);
+    MatAssemblyEnd(J, MAT_FINAL_ASSEMBLY);
+    const int N = n + 2 * m;
+    Eigen::MatrixXd Jd = Eigen::MatrixXd::Zero(N, N);
+    for (int i = 0; i < N; ++i)
+      for (int j = 0; j < N; ++j)
+        MatGetValue(J, i, j, &Jd(i, j));
+    const Eigen::VectorXd ev = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(Jd).eigenvalues();
+    int neg = 0;
+    for (int k = 0; k < N; ++k)
+      neg += ev[k] < 0;
+    wall::TyingCondensation tc(t, g, p);
+    tc.factor(J);
+    EXPECT_EQ(tc.negative_pivots(), neg - m) << "sigma = " << sigma;
+    if (sigma == 0)
+      EXPECT_EQ(tc.negative_pivots(), 0); // K and A SPD: S SPD
+    seen_indefinite += neg - m > 0;
+    MatDestroy(&J);
+  }
+  EXPECT_GE(seen_indefinite, 2); // the shifts did make S indefinite
 }
 
 TEST(TyingCondensation, RefusesAMatrixWithoutTheTyingStructure)

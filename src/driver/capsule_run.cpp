@@ -391,6 +391,9 @@ int run_capsule(const io::Scene& scene_in, const std::string& out_dir, std::ostr
   double t = 0, h_next = adaptive ? std::min(sc.t_end, 1e-2) : dt;
   std::string failure;
   bool drift = false; // the failure is a slow volume drift, not an instability
+  // Flow time of the first accepted step whose wall solve ended on a saddle of the
+  // shell's director energy (negative pivots of its condensed Hessian); -1: none.
+  double first_saddle_t = -1;
   double last_dv_step = 0;
   std::size_t step = 0;
   bool have_v0 = false; // v0 = f(x) already (the last step's end velocity)
@@ -423,6 +426,7 @@ int run_capsule(const io::Scene& scene_in, const std::string& out_dir, std::ostr
     velocity.evaluations = md.at("evaluations").get<long>();
     velocity.t_wall = md.at("seconds_wall_model").get<double>();
     velocity.t_fluid = md.at("seconds_fluid").get<double>();
+    first_saddle_t = md.value("first_saddle_t", -1.0);
     integrator->restore_state(ck.arrays);
     wall.restore_state(ck.arrays);
     shape = geometry::inertia_ellipsoid(x, m.triangles, m.order);
@@ -453,6 +457,7 @@ int run_capsule(const io::Scene& scene_in, const std::string& out_dir, std::ostr
     d.meta["seconds_wall_model"] = velocity.t_wall;
     d.meta["seconds_fluid"] = velocity.t_fluid;
     d.meta["output"] = monitor.state();
+    d.meta["first_saddle_t"] = first_saddle_t;
     d.meta["output"]["t"] = t;
     d.arrays["driver_x"] = x;
     for (const auto& r : recent)
@@ -530,6 +535,12 @@ int run_capsule(const io::Scene& scene_in, const std::string& out_dir, std::ostr
     wall.accept();
     x.swap(xn);
     t += res.h;
+    if (first_saddle_t < 0 && sc.wall == "shell")
+    {
+      const auto dg = wall.diagnostics();
+      if (auto it = dg.find("shell_saddle_factorizations"); it != dg.end() && it->second > 0)
+        first_saddle_t = t;
+    }
     shape = sn;
     ++step;
     have_v0 = res.end_velocity;
@@ -801,6 +812,25 @@ int run_capsule(const io::Scene& scene_in, const std::string& out_dir, std::ostr
           "the time error, or stop earlier",
           100 * dv, dv > 0 ? "swollen" : "shrunken"));
   }
+  std::string saddle_message;
+  if (first_saddle_t >= 0)
+  {
+    // The director field solved for at fixed mid-surface was a saddle of the wall's
+    // energy: not unique, so the velocity is not a smooth function of the positions and
+    // adaptive steps shrink (docs/wrinkles.md, "Locking").
+    j["first_saddle_t"] = first_saddle_t;
+    saddle_message = fmt::format(
+        "from t = {:.4g} on, the shell's director equilibrium was a saddle of the wall "
+        "energy, not a minimum (up to {:g} negative eigenvalues of the condensed director "
+        "Hessian): the directors at fixed mid-surface are not unique there, so the "
+        "velocity jumps between nearby states and adaptive time steps shrink{}. With "
+        "capsule.shell_tying = \"duran_liberman\" this happens when wrinkles bend the "
+        "wall by ~1 rad per element (mid-edge directors held by bending only): refine "
+        "the mesh or use shell_tying = \"mitc3\"",
+        first_saddle_t, wall.diagnostics().at("shell_negative_pivots_max"),
+        failure.empty() ? "" : " (the likely cause of this run's failure)");
+    warnings.push_back(saddle_message);
+  }
   j["warnings"] = warnings;
   if (root)
     guarded([&]
@@ -837,7 +867,9 @@ int run_capsule(const io::Scene& scene_in, const std::string& out_dir, std::ostr
   {
     out << fmt::format("capsule: the run went unstable at t = {:.4g} (step {}): {}.\n", t,
                        step + 1, failure);
-    if (adaptive)
+    if (!saddle_message.empty())
+      out << "  Why: " << saddle_message << ".\n";
+    else if (adaptive)
       out << fmt::format("  RKC chose its steps for time.tolerance = {:.3g} and its stages for "
                          "the spectral radius {:.4g}.\n  Try a smaller time.tolerance (e.g. "
                          "{:.3g}).\n",

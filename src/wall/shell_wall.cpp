@@ -67,6 +67,9 @@ struct ShellWall::Impl
   /// the directors (transport_frames) so that a reused factorization stays consistent.
   std::vector<double> frames, frame_directors;
   Mat K = nullptr;                     // reduced Jacobian, reused (same pattern)
+  // Inertia of the condensed director Hessian at the factorizations (negative pivots).
+  int negative_pivots_last = 0, negative_pivots_max = 0;
+  long saddle_factorizations = 0;
   Vec r_red = nullptr, d_red = nullptr;
   std::unique_ptr<TyingCondensation> condensed; // factored Newton matrix, reused
   bool refactor = true;   // refactor at the next Newton iteration
@@ -193,6 +196,10 @@ struct ShellWall::Impl
     condensed->factor(K);
     t_factor += since(t0);
     ++factorizations;
+    negative_pivots_last = condensed->negative_pivots();
+    negative_pivots_max = std::max(negative_pivots_max, negative_pivots_last);
+    if (negative_pivots_last > 0)
+      ++saddle_factorizations;
     refactor = false;
   }
 
@@ -479,8 +486,8 @@ void ShellWall::load(std::span<const double> x, std::span<double> q)
   // CAPSULE_NEWTON_TRACE=1: one line per call on stderr (diagnostics of hard solves).
   static const bool trace = std::getenv("CAPSULE_NEWTON_TRACE") != nullptr;
   if (trace)
-    std::fprintf(stderr, "newton: it %d r0 %.3e r %.3e factorizations %ld\n", it, r0, rn,
-                 s.factorizations);
+    std::fprintf(stderr, "newton: it %d r0 %.3e r %.3e factorizations %ld negative pivots %d\n",
+                 it, r0, rn, s.factorizations, s.negative_pivots_last);
   s.last_iterations = it;
   if (it > 0)
     s.worst_relative_residual = std::max(s.worst_relative_residual, rn / r0);
@@ -528,6 +535,8 @@ std::map<std::string, double> ShellWall::diagnostics() const
           {"shell_seconds_newton_solve", s.t_solve},
           {"shell_seconds_newton_factor", s.t_factor},
           {"shell_factorizations", double(s.factorizations)},
+          {"shell_negative_pivots_max", double(s.negative_pivots_max)},
+          {"shell_saddle_factorizations", double(s.saddle_factorizations)},
           {"shell_seconds_newton_reduction", s.t_ptap},
           {"shell_seconds_load_and_mass", s.t_load}};
 }
@@ -551,6 +560,8 @@ std::map<std::string, std::vector<double>> ShellWall::state() const
                           double(s.solves), double(s.max_iterations), s.worst_relative_residual,
                           s.worst_residual, s.t_assemble, s.t_solve, s.t_load, s.t_ptap,
                           s.t_factor};
+  st["shell_inertia"] = {double(s.negative_pivots_last), double(s.negative_pivots_max),
+                         double(s.saddle_factorizations)};
   return st;
 }
 
@@ -607,6 +618,12 @@ void ShellWall::restore_state(const std::map<std::string, std::vector<double>>& 
   s.worst_relative_residual = c[8], s.worst_residual = c[9];
   s.t_assemble = c[10], s.t_solve = c[11], s.t_load = c[12], s.t_ptap = c[13];
   s.t_factor = c[14];
+  if (auto it = st.find("shell_inertia"); it != st.end() && it->second.size() == 3)
+  {
+    s.negative_pivots_last = int(it->second[0]);
+    s.negative_pivots_max = int(it->second[1]);
+    s.saddle_factorizations = long(it->second[2]);
+  }
 }
 
 int ShellWall::last_newton_iterations() const { return _impl->last_iterations; }

@@ -179,6 +179,13 @@ void TyingCondensation::factor(Mat J)
   _s_nnz = info.nz_used;
   KSPSetOperators(_ksp, _S, _S);
   KSPSetUp(_ksp);
+  PC pc;
+  Mat F;
+  KSPGetPC(_ksp, &pc);
+  PCFactorGetMatrix(pc, &F);
+  PetscInt neg = 0;
+  MatMumpsGetInfog(F, 12, &neg);
+  _negative_pivots = static_cast<int>(neg);
 }
 
 void TyingCondensation::solve(Vec r, Vec d)

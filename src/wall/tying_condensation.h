@@ -41,6 +41,12 @@ public:
   PetscInt rotation_unknowns() const { return static_cast<PetscInt>(_t.size()); }
   double s_nonzeros() const { return _s_nnz; }
 
+  /// Negative pivots of the LDL^T factorization of S (MUMPS INFOG(12)) at the last
+  /// factor(): by Sylvester's law the number of negative eigenvalues of S, i.e. of the
+  /// wall's director Hessian on the tying constraints. Nonzero means the director
+  /// field at which S was formed is a saddle of the energy, not a minimum.
+  int negative_pivots() const { return _negative_pivots; }
+
 private:
   std::vector<PetscInt> _t, _g, _p;
   IS _ist = nullptr, _isg = nullptr, _isp = nullptr;
@@ -49,6 +55,7 @@ private:
   Vec _rt = nullptr, _wg = nullptr, _wg2 = nullptr, _dt = nullptr;
   KSP _ksp = nullptr;
   double _s_nnz = 0;
+  int _negative_pivots = 0;
   void release();
 };
 
