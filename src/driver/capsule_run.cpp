@@ -823,10 +823,11 @@ int run_capsule(const io::Scene& scene_in, const std::string& out_dir, std::ostr
         "from t = {:.4g} on, the shell's director equilibrium was a saddle of the wall "
         "energy, not a minimum (up to {:g} negative eigenvalues of the condensed director "
         "Hessian): the directors at fixed mid-surface are not unique there, so the "
-        "velocity jumps between nearby states and adaptive time steps shrink{}. With "
-        "capsule.shell_tying = \"duran_liberman\" this happens when wrinkles bend the "
-        "wall by ~1 rad per element (mid-edge directors held by bending only): refine "
-        "the mesh or use shell_tying = \"mitc3\"",
+        "velocity need not be a smooth function of the positions and adaptive time steps "
+        "can shrink without end{}. Measured with capsule.shell_tying = \"duran_liberman\" "
+        "when its wrinkles have ~3 elements per wavelength (MITC3 shows none on the same "
+        "run, nor the same wall on a mesh with 4.5 elements per wavelength): refine the "
+        "mesh or use shell_tying = \"mitc3\"",
         first_saddle_t, wall.diagnostics().at("shell_negative_pivots_max"),
         failure.empty() ? "" : " (the likely cause of this run's failure)");
     warnings.push_back(saddle_message);

@@ -58,6 +58,9 @@ struct ShellWall::Impl
   std::shared_ptr<fem::Expression<double>> tensions;
   std::vector<std::int32_t> udof, cell_to_tri;     // node -> P1v3 block dof
   std::vector<std::array<std::int32_t, 3>> theta_dofs; // point -> 3 full dofs of theta
+  /// The reference nodes of each director point: (a, a) at node a, (a, b) at the
+  /// midpoint of edge ab.
+  std::vector<std::array<std::int32_t, 2>> point_nodes;
   std::unique_ptr<la::Vector<double>> rw, dw;
   std::unique_ptr<la::petsc::Matrix> Jmat;
   Vec rw_p = nullptr, dw_p = nullptr;
@@ -201,6 +204,58 @@ struct ShellWall::Impl
     if (negative_pivots_last > 0)
       ++saddle_factorizations;
     refactor = false;
+    if (std::getenv("CAPSULE_NEWTON_TRACE"))
+      trace_local_stability();
+  }
+
+  /// Diagnostics (CAPSULE_NEWTON_TRACE): each director point's own 2x2 block of the
+  /// condensed Hessian S (its tilt stiffness with every other point held), the smallest
+  /// eigenvalue over nodes and over edge midpoints, how many are negative, and for the
+  /// softest midpoint the angle of its soft tilt to the deformed edge (90 degrees: the
+  /// co-normal tilt, which no tying constrains). One line on stderr per factorization.
+  void trace_local_stability() const
+  {
+    Mat S = condensed->condensed_matrix();
+    auto ua = u->x()->array();
+    double lmin[2] = {INFINITY, INFINITY};
+    int nneg[2] = {0, 0};
+    double soft_angle = -1;
+    for (std::size_t i = 0; i < np; ++i)
+    {
+      // Rows of S: the rotation unknowns in point order, two per point (init_reduction).
+      PetscInt rows[2] = {PetscInt(2 * i), PetscInt(2 * i + 1)};
+      PetscScalar b[4];
+      MatGetValues(S, 2, rows, 2, rows, b);
+      const double tr = 0.5 * (b[0] + b[3]), det = b[0] * b[3] - b[1] * b[2];
+      const double disc = std::sqrt(std::max(tr * tr - det, 0.0));
+      const double l = tr - disc;
+      const int kind = point_nodes[i][0] == point_nodes[i][1] ? 0 : 1;
+      nneg[kind] += l < 0;
+      if (l < lmin[kind])
+      {
+        lmin[kind] = l;
+        if (kind == 1)
+        {
+          // Eigenvector (v0, v1) of l in the frame (T1, T2), as a 3D tilt direction.
+          double v0 = b[1], v1 = l - b[0];
+          if (std::abs(v0) + std::abs(v1) < 1e-300)
+            v0 = 1, v1 = 0;
+          double tv[3], e[3], ln = 0, le = 0, dot = 0;
+          const auto [na, nb] = point_nodes[i];
+          for (int k = 0; k < 3; ++k)
+          {
+            tv[k] = v0 * frames[6 * i + k] + v1 * frames[6 * i + 3 + k];
+            e[k] = (X[3 * nb + k] + ua[3 * udof[nb] + k]) - (X[3 * na + k] + ua[3 * udof[na] + k]);
+            ln += tv[k] * tv[k], le += e[k] * e[k], dot += tv[k] * e[k];
+          }
+          soft_angle = std::acos(std::min(1.0, std::abs(dot) / std::sqrt(ln * le))) * 180 / M_PI;
+        }
+      }
+    }
+    std::fprintf(stderr,
+                 "newton: local tilt stiffness min: nodes %.3e (%d < 0), mid-edges %.3e "
+                 "(%d < 0), softest mid-edge tilt at %.1f deg to its edge\n",
+                 lmin[0], nneg[0], np > nn ? lmin[1] : 0.0, nneg[1], soft_angle);
   }
 
   /// Rescale each director in w to its reference length (retraction on the sphere of
@@ -279,6 +334,7 @@ ShellWall::ShellWall(const mesh::SurfaceMesh& reference, double G, double thickn
     s.theta_dofs = std::move(rp.dofs);
     point_nodes = std::move(rp.nodes);
   }
+  s.point_nodes = point_nodes;
   s.np = s.theta_dofs.size();
 
   // Reference nodal normal (Eq. 20) = initial director. MITC3: N_h (P1) at the nodes.

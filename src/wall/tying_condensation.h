@@ -47,6 +47,10 @@ public:
   /// field at which S was formed is a saddle of the energy, not a minimum.
   int negative_pivots() const { return _negative_pivots; }
 
+  /// The condensed rotation matrix S of the last factor() (rotation unknowns in the
+  /// order of the constructor's @p t), for diagnostics.
+  Mat condensed_matrix() const { return _S; }
+
 private:
   std::vector<PetscInt> _t, _g, _p;
   IS _ist = nullptr, _isg = nullptr, _isp = nullptr;
