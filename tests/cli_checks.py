@@ -268,6 +268,34 @@ def check_shell_membrane_limit():
         expect(rel < 0.01, f"shell D12 {s['D12']:.5f} vs membrane {m['D12']:.5f}: {100*rel:.3f} %")
 
 
+def check_dl_saddle_warning():
+    """The Duran-Liberman wall at alpha = 0.005, Ca_s = 0.1 on octasphere:8192 (the
+    wrinkle study's mesh, docs/wrinkles.md): as the wrinkles form (gamma_dot t ~ 1.66) its
+    director equilibrium at fixed mid-surface becomes a saddle (negative pivots of the
+    condensed director Hessian, whose count is checked against dense eigenvalues in
+    TyingCondensation.NegativePivots*), and the run says so with the time; the MITC3 wall
+    on the same run stays a minimum throughout. ~7 min on one thread."""
+    scene = os.path.join(ROOT, "demos", "wrinkles", "scene.toml")
+    base = dict(capsule__thickness=0.005, time__scheme='"rkc"', time__tolerance=1e-3,
+                time__t_end=1.75, output__fields="false")
+    with tempfile.TemporaryDirectory() as d1, tempfile.TemporaryDirectory() as d2:
+        r = run("--out", d1, *sets(capsule__shell_tying='"duran_liberman"', **base), scene=scene)
+        expect(r.returncode == 0, "Duran-Liberman run to t = 1.75 succeeds")
+        s = summary(d1)
+        expect(s.get("shell_negative_pivots_max", 0) >= 1,
+               f"its director Hessian became indefinite ({s.get('shell_negative_pivots_max')} negative pivots)")
+        expect(1.0 < s.get("first_saddle_t", -1) < 1.75,
+               f"from t = {s.get('first_saddle_t')} (as the wrinkles form)")
+        expect(any("saddle" in w for w in s["warnings"]) and "saddle" in r.stdout,
+               "the summary and the output warn of the saddle")
+        r = run("--out", d2, *sets(capsule__shell_tying='"mitc3"', **base), scene=scene)
+        expect(r.returncode == 0, "MITC3 run succeeds")
+        m = summary(d2)
+        expect(m["shell_negative_pivots_max"] == 0 and "first_saddle_t" not in m
+               and not any("saddle" in w for w in m["warnings"]),
+               "MITC3: a minimum at every factorization, no warning")
+
+
 def check_mpi_two_ranks():
     """`mpirun -n 2 capsule run` gives the serial history (membrane wall on the
     distributed DOLFINx mesh, Stokeslet targets split over the ranks) to 1e-10 relative

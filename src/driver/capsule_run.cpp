@@ -824,12 +824,14 @@ int run_capsule(const io::Scene& scene_in, const std::string& out_dir, std::ostr
         "energy, not a minimum (up to {:g} negative eigenvalues of the condensed director "
         "Hessian): the directors at fixed mid-surface are not unique there, so the "
         "velocity need not be a smooth function of the positions and adaptive time steps "
-        "can shrink without end{}. Measured with capsule.shell_tying = \"duran_liberman\" "
-        "when its wrinkles have ~3 elements per wavelength (MITC3 shows none on the same "
-        "run, nor the same wall on a mesh with 4.5 elements per wavelength): refine the "
-        "mesh or use shell_tying = \"mitc3\"",
+        "can shrink without end{}. Measured (docs/wrinkles.md) with capsule.shell_tying = "
+        "\"duran_liberman\" at alpha = 0.005: saddles with 3.0 elements per Eq. 28 "
+        "wavelength lambda_e = 2.5 sqrt(alpha) ell, none with 4.7, and none with MITC3 on "
+        "the same run: refine the mesh to dx <= lambda_e / 4.7 = {:.3g} ell (here dx = "
+        "{:.3g} ell) or use shell_tying = \"mitc3\"",
         first_saddle_t, wall.diagnostics().at("shell_negative_pivots_max"),
-        failure.empty() ? "" : " (the likely cause of this run's failure)");
+        failure.empty() ? "" : " (the likely cause of this run's failure)",
+        2.5 * std::sqrt(sc.thickness.value_or(0.0)) / 4.7, dx / ell);
     warnings.push_back(saddle_message);
   }
   j["warnings"] = warnings;
