@@ -112,6 +112,7 @@ add_library(capsule_core STATIC
   src/io/progress.cpp
   src/io/output_monitor.cpp
   src/io/checkpoint.cpp
+  src/io/directory_lock.cpp
   src/analysis/wrinkles.cpp
   src/analysis/wrinkles_report.cpp
   src/analysis/characterize.cpp
@@ -177,7 +178,7 @@ foreach(pair "d12_curve.csv;SHIPPED_D12" "wrinkle_law.json;SHIPPED_LAW"
 endforeach()
 configure_file(src/analysis/shipped_data.h.in ${CMAKE_BINARY_DIR}/generated/shipped_data.h @ONLY)
 
-add_executable(capsule src/main.cpp)
+add_executable(capsule src/main.cpp src/analysis/analysis_commands.cpp)
 target_include_directories(capsule PRIVATE ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(capsule PRIVATE capsule_driver CLI11::CLI11)
 

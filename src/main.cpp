@@ -1,9 +1,6 @@
 // capsule: elastic capsules in Stokes shear flow (Dupont et al., Phys. Fluids 2015).
-#include "analysis/characterize.h"
-#include "analysis/wrinkles_report.h"
-#include "io/field_reader.h"
+#include "analysis/analysis_commands.h"
 #include "io/output.h"
-#include "shipped_data.h"
 #include "driver/capsule_run.h"
 #include "driver/plan.h"
 #include "driver/static_run.h"
@@ -22,6 +19,7 @@
 #include <petscsys.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
@@ -60,104 +58,37 @@ int list_laws()
   return 0;
 }
 
-/// capsule characterize (see its --help).
-int characterize_command(const std::string& radius, const std::string& mu, const std::string& rate,
-                         const std::string& d12, const std::string& axes, const std::string& gs,
-                         const std::string& lambda, const std::string& nu,
-                         const std::string& law_name, bool json)
+/// Refuses an environment the run cannot survive, before any file is touched (issue 20:
+/// OMP_NUM_THREADS=100000 crashed the first parallel region after the output directory
+/// had been emptied). OMP_NUM_THREADS must be a comma list of positive integers of at
+/// most max(256, 16 x the cores).
+void check_environment()
 {
-  namespace an = capsule::analysis;
-  an::CharacterizeInput in;
-  try
+  const char* v = std::getenv("OMP_NUM_THREADS");
+  if (!v)
+    return;
+  const std::string text(v);
+  const long cap = std::max(256L, 16L * omp_get_num_procs());
+  std::stringstream ss(text);
+  bool any = false;
+  for (std::string item; std::getline(ss, item, ',');)
   {
-    in.radius = an::parse_range(radius, "--radius");
-    const int given = !d12.empty() + !axes.empty() + !gs.empty();
-    if (given != 1)
-      throw std::invalid_argument("give exactly one of --D12, --axes L1,L2 or --Gs");
-    if (gs.empty() && (mu.empty() || rate.empty()))
-      throw std::invalid_argument("--D12 and --axes need --viscosity and --shear-rate");
-    in.viscosity = mu.empty() ? an::Range{1, 1, 1} : an::parse_range(mu, "--viscosity");
-    in.shear_rate = rate.empty() ? an::Range{1, 1, 1} : an::parse_range(rate, "--shear-rate");
-    if (!d12.empty())
-      in.D12 = an::parse_range(d12, "--D12");
-    if (!axes.empty())
-    {
-      const auto k = axes.find(',');
-      if (k == std::string::npos)
-        throw std::invalid_argument("--axes '" + axes + "': expected L1,L2");
-      in.L1 = an::parse_range(axes.substr(0, k), "--axes L1");
-      in.L2 = an::parse_range(axes.substr(k + 1), "--axes L2");
-    }
-    if (!gs.empty())
-      in.G_s = an::parse_range(gs, "--Gs");
-    if (!lambda.empty())
-      in.wavelength = an::parse_range(lambda, "--wavelength");
-    {
-      // nu may be zero or negative: parse it without the positivity check.
-      char* end = nullptr;
-      const double v = std::strtod(nu.c_str(), &end);
-      if (nu.empty() || *end != 0 || !std::isfinite(v))
-        throw std::invalid_argument("--poisson '" + nu + "': not a number");
-      in.poisson = {v, v, v};
-    }
+    any = true;
+    char* end = nullptr;
+    errno = 0;
+    const long n = std::strtol(item.c_str(), &end, 10);
+    if (item.empty() || *end != 0 || errno != 0 || n < 1)
+      throw std::invalid_argument("environment OMP_NUM_THREADS = '" + text
+                                  + "': not a positive number of threads");
+    if (n > cap)
+      throw std::invalid_argument(fmt::format(
+          "environment OMP_NUM_THREADS = '{}': {} threads on a machine with {} cores (at most "
+          "{} are allowed; OpenMP cannot start that many). Unset it, or give the number of "
+          "cores", text, n, omp_get_num_procs(), cap));
   }
-  catch (const std::invalid_argument& e)
-  {
-    std::cerr << "capsule characterize: " << e.what() << "\n";
-    return capsule::driver::ExitCode::bad_input;
-  }
-  const an::D12Curve curve = std::string(an::shipped::d12_curve_csv).empty()
-                                 ? an::D12Curve{}
-                                 : an::parse_d12_curve(an::shipped::d12_curve_csv);
-  std::optional<an::WavelengthLaw> law;
-  if (law_name == "eq28")
-    law = an::eq28_law();
-  else if (!std::string(an::shipped::wrinkle_law_json).empty())
-  {
-    const auto j = nlohmann::json::parse(an::shipped::wrinkle_law_json);
-    an::WavelengthLaw w;
-    w.name = j.at("name").get<std::string>();
-    w.c = j.at("c").get<double>(), w.c_se = j.at("c_se").get<double>();
-    w.p = j.at("p").get<double>();
-    w.alpha_min = j.at("alpha_min").get<double>(), w.alpha_max = j.at("alpha_max").get<double>();
-    law = w;
-  }
-  else if (!lambda.empty())
-  {
-    std::cerr << "capsule characterize: this build ships no fitted wavelength law "
-                 "(data/wrinkle_law.json); use --wavelength-law eq28\n";
-    return capsule::driver::ExitCode::bad_input;
-  }
-  nlohmann::json r;
-  try
-  {
-    r = an::characterize(in, curve, law);
-  }
-  catch (const std::invalid_argument& e)
-  {
-    std::cerr << "capsule characterize: " << e.what() << "\n";
-    return capsule::driver::ExitCode::bad_input;
-  }
-  if (!gs.empty() && (mu.empty() || rate.empty()))
-    r.erase("Ca_s"); // G_s given without the flow: no capillary number
-  if (json)
-  {
-    std::cout << r.dump(2) << "\n";
-    return 0;
-  }
-  std::cout << fmt::format("{:<16} {:>12} {:>12} {:>12}  {}\n", "quantity", "value", "lo", "hi",
-                           "unit");
-  for (const char* k : {"Ca_s", "G_s", "alpha", "thickness", "G", "E", "bending_modulus"})
-    if (r.contains(k))
-      std::cout << fmt::format("{:<16} {:>12.4g} {:>12.4g} {:>12.4g}  {}\n", k,
-                               r[k]["value"].get<double>(), r[k]["lo"].get<double>(),
-                               r[k]["hi"].get<double>(), r[k]["unit"].get<std::string>());
-  std::cout << "D12 curve: " << r["D12_curve"].get<std::string>() << "\n";
-  if (r.contains("wavelength_law"))
-    std::cout << "wavelength law: " << r["wavelength_law"].get<std::string>() << "\n";
-  for (const auto& n : r["notes"])
-    std::cout << "note: " << n.get<std::string>() << "\n";
-  return 0;
+  if (!any)
+    throw std::invalid_argument("environment OMP_NUM_THREADS is empty: unset it or give a "
+                                "number of threads");
 }
 
 int mesh_info(const std::string& spec, double radius, const std::string& element)
@@ -248,19 +179,8 @@ int main(int argc, char** argv)
                                             "inertia ellipse, extrema within |s/ell| <= "
                                             "window; per instant and pooled. Writes "
                                             "DIR/wrinkles.json");
-  std::string wr_dir;
-  std::string wr_times = "3,3.5,4,4.5";
-  double wr_window = 1.28;
-  wr->add_option("dir", wr_dir, "Output directory of a run (with field frames)")->required();
-  wr->add_option("--times", wr_times, "Instants to pool (frame times), comma-separated")
-      ->capture_default_str();
-  wr->add_option("--window", wr_window, "Half-width of the window in s/ell")
-      ->capture_default_str()
-      ->check(CLI::Range(0.01, 3.2));
-  double wr_surface = -1;
-  wr->add_option("--surface", wr_surface, "Also write DIR/surface_tT.csv (x,y,z,normal load "
-                                          "q.n/G_s per node) of the frame nearest this time, "
-                                          "for plots of the wrinkled shape (Fig. 7)");
+  capsule::analysis::WrinklesArgs wr_args;
+  capsule::analysis::add_wrinkles_options(*wr, wr_args);
 
   auto* chz = app.add_subcommand(
       "characterize",
@@ -270,25 +190,8 @@ int main(int argc, char** argv)
       "thickness h = alpha ell, G = G_s / h, E = 2 G (1 + nu), bending modulus M_b = E h^3 "
       "/ (12 (1 - nu^2)) (Eq. 13). SI units; each number may be a range lo:hi, propagated "
       "to every output (with the fit's uncertainty).");
-  std::string c_radius, c_mu, c_rate, c_d12, c_axes, c_gs, c_lambda, c_nu = "0.5",
-                                                                    c_law = "fit";
-  bool c_json = false;
-  chz->add_option("--radius", c_radius, "Capsule radius ell [m]")->required();
-  chz->add_option("--viscosity", c_mu, "Viscosity mu of the suspending liquid [Pa s]");
-  chz->add_option("--shear-rate", c_rate, "Shear rate gamma_dot [1/s]");
-  chz->add_option("--D12", c_d12, "Steady Taylor parameter in the shear plane");
-  chz->add_option("--axes", c_axes, "Steady semi-axes L1,L2 in the shear plane (any unit)");
-  chz->add_option("--Gs", c_gs, "Surface shear modulus G_s [N/m], if known (instead of "
-                                "--D12/--axes with --viscosity and --shear-rate)");
-  chz->add_option("--wavelength", c_lambda, "Measured fold wavelength lambda_e [m]");
-  chz->add_option("--poisson", c_nu, "Poisson ratio nu of the wall material")
-      ->capture_default_str();
-  chz->add_option("--wavelength-law", c_law, "fit (this project's wrinkle study, "
-                                             "data/wrinkle_law.json) or eq28 (the paper's "
-                                             "lambda_e/ell = 2.5 sqrt(alpha))")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"fit", "eq28"}));
-  chz->add_flag("--json", c_json, "Print JSON instead of a table");
+  capsule::analysis::CharacterizeArgs chz_args;
+  capsule::analysis::add_characterize_options(*chz, chz_args);
 
   auto* laws = app.add_subcommand("laws", "List the membrane laws compiled from forms/laws/");
   auto* minfo = app.add_subcommand("mesh", "Check a mesh and print N_E, N_N and dx/ell "
@@ -316,40 +219,29 @@ int main(int argc, char** argv)
   }
   try
   {
+    check_environment();
+  }
+  catch (const std::invalid_argument& e)
+  {
+    std::cerr << "capsule: error: " << e.what() << "\n";
+    return capsule::driver::ExitCode::bad_input;
+  }
+  // --out "" is a mistake, not "use output.dir".
+  for (auto* sub : {run, stat, plan})
+    if (sub->parsed() && sub->count("--out") && (sub == run ? out_dir : sub == stat ? static_out : plan_out).empty())
+    {
+      std::cerr << "capsule " << sub->get_name() << ": --out: an empty directory name; give a "
+                   "directory, or leave --out out to use the scene's output.dir\n";
+      return capsule::driver::ExitCode::bad_input;
+    }
+  try
+  {
     if (laws->parsed())
       return list_laws();
     if (chz->parsed())
-      return characterize_command(c_radius, c_mu, c_rate, c_d12, c_axes, c_gs, c_lambda, c_nu,
-                                  c_law, c_json);
+      return capsule::analysis::run_characterize(chz_args, std::cout, std::cerr);
     if (wr->parsed())
-    {
-      std::vector<double> times;
-      std::stringstream ss(wr_times);
-      for (std::string t; std::getline(ss, t, ',');)
-      {
-        char* end = nullptr;
-        const double v = std::strtod(t.c_str(), &end);
-        if (t.empty() || *end != 0 || !std::isfinite(v) || v < 0)
-          throw std::runtime_error("--times: '" + t + "' is not a time (e.g. --times 3,3.5,4,4.5)");
-        times.push_back(v);
-      }
-      capsule::analysis::report_wrinkles(wr_dir, times, wr_window, std::cout);
-      if (wr_surface >= 0)
-      {
-        const auto fr = capsule::io::read_field_frame(wr_dir, wr_surface);
-        const auto& qn = fr.node_fields.at("normal_load_over_Gs");
-        std::ostringstream o;
-        o << "x,y,z,normal_load_over_Gs\n";
-        o.precision(7);
-        for (std::size_t i = 0; i < qn.size(); ++i)
-          o << fr.position[3 * i] << ',' << fr.position[3 * i + 1] << ',' << fr.position[3 * i + 2]
-            << ',' << qn[i] << '\n';
-        const std::string path = wr_dir + fmt::format("/surface_t{:.4f}.csv", fr.t);
-        capsule::io::write_file_atomically(path, o.str());
-        std::cout << "wrote " << path << "\n";
-      }
-      return 0;
-    }
+      return capsule::analysis::run_wrinkles(wr_args, std::cout, std::cerr);
     if (minfo->parsed())
       return mesh_info(spec, radius, m_element);
     if (stat->parsed())
@@ -409,6 +301,14 @@ int main(int argc, char** argv)
     if (scene.goal_given && scene.goal_plan)
       return capsule::driver::run_with_plan(scene, dir, std::cout, !quiet, resume);
     return capsule::driver::run_capsule(scene, dir, std::cout, !quiet, resume);
+  }
+  catch (const capsule::io::OutputError& e)
+  {
+    // A write that failed before the run started (full disk): exit 4 as during a run.
+    const char* r = std::getenv("OMPI_COMM_WORLD_RANK");
+    if (!r || std::string(r) == "0")
+      std::cerr << "capsule: output error: " << e.what() << "\n";
+    return capsule::driver::ExitCode::output_error;
   }
   catch (const std::exception& e)
   {

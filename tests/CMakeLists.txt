@@ -5,22 +5,22 @@ include(GoogleTest)
 add_executable(test_core test_mesh.cpp test_stokeslet.cpp test_stokeslet_p2.cpp test_geometry.cpp test_scene.cpp test_time.cpp
                          test_wrinkles.cpp)
 target_link_libraries(test_core PRIVATE capsule_core GTest::gtest GTest::gtest_main)
-gtest_discover_tests(test_core WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} PROPERTIES LABELS "unit")
+gtest_discover_tests(test_core DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 120 WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} PROPERTIES LABELS "unit")
 
 # Membrane laws assembled by DOLFINx.
 add_executable(test_laws test_laws.cpp petsc_test_main.cpp)
 target_link_libraries(test_laws PRIVATE capsule_wall GTest::gtest)
-gtest_discover_tests(test_laws WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} PROPERTIES LABELS "unit")
+gtest_discover_tests(test_laws DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 120 WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} PROPERTIES LABELS "unit")
 
 # Shell wall of the capsule.
 add_executable(test_shell test_shell.cpp petsc_test_main.cpp)
 target_link_libraries(test_shell PRIVATE capsule_wall GTest::gtest)
-gtest_discover_tests(test_shell WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} PROPERTIES LABELS "unit")
+gtest_discover_tests(test_shell DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 120 WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} PROPERTIES LABELS "unit")
 
 # capsule plan's error and cost model (driver, pure given its pilots).
 add_executable(test_plan test_plan.cpp petsc_test_main.cpp)
 target_link_libraries(test_plan PRIVATE capsule_driver GTest::gtest)
-gtest_discover_tests(test_plan WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} PROPERTIES LABELS "unit")
+gtest_discover_tests(test_plan DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 120 WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} PROPERTIES LABELS "unit")
 
 # End-to-end checks of the capsule binary (tests/cli_checks.py).
 foreach(check bad_input laws_listed unstable_run gmsh_scene volume_conservation small_deformation

@@ -7,6 +7,13 @@
 
 namespace capsule::analysis
 {
+namespace
+{
+/// The thickness above which the wrinkle study found no wrinkles at any Ca_s it ran
+/// (docs/wrinkles.md, Fig. 10: none above the floor at alpha = 0.05 for Ca_s = 0.07,
+/// 0.1 and 0.2).
+constexpr double kAlphaNoWrinkles = 0.05;
+} // namespace
 
 Range parse_range(const std::string& text, const std::string& name)
 {
@@ -117,6 +124,42 @@ nlohmann::json characterize(const CharacterizeInput& in, const D12Curve& curve,
                                             "axis first", in.L1->value, in.L2->value));
   if (in.D12 && in.D12->hi >= 1)
     throw std::invalid_argument("--D12 must be below 1 (D12 = (L1 - L2)/(L1 + L2))");
+  // The D12 range the input spans, checked against the curve by its own ends, before
+  // anything is evaluated (issue 20: "D12 = 0.42 is beyond the curve" for --D12
+  // 0.39:0.45, a midpoint the user never gave; --axes 1,1 gave Ca_s = 0, G_s = inf).
+  if (!in.G_s && (in.D12 || (in.L1 && in.L2)))
+  {
+    std::string given;
+    double dlo = 0, dhi = 0;
+    if (in.D12)
+    {
+      dlo = in.D12->lo, dhi = in.D12->hi;
+      given = in.D12->lo == in.D12->hi ? fmt::format("--D12 {:g}", dhi)
+                                       : fmt::format("--D12 {:g}:{:g}", dlo, dhi);
+    }
+    else
+    {
+      dlo = (in.L1->lo - in.L2->hi) / (in.L1->lo + in.L2->hi);
+      dhi = (in.L1->hi - in.L2->lo) / (in.L1->hi + in.L2->lo);
+      given = fmt::format("--axes (D12 = (L1 - L2)/(L1 + L2) from {:.4g} to {:.4g})", dlo, dhi);
+      if (!(dlo > 0))
+        throw std::invalid_argument(
+            given + ": L1 = L2 somewhere in the range is an undeformed capsule (D12 = 0), which "
+                    "any G_s explains: no finite G_s follows; measure a deformed capsule (L1 > L2)");
+    }
+    if (!curve.D12.empty() && dhi > curve.D12.back())
+      throw std::invalid_argument(fmt::format(
+          "{}: {} is beyond the steady D12(Ca_s) curve, which covers D12 {:.4g} to {:.4g} (Ca_s "
+          "{:g} to {:g}; {}): a capsule this deformed is outside what the curve was computed for",
+          given, dlo == dhi ? fmt::format("D12 = {:.4g}", dhi)
+                            : fmt::format("its upper end D12 = {:.4g}", dhi),
+          curve.D12.front(), curve.D12.back(), curve.Ca_s.front(), curve.Ca_s.back(),
+          curve.description));
+    if (curve.D12.empty() && dhi > 0.1)
+      throw std::invalid_argument(fmt::format(
+          "{}: D12 = {:.4g} is beyond the small-deformation range of Eq. 29 (D12 <= 0.1), and "
+          "this build ships no D12(Ca_s) curve (data/d12_curve.csv)", given, dhi));
+  }
   // Every output is monotone in each input: the range is the min/max over the corners
   // of the input box (and of the fit's c +- its standard error); the value is the one
   // at the central inputs.
@@ -189,7 +232,14 @@ nlohmann::json characterize(const CharacterizeInput& in, const D12Curve& curve,
   for (const auto& d : dims)
     x0.push_back(d.v);
   std::map<std::string, double> val, lo, hi;
-  eval(x0, val);
+  try
+  {
+    eval(x0, val);
+  }
+  catch (const std::out_of_range& e)
+  {
+    throw std::invalid_argument(std::string(e.what()));
+  }
   lo = hi = val;
   const std::size_t n = dims.size();
   for (std::size_t mask = 0; mask < (std::size_t(1) << n); ++mask)
@@ -209,6 +259,28 @@ nlohmann::json characterize(const CharacterizeInput& in, const D12Curve& curve,
     for (const auto& [k, v] : o)
       lo[k] = std::min(lo[k], v), hi[k] = std::max(hi[k], v);
   }
+  // No answer that is not a finite positive number, none outside the model.
+  for (const auto& [k, v] : val)
+    for (double x : {v, lo[k], hi[k]})
+      if (!std::isfinite(x) || !(x > 0))
+        throw std::invalid_argument(fmt::format(
+            "{} = {:g} for these inputs (over their ranges {:g} to {:g}): no finite answer; "
+            "check the units and magnitudes of --radius, --viscosity, --shear-rate, --Gs and "
+            "--wavelength (SI)",
+            k, x, lo[k], hi[k]));
+  if (wl && hi["alpha"] >= 1)
+    throw std::invalid_argument(fmt::format(
+        "--wavelength: a wall of thickness h = {:.3g} m to {:.3g} m for a capsule of radius "
+        "{:.3g} m (alpha = h/ell up to {:.3g}): a wall thicker than the capsule has no "
+        "meaning; is the wavelength in metres?",
+        lo["thickness"], hi["thickness"], in.radius.value, hi["alpha"]));
+  if (wl && hi["alpha"] > kAlphaNoWrinkles)
+    throw std::invalid_argument(fmt::format(
+        "--wavelength: alpha = h/ell up to {:.3g} (h up to {:.3g} m): walls that thick do not "
+        "wrinkle in this model (docs/wrinkles.md: no wrinkles at alpha = {:g} for Ca_s = 0.07 "
+        "to 0.2; the paper: none for alpha >= 0.02 at Ca_s = 0.1), so this wavelength is not a "
+        "wrinkle wavelength of a thin-shell capsule",
+        hi["alpha"], hi["thickness"], kAlphaNoWrinkles));
   const std::map<std::string, std::string> units{
       {"Ca_s", "1"}, {"G_s", "N/m"}, {"alpha", "1"}, {"thickness", "m"},
       {"G", "Pa"},   {"E", "Pa"},    {"bending_modulus", "N m"}};

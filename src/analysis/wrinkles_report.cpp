@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fmt/format.h>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <ostream>
 #include <sstream>
@@ -76,7 +77,18 @@ nlohmann::json report_wrinkles(const std::string& dir, const std::vector<double>
     if (!f)
       throw std::runtime_error("cannot read '" + (d / "summary.json").string()
                                + "' (is this a finished capsule run directory?)");
-    f >> summary;
+    try
+    {
+      f >> summary;
+      if (!summary.is_object())
+        throw std::runtime_error("not a JSON object");
+    }
+    catch (const std::exception& e)
+    {
+      throw std::runtime_error("'" + (d / "summary.json").string() + "' is not a capsule "
+                               "summary (" + e.what() + "); is the run finished, or the file "
+                               "damaged?");
+    }
   }
   const double ell = summary.value("radius", 1.0);
   const auto hist = read_history((d / "history.csv").string());
@@ -134,14 +146,27 @@ nlohmann::json report_wrinkles(const std::string& dir, const std::vector<double>
                      "lambda_w", "lambda_e", "A", "gaps", "pts/l", "");
   std::vector<double> le_all, lw_all, amps;
   std::vector<double> used;
+  // Frames every output.fields_interval; Euler and Heun land near, not on, the frame
+  // times: a requested time takes the nearest frame within half the interval (issue 20).
+  double interval = INFINITY;
+  for (auto a = frames.begin(), b = std::next(frames.begin()); b != frames.end(); ++a, ++b)
+    interval = std::min(interval, b->first - a->first);
+  const double reach = std::isfinite(interval) ? 0.5 * interval : 1e-3;
   for (double t : times)
   {
-    auto it = frames.lower_bound(t - 1e-9);
-    if (it == frames.end() || std::abs(it->first - t) > 1e-3)
-      throw std::runtime_error(fmt::format("no field frame at t = {} in '{}' (frames every "
-                                           "output.fields_interval; last {})",
-                                           t, (d / "profiles").string(), frames.rbegin()->first));
+    auto it = frames.begin();
+    for (auto k = frames.begin(); k != frames.end(); ++k)
+      if (std::abs(k->first - t) < std::abs(it->first - t))
+        it = k;
+    if (std::abs(it->first - t) > reach + 1e-9)
+      throw std::runtime_error(fmt::format(
+          "no field frame at t = {} in '{}': the nearest is at t = {:g} (frames from {:g} to "
+          "{:g}{}); give frame times",
+          t, (d / "profiles").string(), it->first, frames.begin()->first, frames.rbegin()->first,
+          std::isfinite(interval) ? fmt::format(", every ~{:.4g}", interval) : std::string()));
     const double tf = it->first;
+    if (std::abs(tf - t) > 1e-9)
+      out << fmt::format("  (t = {:g}: the frame at t = {:.6g})\n", t, tf);
     const auto* row = &hist.front();
     for (const auto& r : hist)
       if (std::abs(r.at("t") - tf) < std::abs(row->at("t") - tf))

@@ -1,6 +1,7 @@
 #include "driver/capsule_run.h"
 
 #include "driver/model_choice.h"
+#include "driver/plan.h"
 
 #include "flow/flow_factory.h"
 #include "fluid/stokeslet.h"
@@ -26,11 +27,14 @@
 #include <iterator>
 #include <csignal>
 #include <signal.h>
+#include <sys/resource.h>
+#include <unistd.h>
 #include <cmath>
 #include <fmt/format.h>
 #include <mpi.h>
 #include <nlohmann/json.hpp>
 #include <omp.h>
+#include <iostream>
 #include <ostream>
 #include <set>
 #include <sstream>
@@ -45,10 +49,31 @@ namespace
 /// icosphere:1280 (D12 +13 % by t = 4) 20x; smooth shapes 0.25-2.1x (Ca_s 0.01-1.0,
 /// icosphere:320 and 1280, the largest at Ca_s 1.0 on icosphere:320).
 constexpr double kBucklingRoughness = 4.0;
-constexpr double kBucklingRoughnessFloor = 0.0;
+/// The reference roughness is at least this (in edge lengths): a mesh with no roughness
+/// of its own (an octahedron, every node alike) would otherwise make any excess an
+/// infinite multiple (issue 20). Below the finest ladder mesh's own (icosphere:20480,
+/// 2.7e-4), so it changes nothing there.
+constexpr double kBucklingRoughnessFloor = 1e-4;
 /// The signal (SIGINT, SIGTERM) received during a run, 0 if none.
 volatile std::sig_atomic_t received_signal = 0;
-extern "C" void on_stop_signal(int sig) { received_signal = sig; }
+/// The first signal stops the run after the current step; a second one stops it at once
+/// (issue 20: one step on a huge mesh can take many minutes). Everything on disk is
+/// whole at any instant (atomic renames, whole history rows), so the last checkpoint
+/// resumes the run.
+extern "C" void on_stop_signal(int sig)
+{
+  if (received_signal != 0)
+  {
+    static const char msg[] = "\ncapsule: second stop signal: stopping now, within the step; "
+                              "the last checkpoint (if any) is kept: capsule resume DIR\n";
+    [[maybe_unused]] auto n = ::write(2, msg, sizeof msg - 1);
+    ::_exit(128 + sig);
+  }
+  received_signal = sig;
+  static const char msg[] = "\ncapsule: stop signal received: stopping after the current "
+                            "step (send it again to stop at once)\n";
+  [[maybe_unused]] auto n = ::write(2, msg, sizeof msg - 1);
+}
 
 /// SIGINT and SIGTERM handlers for the lifetime of a run (restored afterwards).
 struct StopSignals
@@ -186,10 +211,18 @@ void check_identity(const nlohmann::json& ck, const nlohmann::json& now, const s
 {
   std::vector<std::string> diff;
   auto text = [](const nlohmann::json& j) { return j.is_string() ? j.get<std::string>() : j.dump(); };
-  for (const auto& key : {"mesh", "dt", "mpi_ranks", "build"})
+  // The time step is compared bit for bit and shown as a number.
+  auto shown = [&](const std::string& key, const nlohmann::json& j)
+  {
+    if (key == "dt" && j.is_string())
+      return fmt::format("{:.17g}", io::double_from_hex_bits(j.get<std::string>()));
+    return text(j);
+  };
+  for (const std::string key : {"mesh", "dt", "mpi_ranks", "build"})
     if (ck.value(key, nlohmann::json()) != now[key])
       diff.push_back(fmt::format("{}: checkpoint {}, this run {}", key,
-                                 text(ck.value(key, nlohmann::json("none"))), text(now[key])));
+                                 shown(key, ck.value(key, nlohmann::json("none"))),
+                                 shown(key, now[key])));
   const auto& a = ck.value("scene", nlohmann::json::object());
   const auto& b = now["scene"];
   std::set<std::string> keys;
@@ -223,7 +256,7 @@ std::string scheme_title(const std::string& s)
 } // namespace
 
 int run_capsule(const io::Scene& scene_in, const std::string& out_dir, std::ostream& log,
-                bool progress, bool resume)
+                bool progress, bool resume, std::ostream* err_stream)
 {
   const auto t_start = clock::now();
   // capsule.wall = "auto": the model the scene needs (issue 11), with its reason.
@@ -260,6 +293,7 @@ int run_capsule(const io::Scene& scene_in, const std::string& out_dir, std::ostr
   }
   std::ostringstream discard;
   std::ostream& out = root ? log : discard;
+  std::ostream& err = !root ? discard : err_stream ? *err_stream : std::cerr;
 
   const std::size_t nn = m.num_nodes();
   CapsuleVelocity velocity{m, wall, *flow, fopt, nranks, mu, {}};
@@ -366,6 +400,29 @@ int run_capsule(const io::Scene& scene_in, const std::string& out_dir, std::ostr
                        "spectral radii at t = 0, Hooke membrane {:.4g} / this wall {:.4g}\n",
                        dt, dt19, rho_hooke, rho0);
 
+  {
+    // The cost before it is spent (issue 20: a run whose one step takes ten minutes
+    // said nothing). Seconds per evaluation from the planner's cost model, memory from
+    // the measured peak resident size (docs/robustness.md: ~100 MB + 1.1 KB per node
+    // for the membrane, 23 KB per node for the shell's director factorization).
+    const double spe = predicted_seconds_per_evaluation(sc.wall, m.order == 2 ? "p2" : "p1", nn);
+    const double evals_per_step = sc.scheme == "heun" ? 2 : sc.scheme == "rkc" ? 3 : 1;
+    const double mem_gb = (100e6 + nn * (sc.wall == "shell" ? 23.4e3 : 1.1e3)) / 1e9;
+    const double ram_gb = double(::sysconf(_SC_PHYS_PAGES)) * double(::sysconf(_SC_PAGESIZE)) / 1e9;
+    const double total = adaptive ? NAN : spe * evals_per_step * double(nsteps);
+    const bool large = spe > 30 || total > 3600 || mem_gb > 0.5 * ram_gb;
+    if (std::isfinite(spe) && large)
+      out << fmt::format(
+          "capsule: warning: a large run: ~{} per velocity evaluation{} (the planner's cost "
+          "model, data/plan_model.json, for {} nodes on this machine), ~{:.2g} GB of memory "
+          "of {:.3g} GB{}; SIGINT/SIGTERM stop it after the current step, a second signal "
+          "at once\n",
+          spe < 120 ? fmt::format("{:.3g} s", spe) : fmt::format("{:.3g} min", spe / 60),
+          std::isfinite(total) ? fmt::format(", {:.3g} h for the {} steps", total / 3600, nsteps)
+                               : std::string(" (RKC: at least 16 steps of several evaluations)"),
+          nn, mem_gb, ram_gb,
+          mem_gb > ram_gb ? ": more than this machine has, it will swap or be killed" : "");
+  }
   out.flush(); // the first line shows at once in a log file
   // A failed write (full disk, I/O error) stops the run after the step, on every rank;
   // the files written before stay intact.
@@ -404,6 +461,7 @@ int run_capsule(const io::Scene& scene_in, const std::string& out_dir, std::ostr
   std::deque<std::array<double, 3>> recent{{t, shape.D12, shape.theta}};
   const double recent_span = std::max(1.0, sc.steady_window);
   bool stopped_steady = false;
+  double seconds_before_loop = 0, seconds_before_run = 0; // of the parts before a resume
   if (resume)
   {
     // The state after the checkpoint's step, bit for bit.
@@ -427,6 +485,9 @@ int run_capsule(const io::Scene& scene_in, const std::string& out_dir, std::ostr
     velocity.t_wall = md.at("seconds_wall_model").get<double>();
     velocity.t_fluid = md.at("seconds_fluid").get<double>();
     first_saddle_t = md.value("first_saddle_t", -1.0);
+    // Timings of the parts before: a resumed run's summary adds them up (issue 20).
+    seconds_before_loop = md.value("seconds_loop", 0.0);
+    seconds_before_run = md.value("seconds_run", 0.0);
     integrator->restore_state(ck.arrays);
     wall.restore_state(ck.arrays);
     shape = geometry::inertia_ellipsoid(x, m.triangles, m.order);
@@ -441,6 +502,7 @@ int run_capsule(const io::Scene& scene_in, const std::string& out_dir, std::ostr
   // output.checkpoint_minutes of wall-clock time, and on SIGINT/SIGTERM.
   double t_last_checkpoint = t;
   auto clock_last_checkpoint = clock::now();
+  auto t_loop0 = clock::now();
   long checkpoints_written = 0;
   auto write_checkpoint = [&]
   {
@@ -456,6 +518,8 @@ int run_capsule(const io::Scene& scene_in, const std::string& out_dir, std::ostr
     d.meta["evaluations"] = velocity.evaluations;
     d.meta["seconds_wall_model"] = velocity.t_wall;
     d.meta["seconds_fluid"] = velocity.t_fluid;
+    d.meta["seconds_loop"] = seconds_before_loop + seconds_since(t_loop0);
+    d.meta["seconds_run"] = seconds_before_run + seconds_since(t_start);
     d.meta["output"] = monitor.state();
     d.meta["first_saddle_t"] = first_saddle_t;
     d.meta["output"]["t"] = t;
@@ -476,7 +540,7 @@ int run_capsule(const io::Scene& scene_in, const std::string& out_dir, std::ostr
   };
   StopSignals signals;
   io::ProgressBar bar(1000, progress && root);
-  const auto t_loop0 = clock::now();
+  t_loop0 = clock::now();
   for (;;)
   {
     if (adaptive ? t >= sc.t_end * (1 - 1e-12) : step >= nsteps)
@@ -593,7 +657,9 @@ int run_capsule(const io::Scene& scene_in, const std::string& out_dir, std::ostr
       break;
   }
   bar.finish();
-  const double t_loop = seconds_since(t_loop0);
+  // Cumulative over every part of a resumed run, like the fluid and wall seconds.
+  const double t_loop_part = seconds_since(t_loop0);
+  const double t_loop = seconds_before_loop + t_loop_part;
   // Final frame: the state at t_end, or the last good state of a run that blew up.
   if (sc.fields && monitor.last_frame_time() != t)
   {
@@ -614,12 +680,18 @@ int run_capsule(const io::Scene& scene_in, const std::string& out_dir, std::ostr
   if (!output_failed)
     guarded([&] { monitor.final_profiles(x, shape); });
 
-  const double wall_seconds = seconds_since(t_start);
+  const double wall_seconds_part = seconds_since(t_start);
+  const double wall_seconds = seconds_before_run + wall_seconds_part;
   const double work = velocity.t_wall + velocity.t_fluid;
   nlohmann::json j;
+  // A run "until steady" that reached time.t_max unsettled did not do what was asked
+  // (issue 20: it said ok).
+  const bool unsettled = sc.until_steady && !stopped_steady && failure.empty()
+                         && !output_failed && !stop_signal;
   j["status"] = !failure.empty() ? (drift ? "volume_drift" : "unstable")
                 : output_failed   ? "output_error"
                 : stop_signal     ? "interrupted"
+                : unsettled       ? "not_steady"
                                   : "ok";
   if (output_failed && root)
     j["message"] = output_error;
@@ -699,6 +771,17 @@ int run_capsule(const io::Scene& scene_in, const std::string& out_dir, std::ostr
   j["wall_model_seconds"] = velocity.t_wall;
   j["fluid_seconds"] = velocity.t_fluid;
   j["loop_seconds"] = t_loop; // the time loop: fluid + wall + the rest (shape, output)
+  if (resume)
+  {
+    // Every *_seconds above adds up all parts of the run; these are this part's.
+    j["this_part_seconds"] = wall_seconds_part;
+    j["this_part_loop_seconds"] = t_loop_part;
+  }
+  {
+    struct rusage ru{};
+    if (::getrusage(RUSAGE_SELF, &ru) == 0)
+      j["memory_peak_MB"] = double(ru.ru_maxrss) / 1024.0; // this process (rank 0)
+  }
   j["mpi_ranks"] = nranks;
   j["omp_threads"] = omp_get_max_threads();
   j["volume_rel_change"] = shape.volume / shape0.volume - 1;
@@ -719,10 +802,36 @@ int run_capsule(const io::Scene& scene_in, const std::string& out_dir, std::ostr
         d_ago = r[1];
     const double dD = shape.D12 - d_ago;
     j["D12_change_last_unit_time"] = dD;
-    if (!stopped_steady && std::abs(dD) > 1e-3 * std::abs(shape.D12))
+    if (!stopped_steady && !unsettled && std::abs(dD) > 1e-3 * std::abs(shape.D12))
       warnings.push_back(fmt::format(
           "not steady: D12 changed by {:+.2g} ({:+.2g} %) over the last unit of flow time; "
           "run longer (time.t_end) or set stop.steady_tolerance", dD, 100 * dD / shape.D12));
+  }
+  if (sc.until_steady && sc.steady_tolerance && failure.empty())
+  {
+    // The ranges of D12 (relative) and Theta (over pi) in the last stop.steady_window:
+    // what the steady stop compares with stop.steady_tolerance.
+    double dlo = INFINITY, dhi = -INFINITY, tlo = INFINITY, thi = -INFINITY;
+    for (const auto& r : recent)
+      if (r[0] >= t - sc.steady_window - 1e-12)
+        dlo = std::min(dlo, r[1]), dhi = std::max(dhi, r[1]), tlo = std::min(tlo, r[2]),
+        thi = std::max(thi, r[2]);
+    const bool window_covered = !recent.empty() && recent.front()[0] <= t - sc.steady_window + 1e-12;
+    const double dr = (dhi - dlo) / std::abs(shape.D12), tr = (thi - tlo) / M_PI;
+    if (window_covered)
+    {
+      j["steady_window_D12_range"] = dr;
+      j["steady_window_theta_range_over_pi"] = tr;
+    }
+    if (unsettled)
+      warnings.push_back(fmt::format(
+          "not steady: time.t_max = {:g} was reached before D12 and Theta settled to "
+          "stop.steady_tolerance = {:g} over stop.steady_window = {:g}{}; the values are not "
+          "the steady ones: raise time.t_max",
+          sc.t_end, *sc.steady_tolerance, sc.steady_window,
+          window_covered ? fmt::format(" (over the last window D12 ranged over {:.2g} of "
+                                       "itself, Theta over {:.2g} pi)", dr, tr)
+                         : std::string()));
   }
   if (failure.empty() && !output_failed)
   {
@@ -790,15 +899,20 @@ int run_capsule(const io::Scene& scene_in, const std::string& out_dir, std::ostr
     const double r1 = geometry::mesh_roughness_excess(x, xs, m.triangles, npt);
     j["mesh_roughness"] = r1;
     j["mesh_roughness_t0"] = r0;
-    if (failure.empty() && sc.wall == "membrane" && r1 > kBucklingRoughness * r0
-        && r1 > kBucklingRoughnessFloor)
+    const double r_ref = std::max(r0, kBucklingRoughnessFloor);
+    if (failure.empty() && sc.wall == "membrane" && r1 > kBucklingRoughness * r_ref)
       warnings.push_back(fmt::format(
           "mesh-scale buckling: the wall's mesh-scale roughness grew to {:.2g} of the edge "
-          "length ({:.1f}x the undeformed mesh's, threshold {:g}x): the membrane has "
+          "length ({:.1f}x {}, threshold {:g}x): the membrane has "
           "wrinkled at the mesh scale, so D12 and Theta depend on the mesh; use "
           "capsule.wall = \"shell\" with the wall's thickness (wrinkles of lambda_e ~ 2.5 "
           "sqrt(alpha) ell, Eq. 28, against dx = {:.3g} ell here)",
-          r1, r1 / r0, kBucklingRoughness, dx / ell));
+          r1, r1 / r_ref,
+          r0 >= kBucklingRoughnessFloor
+              ? std::string("the undeformed mesh's")
+              : fmt::format("the floor {:g}, the undeformed mesh's own being {:.2g}",
+                            kBucklingRoughnessFloor, r0),
+          kBucklingRoughness, dx / ell));
   }
   {
     // Volume drift: a Stokes capsule keeps its volume; the discretization does not
@@ -839,14 +953,14 @@ int run_capsule(const io::Scene& scene_in, const std::string& out_dir, std::ostr
     guarded([&]
             { io::write_json_atomically((std::filesystem::path(out_dir) / "summary.json").string(), j); });
   // A completed run needs no checkpoint (a stopped or failed one keeps its last).
-  if (j["status"] == "ok" && output_error.empty())
+  if ((j["status"] == "ok" || j["status"] == "not_steady") && output_error.empty())
     io::remove_checkpoint(out_dir);
   if (!output_error.empty() && !output_failed && root)
     output_failed = true; // the final writes failed
   if (output_failed)
   {
     // Every rank returns the same code; rank 0 has the message.
-    out << fmt::format("capsule: output error: {}.\n  The run stopped at t = {:.4g} (step {}); "
+    err << fmt::format("capsule: output error: {}.\n  The run stopped at t = {:.4g} (step {}); "
                        "the files written before are intact.\n",
                        output_error, t, step);
     return ExitCode::output_error;
@@ -854,7 +968,7 @@ int run_capsule(const io::Scene& scene_in, const std::string& out_dir, std::ostr
 
   if (!failure.empty() && drift)
   {
-    out << fmt::format(
+    err << fmt::format(
         "capsule: the run stopped at t = {:.4g} (step {}): {}.\n"
         "  The volume drifted slowly ({:.2g} % per unit time on average, {:.2g} % in the last "
         "step): this is the volume error of the discretization over a long run, not an "
@@ -868,37 +982,37 @@ int run_capsule(const io::Scene& scene_in, const std::string& out_dir, std::ostr
   }
   if (!failure.empty())
   {
-    out << fmt::format("capsule: the run went unstable at t = {:.4g} (step {}): {}.\n", t,
+    err << fmt::format("capsule: the run went unstable at t = {:.4g} (step {}): {}.\n", t,
                        step + 1, failure);
     if (!saddle_message.empty())
-      out << "  Why: " << saddle_message << ".\n";
+      err << "  Why: " << saddle_message << ".\n";
     else if (adaptive)
-      out << fmt::format("  RKC chose its steps for time.tolerance = {:.3g} and its stages for "
+      err << fmt::format("  RKC chose its steps for time.tolerance = {:.3g} and its stages for "
                          "the spectral radius {:.4g}.\n  Try a smaller time.tolerance (e.g. "
                          "{:.3g}).\n",
                          sc.tolerance, rkc->spectral_radius(), sc.tolerance / 10);
     else if (rkc)
-      out << fmt::format("  RKC took the fixed time.dt = {:.4g} with stages for the spectral "
+      err << fmt::format("  RKC took the fixed time.dt = {:.4g} with stages for the spectral "
                          "radius {:.4g}.\n  Try time.dt = {:.3g} (or leave time.dt unset "
                          "for error control).\n",
                          dt, rkc->spectral_radius(), dt / 4);
     else
     {
-      out << fmt::format(
+      err << fmt::format(
           "  {} is stable only for dt < ~{} dx Ca_s / (ell (1 + Ca_s)) = {:.3g} "
           "(Eq. 19, measured for the Hooke membrane); here dt = {:.4g}.\n",
           scheme_title(sc.scheme), time::eq19_constant,
           time::stability_time_step(dx, ell, wp.Ca_s, g), dt);
       if (sc.dt && dt > std::min(dt19, dt_rho))
-        out << fmt::format("  Try time.dt = {:.3g} (or leave time.dt unset for the "
+        err << fmt::format("  Try time.dt = {:.3g} (or leave time.dt unset for the "
                            "default {:.3g}).\n",
                            std::min(dt / 4, dt19), dt19);
       else
-        out << fmt::format("  Try time.dt = {:.3g}, or time.scheme = \"rkc\" (stages "
+        err << fmt::format("  Try time.dt = {:.3g}, or time.scheme = \"rkc\" (stages "
                            "follow the wall's spectral radius).\n",
                            dt / 4);
     }
-    out << fmt::format("  The output in {} stops at the last good step.\n", out_dir);
+    err << fmt::format("  The output in {} stops at the last good step.\n", out_dir);
     return ExitCode::unstable;
   }
   if (stop_signal)

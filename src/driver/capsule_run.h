@@ -32,8 +32,12 @@ enum ExitCode : int
 /// bit for bit as if it had not stopped; a checkpoint of another scene, mesh, build or
 /// rank count is refused (io::CheckpointError, naming what differs). A completed run
 /// removes its checkpoint.
-/// Throws on bad input (mesh, law, parameters).
+/// Why a run stopped early (unstable, output error) goes to @p err (default: std::cerr
+/// on rank 0), everything else to @p log. A second SIGINT or SIGTERM during a step
+/// stops at once (exit 128 + the signal), keeping the last checkpoint.
+/// Throws on bad input (mesh, law, parameters); io::OutputError if the output cannot be
+/// started (full disk).
 int run_capsule(const io::Scene& scene, const std::string& out_dir, std::ostream& log,
-                bool progress = true, bool resume = false);
+                bool progress = true, bool resume = false, std::ostream* err = nullptr);
 
 } // namespace capsule::driver

@@ -63,6 +63,19 @@ std::string resolved_wall(const io::Scene& sc, std::optional<ModelChoice>* choic
 }
 } // namespace
 
+double predicted_seconds_per_evaluation(const std::string& wall, const std::string& element,
+                                        std::size_t nodes)
+{
+  try
+  {
+    return cost_shape(plan_model(), family(wall, element), static_cast<int>(nodes));
+  }
+  catch (const std::exception&)
+  {
+    return nan;
+  }
+}
+
 std::string Setting::time_label() const
 {
   if (scheme == "rkc" && !dt)
@@ -241,7 +254,9 @@ void evaluate_plan(Plan& plan, const io::Scene& sc, const std::vector<Setting>& 
   for (auto& [el, p] : cost_pilot)
     machine[el] = p->seconds / p->evaluations / cost_shape(model, family(plan.wall, el), p->nodes);
   // 5. Candidates.
-  const double stop = sc.until_steady && sc.steady_tolerance ? *sc.steady_tolerance : 0.0;
+  double stop = sc.until_steady && sc.steady_tolerance ? *sc.steady_tolerance : 0.0;
+  for (const auto& p : P)
+    stop = std::max(stop, p.unsettled_range); // a pilot that did not settle by t_max
   plan.candidates.clear();
   for (const auto& s : candidates)
   {
@@ -359,7 +374,7 @@ Plan make_plan(const io::Scene& sc, const std::string& dir, std::ostream& log_ro
     pr.setting = s;
     pr.dir = (std::filesystem::path(dir) / "pilots" / name).string();
     std::ostringstream quiet;
-    const int rc = run_capsule(ps, pr.dir, quiet, false, false);
+    const int rc = run_capsule(ps, pr.dir, quiet, false, false, &quiet);
     MPI_Barrier(MPI_COMM_WORLD); // rank 0 has written summary.json
     nlohmann::json j;
     {
@@ -367,7 +382,8 @@ Plan make_plan(const io::Scene& sc, const std::string& dir, std::ostream& log_ro
       if (in)
         in >> j;
     }
-    if (rc != ExitCode::ok || j.is_null() || j.value("status", std::string()) != "ok")
+    const std::string status = j.is_null() ? std::string() : j.value("status", std::string());
+    if (rc != ExitCode::ok || (status != "ok" && status != "not_steady"))
     {
       const std::string why = j.is_null() ? fmt::format("exit {}", rc)
                                           : j.value("status", std::string()) + ": "
@@ -393,6 +409,16 @@ Plan make_plan(const io::Scene& sc, const std::string& dir, std::ostream& log_ro
     pr.dx = j.at("dx_over_ell").get<double>();
     pr.status = j.value("status", std::string());
     pr.stopped = j.value("stopped", std::string());
+    if (status == "not_steady")
+    {
+      // Unsettled at time.t_max: its D12 is off the steady one by about its last
+      // window's range, an error the plan cannot remove by a finer mesh.
+      pr.unsettled_range = j.value("steady_window_D12_range", 1.0);
+      plan.notes.push_back(fmt::format(
+          "pilot {} reached time.t_max = {:g} unsettled (D12 range {:.2g} over the last "
+          "stop.steady_window): the stop error is at least that; raise time.t_max",
+          s.label(), pr.t, pr.unsettled_range));
+    }
     log << fmt::format("  pilot {}/{} {:<34} {} = {:.7g}  t = {:.2f}{}  {:.1f} s\n", i + 1,
                        pilots.size(), s.label(), plan.quantity, pr.Q, pr.t,
                        pr.stopped.empty() ? "" : " (steady)", pr.seconds);

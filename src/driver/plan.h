@@ -45,6 +45,10 @@ struct PilotResult
   double dx = 0;       ///< dx/ell
   std::string status;  ///< summary status ("ok", ...)
   std::string stopped; ///< summary stopped ("steady: ..." or "")
+  /// A pilot "until steady" that reached time.t_max unsettled (status "not_steady"):
+  /// the relative range of D12 over its last stop.steady_window; 0 otherwise. The plan's
+  /// stop error is at least the largest of these.
+  double unsettled_range = 0;
 };
 
 /// One candidate setting with its predicted error and wall time.
@@ -107,6 +111,13 @@ io::Scene with_setting(const io::Scene& sc, const Setting& s);
 /// @p mesh_size(setting) returns {nodes, dx/ell}. Pure given its inputs (tested alone).
 void evaluate_plan(Plan& plan, const io::Scene& sc, const std::vector<Setting>& candidates,
                    const std::function<std::pair<int, double>(const Setting&)>& mesh_size);
+
+/// Predicted seconds of one velocity evaluation (wall load + Stokeslet sum) on this
+/// machine for a @p wall ("membrane" or "shell") of @p element ("p1", "p2") with
+/// @p nodes nodes, from the shipped cost model (data/plan_model.json, N (a + b N), fitted
+/// to bench/step_breakdown; misfit 9-19 %); NaN if the model has no such family.
+double predicted_seconds_per_evaluation(const std::string& wall, const std::string& element,
+                                        std::size_t nodes);
 
 /// Run the pilots of @p sc in @p dir/pilots/ (one run_capsule each, quiet, no fields),
 /// then evaluate_plan. Prints one line per pilot to @p log. Throws on a failed pilot

@@ -177,8 +177,23 @@ int run_static(const std::string& path, const std::vector<std::string>& override
         r.fail("mesh.parameters." + k, "is not a parameter of " + mp.string()
                                            + " (it defines none named \"Parameters/" + k + "\")");
   }
-  mesh::SurfaceMesh m = mesh::read_gmsh_surface(mp.string(), mesh_params);
-  mesh::check_surface_mesh(m, closed);
+  mesh::SurfaceMesh m;
+  try
+  {
+    m = mesh::read_gmsh_surface(mp.string(), mesh_params);
+    mesh::check_surface_mesh(m, closed);
+  }
+  catch (const std::runtime_error& e)
+  {
+    if (mesh_params.empty())
+      throw;
+    // The parameters made this mesh: say which (issue 20: N = 0 gave "a closed surface
+    // needs at least 4" for an open roof).
+    std::string given;
+    for (const auto& [k, v] : mesh_params)
+      given += fmt::format("{}{} = {:g}", given.empty() ? "" : ", ", k, v);
+    throw std::runtime_error(fmt::format("{}: mesh.parameters {{ {} }}: {}", path, given, e.what()));
+  }
 
   for (std::size_t i = 0; points && i < points->size(); ++i)
   {

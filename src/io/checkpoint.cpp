@@ -3,6 +3,7 @@
 #include "io/output.h"
 
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <fcntl.h>
 #include <filesystem>
@@ -109,6 +110,16 @@ std::string hex_bits(double v)
   return fmt::format("{:016x}", b);
 }
 
+double double_from_hex_bits(const std::string& bits)
+{
+  if (bits.size() != 16 || bits.find_first_not_of("0123456789abcdefABCDEF") != std::string::npos)
+    return std::nan("");
+  const std::uint64_t b = std::stoull(bits, nullptr, 16);
+  double v;
+  std::memcpy(&v, &b, sizeof v);
+  return v;
+}
+
 void write_checkpoint(const std::string& dir, long step, const CheckpointData& data)
 {
   int nranks = 1;
@@ -169,10 +180,55 @@ bool has_checkpoint(const std::string& dir)
   return std::filesystem::exists(cdir(dir) / "latest");
 }
 
+namespace
+{
+/// This rank's part of read_checkpoint (not collective).
+CheckpointData read_checkpoint_part(const std::string& dir, int rank, int nranks);
+} // namespace
+
 CheckpointData read_checkpoint(const std::string& dir)
 {
   int nranks = 1;
   const int rank = mpi_rank(&nranks);
+  // Collective (issue 20: a rank whose part was missing left the others waiting in the
+  // next collective call, a silent hang): every rank learns whether every rank read its
+  // part, and all throw the message of the lowest rank that failed.
+  CheckpointData d;
+  std::string why;
+  try
+  {
+    d = read_checkpoint_part(dir, rank, nranks);
+  }
+  catch (const std::exception& e)
+  {
+    why = e.what();
+    if (why.empty())
+      why = "unreadable checkpoint";
+  }
+  int init = 0;
+  MPI_Initialized(&init);
+  if (!init || nranks == 1)
+  {
+    if (!why.empty())
+      throw CheckpointError(why);
+    return d;
+  }
+  int first_bad = why.empty() ? nranks : rank;
+  MPI_Allreduce(MPI_IN_PLACE, &first_bad, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
+  if (first_bad == nranks)
+    return d;
+  int n = static_cast<int>(why.size());
+  MPI_Bcast(&n, 1, MPI_INT, first_bad, MPI_COMM_WORLD);
+  why.resize(std::size_t(n));
+  MPI_Bcast(why.data(), n, MPI_CHAR, first_bad, MPI_COMM_WORLD);
+  throw CheckpointError(first_bad == 0 ? why
+                                       : fmt::format("MPI rank {}: {}", first_bad, why));
+}
+
+namespace
+{
+CheckpointData read_checkpoint_part(const std::string& dir, int rank, int nranks)
+{
   const auto latest = cdir(dir) / "latest";
   long step = -1;
   {
@@ -246,6 +302,7 @@ CheckpointData read_checkpoint(const std::string& dir)
     throw corrupt("checksum mismatch");
   return d;
 }
+} // namespace
 
 void remove_checkpoint(const std::string& dir)
 {

@@ -52,6 +52,9 @@ void remove_checkpoint(const std::string& dir);
 /// Bit pattern of a double as 16 hex digits (exact comparison in JSON metadata).
 std::string hex_bits(double v);
 
+/// The double whose hex_bits() are @p bits (NaN if @p bits is not 16 hex digits).
+double double_from_hex_bits(const std::string& bits);
+
 /// FNV-1a 64-bit hash of @p n bytes, continuing from @p h.
 std::uint64_t fnv1a(const void* data, std::size_t n, std::uint64_t h = 0xcbf29ce484222325ull);
 

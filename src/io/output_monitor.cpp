@@ -32,13 +32,22 @@ OutputMonitor::OutputMonitor(const std::string& out_dir, const mesh::SurfaceMesh
       _G_s(G_s), _fields(fields), _writer(writer),
       _interval(fields_interval)
 {
-  int ok = 1;
+  int ok = 1, output_error = 0;
   std::string msg;
   if (_writer)
   {
     try
     {
       open_outputs(resume);
+    }
+    catch (const OutputError& e)
+    {
+      // A full disk at the start: exit 4 like one later in the run, and no empty file
+      // left behind.
+      ok = 0, output_error = 1;
+      msg = e.what();
+      if (!resume)
+        discard_new_files();
     }
     catch (const std::exception& e)
     {
@@ -58,6 +67,7 @@ OutputMonitor::OutputMonitor(const std::string& out_dir, const mesh::SurfaceMesh
   {
     // The writer is rank 0: its verdict (and message) reaches every rank.
     MPI_Bcast(&ok, 1, MPI_INT, 0, MPI_COMM_WORLD);
+    MPI_Bcast(&output_error, 1, MPI_INT, 0, MPI_COMM_WORLD);
     int n = static_cast<int>(msg.size());
     MPI_Bcast(&n, 1, MPI_INT, 0, MPI_COMM_WORLD);
     msg.resize(n);
@@ -65,9 +75,9 @@ OutputMonitor::OutputMonitor(const std::string& out_dir, const mesh::SurfaceMesh
   }
   if (!ok)
   {
-    if (!_lock.empty())
-      ::unlink(_lock.c_str());
-    _lock.clear();
+    _lock.release();
+    if (output_error)
+      throw OutputError(msg);
     throw std::runtime_error(msg);
   }
 }
@@ -76,8 +86,39 @@ OutputMonitor::~OutputMonitor()
 {
   _xdmf.reset();
   _history.reset();
-  if (!_lock.empty())
-    ::unlink(_lock.c_str());
+  _lock.release();
+}
+
+void OutputMonitor::discard_new_files()
+{
+  _xdmf.reset();
+  _history.reset();
+  std::error_code ec;
+  for (const char* f : {"history.csv", "fields.xdmf", "fields.h5"})
+  {
+    const auto p = std::filesystem::path(_dir) / f;
+    std::filesystem::remove(p, ec); // created by this run (an earlier run's were removed)
+  }
+}
+
+void OutputMonitor::check_resumable(const nlohmann::json& resume) const
+{
+  namespace fs = std::filesystem;
+  const fs::path hist = fs::path(_dir) / "history.csv";
+  const long long need = resume.at("history_bytes").get<long long>();
+  std::error_code ec;
+  if (!fs::exists(hist, ec))
+    throw std::runtime_error("'" + hist.string() + "' is missing: the stopped run's history up to "
+                      "the checkpoint is gone, so it cannot be continued; nothing was "
+                      "changed in '" + _dir + "'");
+  const auto have = fs::file_size(hist, ec);
+  if (ec || static_cast<long long>(have) < need)
+    throw std::runtime_error("'" + hist.string() + "' has " + std::to_string(ec ? 0 : have)
+                      + " bytes, fewer than the " + std::to_string(need) + " of the "
+                      "checkpoint: it was changed after the checkpoint, so the run cannot be "
+                      "continued; nothing was changed in '" + _dir + "'");
+  if (_fields)
+    XdmfWriter::check_resumable(_dir, "fields", resume.at("frames"));
 }
 
 void OutputMonitor::open_outputs(const nlohmann::json* resume)
@@ -88,39 +129,13 @@ void OutputMonitor::open_outputs(const nlohmann::json* resume)
   if (ec || !fs::is_directory(_dir))
     throw std::runtime_error("cannot create the output directory '" + _dir + "'"
                              + (ec ? ": " + ec.message() : std::string()));
-  // One run per directory: DIR/.lock holds the PID of the run writing there.
-  const std::string lock = (fs::path(_dir) / ".lock").string();
-  for (int attempt = 0; attempt < 2; ++attempt)
-  {
-    int fd = ::open(lock.c_str(), O_CREAT | O_EXCL | O_WRONLY, 0644);
-    if (fd >= 0)
-    {
-      const std::string pid = std::to_string(::getpid()) + "\n";
-      const bool written = ::write(fd, pid.data(), pid.size()) == ssize_t(pid.size());
-      ::close(fd);
-      if (!written)
-      {
-        ::unlink(lock.c_str());
-        throw std::runtime_error("cannot write the lock file '" + lock + "'");
-      }
-      _lock = lock;
-      break;
-    }
-    if (errno != EEXIST)
-      throw std::runtime_error("cannot create the lock file '" + lock
-                               + "': " + std::strerror(errno));
-    long pid = 0;
-    std::ifstream(lock) >> pid;
-    if (pid > 0 && pid != ::getpid() && (::kill(pid_t(pid), 0) == 0 || errno == EPERM))
-      throw std::runtime_error("another run (PID " + std::to_string(pid) + ") is writing into '"
-                               + _dir + "' (its lock " + lock + "); use another --out, or "
-                               "delete the lock if that process is not a capsule run");
-    ::unlink(lock.c_str()); // stale: its process is gone
-  }
-  if (_lock.empty())
-    throw std::runtime_error("cannot take the lock '" + lock + "'");
+  // One run per directory: an flock on DIR/.lock (io/directory_lock.h).
+  _lock = DirectoryLock(_dir);
   if (resume)
   {
+    // Every check first (issue 20): a refused resume leaves the stopped run's files as
+    // they were.
+    check_resumable(*resume);
     // Continue the files of the interrupted run: they hold everything up to the
     // checkpoint, and whatever the run wrote after it is written again.
     // The profiles of the checkpoint's frames stay; later ones (and the frame a stop

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "geometry/inertia_ellipsoid.h"
+#include "io/directory_lock.h"
 #include "io/output.h"
 #include "io/xdmf_writer.h"
 #include "mesh/surface_mesh.h"
@@ -20,8 +21,9 @@ namespace capsule::io
 class OutputMonitor
 {
 public:
-  /// Creates @p out_dir, takes its lock (out_dir/.lock with the PID: a directory holds
-  /// one run at a time; a lock whose process is gone is stale and taken over), removes
+  /// Creates @p out_dir, takes its lock (an flock on out_dir/.lock, which holds the PID:
+  /// a directory holds one run at a time; the kernel frees the lock of a dead process,
+  /// io/directory_lock.h), removes
   /// the files an earlier run wrote there (history.csv, summary.json, fields.xdmf/.h5,
   /// profile_*.csv, profiles/), creates history.csv and (if @p fields) fields.xdmf on
   /// the writer rank. A failure on the writer rank is raised on every MPI rank (no rank
@@ -30,7 +32,9 @@ public:
   /// With @p resume (the state() of a checkpoint), the directory's files are kept
   /// and continued instead: history.csv cut to the checkpoint's rows, fields.h5 reopened
   /// with the checkpoint's frames, the profiles of later frames and the final files
-  /// (summary.json, profile_*.csv) removed.
+  /// (summary.json, profile_*.csv) removed - after every check has passed, so that a
+  /// refused resume changes nothing. A write that fails at the start (full disk) is
+  /// raised as OutputError and leaves no empty file.
   OutputMonitor(const std::string& out_dir, const mesh::SurfaceMesh& reference, double G_s,
                 bool fields, double fields_interval, bool writer,
                 const nlohmann::json* resume = nullptr);
@@ -67,8 +71,15 @@ private:
                 const geometry::ShapeMeasures& shape) const;
 
   void open_outputs(const nlohmann::json* resume);
+  /// Throws std::runtime_error unless the directory's files can continue the checkpoint
+  /// @p resume (history.csv long enough, fields.h5 holding its frames); reads only.
+  void check_resumable(const nlohmann::json& resume) const;
+  /// After a failed start of a new run: the writers closed, the files they created
+  /// (history.csv, fields.xdmf/.h5) removed.
+  void discard_new_files();
 
-  std::string _dir, _lock;
+  std::string _dir;
+  DirectoryLock _lock;
   const mesh::SurfaceMesh& _m;
   /// Flat triangles for node normals and sections: the mesh's, or the four flat
   /// triangles of each curved six-node one.

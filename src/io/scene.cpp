@@ -267,6 +267,17 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     s.steady_tolerance = st;
   }
   r.number("stop.steady_window", s.steady_window, 0, 1e6, true);
+  if (s.until_steady && !(s.t_end > s.steady_window))
+  {
+    // The steady stop judges the last stop.steady_window of flow time: a run that ends
+    // before one window has passed can never be steady (issue 20: it reported ok).
+    const bool t_max = !root.at_path("time.t_end").node() || root.at_path("time.t_end").node()->is_string();
+    r.fail(t_max ? "time.t_max" : "time.t_end",
+           fmt::format("= {:g} is not beyond stop.steady_window = {:g}: a run until steady "
+                       "judges the last window of flow time, so it could never settle; give "
+                       "a bound of several windows (the default time.t_max is 30)",
+                       s.t_end, s.steady_window));
+  }
 
   r.reject_unknown("capsule run --help");
   s.given = r.used;

@@ -1,5 +1,7 @@
 #include "io/xdmf_writer.h"
 
+#include <fmt/format.h>
+
 #include "io/output.h"
 
 #include <filesystem>
@@ -76,6 +78,38 @@ XdmfWriter::XdmfWriter(const std::string& dir, const std::string& name,
   write_index();
 }
 
+void XdmfWriter::check_resumable(const std::string& dir, const std::string& name,
+                                 const nlohmann::json& frames)
+{
+  const std::string h5path = (std::filesystem::path(dir) / (name + ".h5")).string();
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  if (!std::filesystem::exists(h5path))
+    throw std::runtime_error("'" + h5path + "' is missing: the stopped run's field frames are gone, "
+                      "so it cannot be continued; nothing was changed in '" + dir + "'");
+  const hid_t f = H5Fopen(h5path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (f < 0)
+    throw std::runtime_error("'" + h5path + "' is not a readable HDF5 file (truncated or "
+                      "overwritten?), so the run cannot be continued; nothing was changed in '"
+                      + dir + "'");
+  std::string missing;
+  for (const auto& fr : frames)
+  {
+    std::vector<std::string> paths{fr.at("geometry").get<std::string>()};
+    for (const auto& fl : fr.at("fields"))
+      paths.push_back(fl.at("dataset").get<std::string>());
+    for (const auto& ds : paths)
+      if (missing.empty() && H5Lexists(f, ds.substr(0, ds.rfind('/')).c_str(), H5P_DEFAULT) <= 0)
+        missing = ds;
+      else if (missing.empty() && H5Lexists(f, ds.c_str(), H5P_DEFAULT) <= 0)
+        missing = ds;
+  }
+  H5Fclose(f);
+  if (!missing.empty())
+    throw std::runtime_error("'" + h5path + "' has no " + missing + ": it does not hold the "
+                      "checkpoint's frames, so the run cannot be continued; nothing was "
+                      "changed in '" + dir + "'");
+}
+
 nlohmann::json XdmfWriter::frames_json() const
 {
   nlohmann::json a = nlohmann::json::array();
@@ -129,12 +163,15 @@ void XdmfWriter::begin_frame(double t, std::span<const double> x)
   if (::statvfs(std::filesystem::path(_h5path).parent_path().c_str(), &fs) == 0)
   {
     const double avail = double(fs.f_bavail) * double(fs.f_frsize);
-    if (avail < 2 * frame_bytes + 65536)
-      throw OutputError("not enough space left for the field frame at t = " + std::to_string(t)
-                        + " in '" + _h5path + "' (" + std::to_string(static_cast<long long>(avail))
-                        + " bytes free, a frame takes ~"
-                        + std::to_string(static_cast<long long>(frame_bytes))
-                        + "); the frames before it are intact");
+    const double need = 2 * frame_bytes + 65536;
+    if (avail < need)
+      throw OutputError(fmt::format(
+          "not enough space left for the field frame at t = {:.6g} in '{}': {} bytes free, "
+          "{} needed (the frame's ~{} bytes twice over, for HDF5's copies and metadata, "
+          "plus 64 KiB for the index, history and summary that follow); the frames before "
+          "it are intact",
+          t, _h5path, static_cast<long long>(avail), static_cast<long long>(need),
+          static_cast<long long>(frame_bytes)));
   }
   std::string g = "/frame" + std::to_string(_frames.size());
   _frames.push_back({t, write_dataset(g + "/position", x, 3), {}});

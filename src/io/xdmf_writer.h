@@ -27,6 +27,12 @@ public:
   XdmfWriter(const std::string& dir, const std::string& name, std::size_t num_triangles,
              std::size_t num_nodes, const nlohmann::json& frames, int nodes_per_cell = 3);
   ~XdmfWriter();
+  /// Throws std::runtime_error (a refused resume: bad input, not a failed write) unless
+  /// DIR/NAME.h5 opens and holds every dataset of the frames
+  /// @p frames (frames_json() of a checkpoint). Reads only: a resume checks this before
+  /// it changes any file.
+  static void check_resumable(const std::string& dir, const std::string& name,
+                              const nlohmann::json& frames);
   /// The frames written so far (times and dataset paths), for a checkpoint.
   nlohmann::json frames_json() const;
   XdmfWriter(const XdmfWriter&) = delete;

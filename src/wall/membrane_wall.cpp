@@ -160,7 +160,12 @@ std::map<std::string, std::vector<double>> MembraneWall::state() const
 {
   // The mass-matrix CG starts from the previous q: the one state a load() depends on.
   auto qa = _impl->q->x()->array();
-  return {{"membrane_q", std::vector<double>(qa.begin(), qa.end())}};
+  // The displacement of the last load(): the tensions of a field frame written right
+  // after a resume come from it (issue 20: without it an RKC resume, whose first step
+  // reuses the last velocity, wrote zero tensions).
+  auto ua = _impl->u->x()->array();
+  return {{"membrane_q", std::vector<double>(qa.begin(), qa.end())},
+          {"membrane_u", std::vector<double>(ua.begin(), ua.end())}};
 }
 
 void MembraneWall::restore_state(const std::map<std::string, std::vector<double>>& st)
@@ -175,6 +180,15 @@ void MembraneWall::restore_state(const std::map<std::string, std::vector<double>
                              + std::to_string(it->second.size()) + " values, this mesh needs "
                              + std::to_string(qa.size()));
   std::copy(it->second.begin(), it->second.end(), qa.begin());
+  if (auto iu = st.find("membrane_u"); iu != st.end())
+  {
+    auto ua = _impl->u->x()->mutable_array();
+    if (iu->second.size() != ua.size())
+      throw std::runtime_error("the checkpoint's membrane displacement has "
+                               + std::to_string(iu->second.size()) + " values, this mesh needs "
+                               + std::to_string(ua.size()));
+    std::copy(iu->second.begin(), iu->second.end(), ua.begin());
+  }
 }
 
 } // namespace capsule::wall

@@ -605,6 +605,10 @@ std::map<std::string, std::vector<double>> ShellWall::state() const
   std::map<std::string, std::vector<double>> st;
   st["shell_w"].assign(wa.begin(), wa.end());
   st["shell_q"].assign(qa.begin(), qa.end()); // warm start of M q = R_s
+  // The mid-surface displacement of the last load(): the tensions of a frame written
+  // right after a resume come from it (issue 20).
+  auto ua = s.u->x()->array();
+  st["shell_u"].assign(ua.begin(), ua.end());
   st["shell_frames"] = s.frames;
   st["shell_frame_directors"] = s.frame_directors;
   st["shell_factor_w"] = s.factor_w;
@@ -665,6 +669,8 @@ void ShellWall::restore_state(const std::map<std::string, std::vector<double>>& 
   }
   set_array(s.w->x()->mutable_array(), get("shell_w"), "shell_w");
   set_array(s.q->x()->mutable_array(), get("shell_q"), "shell_q");
+  if (st.count("shell_u"))
+    set_array(s.u->x()->mutable_array(), get("shell_u"), "shell_u");
   s.refactor = c[2] != 0;
   s.factorizations = long(c[3]);
   s.last_iterations = int(c[4]);
