@@ -28,7 +28,9 @@ foreach(check bad_input laws_listed unstable_run gmsh_scene volume_conservation 
               mpi_two_ranks rkc_order rkc_beyond_eq19 rkc_stages_grow rkc_absurd_tolerance
               default_dt_stiff_walls flows bad_input_edges output_directory
               volume_drift static_bad_input signals resume characterize
-              wrinkle_study_jobs steady_and_warnings p2_membrane auto_wall_and_goal plan)
+              wrinkle_study_jobs steady_and_warnings p2_membrane auto_wall_and_goal plan
+              lock_race resume_refusals hostile_environment mpi_resume_refusal second_signal
+              steady_t_max wrinkles_input octahedron_roughness build_discovery)
   add_test(NAME cli.${check}
            COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/cli_checks.py $<TARGET_FILE:capsule> ${check}
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
@@ -53,7 +55,7 @@ endforeach()
 # surface-mesh checks, built with clang + ASan/UBSan by tests/fuzz/run_fuzz.sh and run
 # for CAPSULE_FUZZ_SECONDS (default 60) each from the seed corpus in tests/fuzz/.
 # make test runs them (ctest label "fuzz").
-foreach(target scene mesh mesh_check)
+foreach(target scene mesh mesh_check cli)
   add_test(NAME fuzz.${target}
            COMMAND bash ${CMAKE_SOURCE_DIR}/tests/fuzz/run_fuzz.sh ${target} 60 ${CMAKE_BINARY_DIR}
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})

@@ -87,7 +87,7 @@ def check_unstable_run():
     with tempfile.TemporaryDirectory() as d:
         r = run("--out", d, *sets(time__dt=0.2, time__t_end=4))
         expect(r.returncode == 3, "exit code 3")
-        expect("unstable" in r.stdout and "Try time.dt" in r.stdout, "message says unstable and suggests dt")
+        expect("unstable" in r.stderr and "Try time.dt" in r.stderr, "message (on stderr) says unstable and suggests dt")
         text = open(os.path.join(d, "history.csv")).read().lower()
         expect("nan" not in text and "inf" not in text, "no NaN/inf in history.csv")
         s = summary(d)
@@ -101,7 +101,7 @@ def check_unstable_run():
         with tempfile.TemporaryDirectory() as d:
             r = run("--out", d, *sets(time__dt=0.2, time__t_end=4, output__fields="false"),
                     *extra)
-            expect(r.returncode == 3 and "unstable" in r.stdout, f"{what}: exit code 3, unstable")
+            expect(r.returncode == 3 and "unstable" in r.stderr, f"{what}: exit code 3, unstable")
             text = open(os.path.join(d, "history.csv")).read().lower()
             expect("nan" not in text and "inf" not in text, f"{what}: no NaN/inf in history.csv")
 
@@ -286,7 +286,7 @@ def check_dl_saddle_warning():
                f"its director Hessian became indefinite ({s.get('shell_negative_pivots_max')} negative pivots)")
         expect(1.0 < s.get("first_saddle_t", -1) < 1.75,
                f"from t = {s.get('first_saddle_t')} (as the wrinkles form)")
-        expect(any("saddle" in w for w in s["warnings"]) and "saddle" in r.stdout,
+        expect(any("saddle" in w for w in s["warnings"]) and "saddle" in r.stdout + r.stderr,
                "the summary and the output warn of the saddle")
         r = run("--out", d2, *sets(capsule__shell_tying='"mitc3"', **base), scene=scene)
         expect(r.returncode == 0, "MITC3 run succeeds")
@@ -493,7 +493,7 @@ def check_flows():
     with tempfile.TemporaryDirectory() as d:
         r = run("--out", d, *sets(flow__type="planar_extension", time__dt=0.2,
                                   output__fields="false"))
-        expect(r.returncode == 3 and "unstable" in r.stdout, "extension at dt = 0.2: exit 3")
+        expect(r.returncode == 3 and "unstable" in r.stderr, "extension at dt = 0.2: exit 3")
     with tempfile.TemporaryDirectory() as d:
         out = os.path.join(d, "never")
         for args, needle in ((["--set", "flow.type=linear"], "flow.gradient"),
@@ -563,6 +563,11 @@ def check_bad_input_edges():
             r = run("--out", out, *sets(capsule__mesh=flat))
             expect(r.returncode == 1 and needle in r.stderr and not os.path.exists(out),
                    f"mesh scaled by {scale}: exit 1, '{needle}'")
+        # Issue 20: --out "" fell back to output.dir without a word.
+        for sub in ("run", "plan"):
+            r = subprocess.run([CAPSULE, sub, SCENE, "--out", ""], capture_output=True, text=True, cwd=d)
+            expect(r.returncode == 1 and "--out" in r.stderr and not os.path.exists(os.path.join(d, "out")),
+                   f"capsule {sub} --out '': refused, nothing written")
 
 
 def check_volume_drift():
@@ -573,7 +578,7 @@ def check_volume_drift():
     with tempfile.TemporaryDirectory() as d:
         r = run("--out", d, *sets(capsule__mesh="icosphere:320", time__t_end=40,
                                   output__fields="false"))
-        expect(r.returncode == 3 and "not an instability" in r.stdout and "Try time.dt" not in r.stdout,
+        expect(r.returncode == 3 and "not an instability" in r.stderr and "Try time.dt" not in r.stderr,
                "drift: exit 3, said to be drift, no dt advice")
         expect(summary(d)["status"] == "volume_drift", "summary status volume_drift")
     with tempfile.TemporaryDirectory() as d:
@@ -600,6 +605,8 @@ def check_static_bad_input():
         (base.replace("area_force = [0, 0, -90]", "area_force = [0, 0, nan]"), "loads.area_force"),
         (base.replace("direction = [0, 0, -1]", "direction = [0, 0, 0]"), "probe[0].direction"),
         (base.replace("parameters = { N = 8 }", "parameters = { N = 8, M = 3 }"), "mesh.parameters.M"),
+        # Issue 20, item 15: N = 0 said "a closed surface needs at least 4" of an open roof.
+        (base.replace("parameters = { N = 8 }", "parameters = { N = 0 }"), "mesh.parameters { N = 0 }"),
     ]
     with tempfile.TemporaryDirectory() as d:
         shutil.copy(os.path.join(src, "roof.geo"), d)
@@ -610,7 +617,8 @@ def check_static_bad_input():
             open(scene, "w").write(text)
             r = subprocess.run([CAPSULE, "static", scene, "--out", out], capture_output=True, text=True)
             print(r.stderr)
-            expect(r.returncode == 1 and needle in r.stderr and not os.path.exists(out),
+            expect(r.returncode == 1 and needle in r.stderr and not os.path.exists(out)
+                   and "closed surface" not in r.stderr,
                    f"static: exit 1 naming '{needle}', nothing written")
 
 
@@ -681,7 +689,11 @@ def check_full_disk():
         try:
             out = os.path.join(mnt, "r1")
             r = run("--out", out, *sets(time__t_end=2))
-            expect(r.returncode == 4 and "fields.h5" in r.stdout, "fields fill the disk: exit 4, names fields.h5")
+            expect(r.returncode == 4 and "fields.h5" in r.stderr, "fields fill the disk: exit 4, names fields.h5 (on stderr)")
+            import re
+            m = re.search(r"(\d+) bytes free, (\d+) needed", r.stderr)
+            expect(m is None or int(m.group(1)) < int(m.group(2)),
+                   f"the space message compares like with like (issue 20, item 13): {m.group(0) if m else 'no space check hit'}")
             s = summary(out)
             expect(s["status"] == "output_error", "summary.json says output_error")
             rows = open(os.path.join(out, "history.csv")).read()
@@ -697,19 +709,36 @@ def check_full_disk():
                 f.write(b"\0" * 280000)
             out = os.path.join(mnt, "r2")
             r = run("--out", out, *sets(time__t_end=4, output__fields="false"))
-            expect(r.returncode == 4 and "history.csv" in r.stdout, "history fills the disk: exit 4")
+            expect(r.returncode == 4 and "history.csv" in r.stderr, "history fills the disk: exit 4")
             rows = open(os.path.join(out, "history.csv")).read()
             expect(rows.endswith("\n") and all(len(l.split(",")) == 8 for l in rows.splitlines()),
                    f"history.csv ends with a complete row ({len(rows.splitlines())} rows)")
             p = os.path.join(out, "summary.json")
             expect(not os.path.exists(p) or os.path.getsize(p) > 0, "summary.json absent or whole, never empty")
             subprocess.run(["rm", "-rf", out, os.path.join(mnt, "filler")])
+            # Issue 20, item 14: a disk full before the run starts gave exit 1 and a 0-byte
+            # history.csv.
+            os.makedirs(os.path.join(mnt, "r4"))
+            try:
+                with open(os.path.join(mnt, "filler"), "wb") as f:
+                    while True:
+                        f.write(b"\0" * 4096)
+                        f.flush()
+            except OSError:
+                pass
+            out = os.path.join(mnt, "r4")
+            r = run("--out", out, *sets(time__t_end=1, output__fields="false"))
+            left = {f: os.path.getsize(os.path.join(out, f)) for f in os.listdir(out)}
+            expect(r.returncode == 4 and "output error" in r.stderr and not any(v == 0 for v in left.values())
+                   and "history.csv" not in left,
+                   f"a disk full at the start: exit {r.returncode}, no empty or headless file left ({left})")
+            subprocess.run(["rm", "-rf", out, os.path.join(mnt, "filler")])
             try:
                 r = subprocess.run(["mpirun", "-n", "2", "--oversubscribe", CAPSULE, "run", SCENE,
                                     "--no-progress", "--out", os.path.join(mnt, "r3"),
                                     *sets(time__t_end=2)], capture_output=True, text=True,
                                    env=env, timeout=120)
-                expect(r.returncode != 0 and "output error" in r.stdout,
+                expect(r.returncode != 0 and "output error" in r.stderr,
                        f"mpirun -n 2 on a full disk: both ranks stop (exit {r.returncode})")
             except subprocess.TimeoutExpired:
                 expect(False, "mpirun -n 2 on a full disk hangs")
@@ -730,19 +759,51 @@ RESUME_CASES = [
                                         time__scheme="rkc", time__tolerance=1e-5)),
 ]
 # summary.json keys that are not results: timings and the checkpoint bookkeeping.
-NOT_RESULTS = ("seconds", "checkpoints_written", "resumed_from_step", "omp_threads")
+NOT_RESULTS = ("seconds", "checkpoints_written", "resumed_from_step", "omp_threads", "memory")
+
+
+def same_h5(a, b, what):
+    """Every dataset of a/fields.h5 and b/fields.h5 equal bit for bit (issue 20: an RKC
+    resume wrote zero tensions into fields.h5 while history, xdmf and profiles agreed)."""
+    import h5py
+    import numpy as np
+
+    def datasets(path):
+        out = {}
+        with h5py.File(path, "r") as f:
+            f.visititems(lambda n, o: out.__setitem__(n, np.array(o)) if isinstance(o, h5py.Dataset) else None)
+        return out
+    da, db = datasets(os.path.join(a, "fields.h5")), datasets(os.path.join(b, "fields.h5"))
+    diff = [k for k in sorted(set(da) | set(db)) if k not in da or k not in db
+            or da[k].shape != db[k].shape or da[k].tobytes() != db[k].tobytes()]
+    expect(not diff, f"{what}: the {len(da)} datasets of fields.h5 identical bit for bit"
+           + (f"; differ: {diff[:6]}" if diff else ""))
+    t = [k for k in da if k.endswith("tension1_over_Gs")]
+    expect(t and all(np.abs(da[k]).max() > 1e-3 for k in t if not k.startswith("frame0/")),
+           f"{what}: every frame after t = 0 has non-zero tensions ({len(t)} frames)")
 
 
 def same_outputs(a, b, what):
-    """history.csv, fields.xdmf and every profile byte for byte, summary.json equal in
-    every value but timings."""
-    for f in ("history.csv", "fields.xdmf", "profile_xy.csv", "profile_yz.csv"):
+    """Every file of the two output directories: the same set of files, each byte for
+    byte (history.csv, fields.xdmf, profiles), fields.h5 dataset by dataset (its bytes
+    differ: a resume unlinks the frames after the checkpoint), summary.json equal in every
+    value but timings."""
+    def files(d):
+        out = set()
+        for root, _, names in os.walk(d):
+            for n in names:
+                out.add(os.path.relpath(os.path.join(root, n), d))
+        return out
+    fa, fb = files(a), files(b)
+    expect(fa == fb, f"{what}: the same {len(fa)} files" + ("" if fa == fb else f"; only in one: {sorted(fa ^ fb)}"))
+    for f in sorted(fa - {"summary.json", "fields.h5"}):
         expect(open(os.path.join(a, f), "rb").read() == open(os.path.join(b, f), "rb").read(),
                f"{what}: {f} identical byte for byte")
     pa, pb = sorted(os.listdir(os.path.join(a, "profiles"))), sorted(os.listdir(os.path.join(b, "profiles")))
     expect(pa == pb and all(open(os.path.join(a, "profiles", f), "rb").read()
                             == open(os.path.join(b, "profiles", f), "rb").read() for f in pa),
            f"{what}: the {len(pa)} frame profiles identical")
+    same_h5(a, b, what)
     sa, sb = summary(a), summary(b)
     diff = [k for k in set(sa) | set(sb) if not any(n in k for n in NOT_RESULTS)
             and sa.get(k) != sb.get(k)]
@@ -918,10 +979,21 @@ def check_characterize():
            (["--radius", "1e-4", "--D12", "0.1"], "--viscosity"),
            (["--radius", "1e-4", "--Gs", "0.2", "--wavelength", "abc"], "--wavelength"),
            (["--radius", "1e-4", "--Gs", "0.2", "--wavelength", "2e-5", "--poisson", "0.7",
-             "--wavelength-law", "eq28"], "Poisson")]
+             "--wavelength-law", "eq28"], "Poisson"),
+           # Issue 20, items 8-9: no finite answer, a wall thicker than the capsule, the
+           # midpoint of a range named as if given.
+           (["--radius", "1e-4", "--viscosity", "1", "--shear-rate", "1", "--axes", "1,1"], "undeformed"),
+           (["--radius", "1e300", "--viscosity", "1e300", "--shear-rate", "1e300", "--D12", "0.2"], "no finite answer"),
+           (["--radius", "1e-4", "--viscosity", "1", "--shear-rate", "10", "--D12", "0.2",
+             "--wavelength", "1"], "thicker than the capsule"),
+           (["--radius", "1e-4", "--Gs", "0.2", "--wavelength", "8e-5", "--wavelength-law", "eq28"],
+            "do not wrinkle"),
+           (["--radius", "1e-4", "--viscosity", "1", "--shear-rate", "10", "--D12", "0.39:0.45"],
+            "upper end D12 = 0.45")]
     for args, word in bad:
         r = subprocess.run([CAPSULE, "characterize", *args], capture_output=True, text=True)
-        expect(r.returncode == 1 and word in r.stderr, f"{' '.join(args)}: exit 1 naming {word!r}")
+        expect(r.returncode == 1 and word in r.stderr and "0.42" not in r.stderr,
+               f"{' '.join(args)}: exit 1 naming {word!r}")
 
 
 def check_wrinkle_study_jobs():
@@ -1302,6 +1374,316 @@ def check_output_directory():
     except subprocess.TimeoutExpired:
         expect(False, "mpirun -n 2 with an unwritable --out hangs")
 
+
+# --- Issue 20: the defects of the second fault-injection round, each with its test. ---
+SMALL = dict(capsule__mesh="icosphere:320")
+
+
+def tree_bytes(d):
+    """Every file under @p d with its bytes (the lock excluded)."""
+    out = {}
+    for root, _, names in os.walk(d):
+        for n in names:
+            if n != ".lock":
+                path = os.path.join(root, n)
+                out[os.path.relpath(path, d)] = open(path, "rb").read()
+    return out
+
+
+def check_lock_race():
+    """Two runs never write into one directory (issue 20, item 1). The old lock read a
+    stale PID, then unlinked the lock file: a run B that had read a stale .lock removed
+    the live lock of a run A taken in between, and both ran to exit 0 (deterministic with
+    a delay before B's unlink). Here B opens the stale lock and waits 3 s
+    (CAPSULE_FAULT_LOCK_DELAY_SECONDS, the fault-injection hook of io/directory_lock.cpp)
+    while A starts and takes it: B must be refused, A must finish, and the history must
+    be A's alone. Then three runs started together, five times: exactly one runs."""
+    import time
+    args = ["--no-progress", *sets(**SMALL, time__t_end=30, output__fields="false")]
+    with tempfile.TemporaryDirectory() as td:
+        d = os.path.join(td, "rr")
+        os.makedirs(d)
+        open(os.path.join(d, ".lock"), "w").write("999999\n")  # stale: no such process
+        env = dict(os.environ, CAPSULE_FAULT_LOCK_DELAY_SECONDS="3")
+        b = subprocess.Popen([CAPSULE, "run", SCENE, *args, "--out", d], env=env,
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        time.sleep(1.0)
+        a = subprocess.Popen([CAPSULE, "run", SCENE, *args, "--out", d],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        bo, be = b.communicate(timeout=300)
+        ao, ae = a.communicate(timeout=300)
+        print(ao, ae, bo, be)
+        expect(a.returncode == 0 and b.returncode == 1 and "another run" in be,
+               f"the delayed run is refused while the other holds the lock (A exit {a.returncode}, B exit {b.returncode})")
+        rows = open(os.path.join(d, "history.csv")).read().splitlines()
+        expect(all(len(r.split(",")) == 8 for r in rows) and abs(float(rows[-1].split(",")[0]) - 30) < 1e-9,
+               f"history.csv: {len(rows) - 1} well-formed rows of one run to t = 30")
+        expect(not os.path.exists(os.path.join(d, ".lock")), "the lock is released at the end")
+        for k in range(5):
+            d = os.path.join(td, f"race{k}")
+            ps = [subprocess.Popen([CAPSULE, "run", SCENE, *args, "--out", d],
+                                   stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+                  for _ in range(3)]
+            res = [(p.wait(timeout=300), p.stderr.read()) for p in ps]
+            codes = sorted(c for c, _ in res)
+            expect(codes == [0, 1, 1] and sum("another run" in e for _, e in res) == 2,
+                   f"race {k}: three runs started together, one ran, two refused ({codes})")
+
+
+def check_resume_refusals():
+    """A refused resume changes nothing (issue 20, item 2: deleting or truncating
+    history.csv or fields.h5, then `capsule resume`, was refused but removed summary.json
+    and the profiles); its time-step message shows numbers, not bits (item 17); a resumed
+    run's timings add up over its parts (item 16)."""
+    import signal
+    args = sets(**SMALL, time__t_end=20, output__checkpoint_interval=0.2)
+    with tempfile.TemporaryDirectory() as td:
+        base = os.path.join(td, "base")
+        p = subprocess.Popen([CAPSULE, "run", SCENE, "--no-progress", "--out", base, *args],
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        wait_for_rows(p, os.path.join(base, "history.csv"), 300)
+        p.send_signal(signal.SIGTERM)
+        p.wait()
+        expect(p.returncode == 143 and os.path.exists(os.path.join(base, "checkpoint", "latest")),
+               "a stopped run with a checkpoint")
+        import shutil
+        for name, damage, word in (
+                ("history.csv deleted", lambda d: os.remove(os.path.join(d, "history.csv")), "history.csv"),
+                ("history.csv truncated", lambda d: open(os.path.join(d, "history.csv"), "w").close(), "history.csv"),
+                ("fields.h5 deleted", lambda d: os.remove(os.path.join(d, "fields.h5")), "fields.h5"),
+                ("fields.h5 truncated", lambda d: os.truncate(os.path.join(d, "fields.h5"), 1000), "fields.h5")):
+            d = os.path.join(td, name.replace(" ", "_"))
+            shutil.copytree(base, d)
+            damage(d)
+            before = tree_bytes(d)
+            r = subprocess.run([CAPSULE, "resume", d, "--no-progress"], capture_output=True, text=True)
+            print(r.stdout, r.stderr)
+            expect(r.returncode == 1 and word in r.stderr and "nothing was changed" in r.stderr,
+                   f"{name}: resume refused (exit 1) naming {word}")
+            after = tree_bytes(d)
+            expect(after == before, f"{name}: all {len(before)} files as they were"
+                   + ("" if after == before else f" (changed: {sorted(k for k in set(before) | set(after) if before.get(k) != after.get(k))[:5]})"))
+        r = run("--out", base, *args, *sets(time__dt=0.004), "--resume")
+        expect(r.returncode == 1 and "dt: checkpoint 0.0" in r.stderr and "this run 0.004" in r.stderr
+               and not any(len(w) == 16 and all(c in "0123456789abcdef" for c in w) for w in r.stderr.replace(",", " ").split()),
+               "another dt: refused, both time steps shown as numbers")
+        r = subprocess.run([CAPSULE, "resume", base, "--no-progress"], capture_output=True, text=True)
+        expect(r.returncode == 0, "the undamaged run resumes to its end")
+        s = summary(base)
+        expect(s["loop_seconds"] >= s["this_part_loop_seconds"] and
+               s["wall_seconds"] >= s["this_part_seconds"] and
+               s["loop_seconds"] >= s["fluid_seconds"] + s["wall_model_seconds"] - 1e-9 and
+               s["loop_seconds"] > s["this_part_loop_seconds"],
+               f"timings add up over both parts: loop {s['loop_seconds']:.3f} s (this part "
+               f"{s['this_part_loop_seconds']:.3f} s) >= fluid {s['fluid_seconds']:.3f} + wall "
+               f"{s['wall_model_seconds']:.3f} s")
+
+
+def check_hostile_environment():
+    """An environment the run cannot survive is refused before the output directory is
+    touched (issue 20, item 4: OMP_NUM_THREADS=100000 crashed with SIGSEGV, 50000 made
+    libgomp exit 1, and both had deleted the earlier results and left a stale lock)."""
+    with tempfile.TemporaryDirectory() as d:
+        r = run("--out", d, *sets(**SMALL, time__t_end=0.2))
+        expect(r.returncode == 0, "an earlier run's results")
+        before = tree_bytes(d)
+        for value in ("100000", "50000", "abc", "0", "4,100000"):
+            env = dict(os.environ, OMP_NUM_THREADS=value)
+            r = subprocess.run([CAPSULE, "run", SCENE, "--no-progress", "--out", d,
+                                *sets(**SMALL, time__t_end=0.2)], capture_output=True, text=True,
+                               env=env, timeout=120)
+            print(r.stderr)
+            expect(r.returncode == 1 and "OMP_NUM_THREADS" in r.stderr,
+                   f"OMP_NUM_THREADS={value}: refused (exit 1), naming it")
+            expect(tree_bytes(d) == before and not os.path.exists(os.path.join(d, ".lock")),
+                   f"OMP_NUM_THREADS={value}: the earlier results untouched, no lock left")
+        env = dict(os.environ, OMP_NUM_THREADS="2")
+        r = subprocess.run([CAPSULE, "run", SCENE, "--no-progress", "--out", d,
+                            *sets(**SMALL, time__t_end=0.2)], capture_output=True, text=True, env=env)
+        expect(r.returncode == 0, "OMP_NUM_THREADS=2 runs")
+
+
+def check_mpi_resume_refusal():
+    """Under mpirun, a checkpoint part missing or corrupt on one rank is refused on every
+    rank, with the message, instead of a silent hang (issue 20, item 5: rank 1 left for
+    PetscFinalize while rank 0 waited in MPI_Allreduce inside create_mesh)."""
+    import shutil
+    import signal
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    mpi = ["mpirun", "-n", "2", "--oversubscribe"]
+    args = sets(**SMALL, time__t_end=60, output__checkpoint_interval=0.2)
+    with tempfile.TemporaryDirectory() as td:
+        base = os.path.join(td, "o")
+        p = subprocess.Popen([*mpi, CAPSULE, "run", SCENE, "--no-progress", "--out", base, *args],
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
+        wait_for_rows(p, os.path.join(base, "history.csv"), 200)
+        p.send_signal(signal.SIGTERM)
+        p.wait(timeout=120)
+        cdir = os.path.join(base, "checkpoint")
+        parts = sorted(f for f in os.listdir(cdir) if f.endswith(".bin"))
+        expect(len(parts) == 2, f"a 2-rank checkpoint ({parts})")
+        for rank in (1, 0):
+            for damage in ("deleted", "corrupt"):
+                d = os.path.join(td, f"r{rank}_{damage}")
+                shutil.copytree(base, d)
+                part = os.path.join(d, "checkpoint", [f for f in parts if f.endswith(f"rank{rank}.bin")][0])
+                if damage == "deleted":
+                    os.remove(part)
+                else:
+                    data = open(part, "rb").read()
+                    open(part, "wb").write(data[:len(data) // 2])
+                try:
+                    r = subprocess.run([*mpi, CAPSULE, "resume", d, "--no-progress"], capture_output=True,
+                                       text=True, env=env, timeout=120)
+                except subprocess.TimeoutExpired:
+                    expect(False, f"rank {rank}'s part {damage}: mpirun -n 2 capsule resume hangs")
+                print(r.stdout, r.stderr)
+                expect(r.returncode != 0 and f"rank{rank}.bin" in r.stderr,
+                       f"rank {rank}'s part {damage}: every rank stops (exit {r.returncode}), the message names the part")
+
+
+def check_second_signal():
+    """A second SIGTERM/SIGINT stops a run at once, inside a long step, keeping the last
+    checkpoint (issue 20, item 6: on icosphere:327680 one step took over 10 min and every
+    signal waited for it). A P2 icosphere:20480 membrane takes ~2 s a step here:
+    the first signal is taken after the current step, the second ends the process within
+    a second, exit 143, with the checkpoint of the last step kept and whole history rows.
+    A large run says what it will cost before it starts."""
+    import signal
+    import time
+    with tempfile.TemporaryDirectory() as d:
+        args = sets(capsule__mesh="icosphere:20480", capsule__element='"p2"', time__t_end=4,
+                    time__dt=0.002, output__checkpoint_interval=0.002, output__fields="false")
+        p = subprocess.Popen([CAPSULE, "run", SCENE, "--no-progress", "--out", d, *args],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        hist = os.path.join(d, "history.csv")
+        wait_for_rows(p, hist, 2, poll=0.05)  # the first step is done and checkpointed
+        time.sleep(0.3)  # inside the next step
+        p.send_signal(signal.SIGTERM)
+        time.sleep(0.2)
+        t0 = time.time()
+        p.send_signal(signal.SIGTERM)
+        out, err = p.communicate(timeout=120)
+        dt = time.time() - t0
+        print(out, err)
+        expect(p.returncode == 143 and "second stop signal" in err and "interrupted by" not in out
+               and dt < 1.0,
+               f"the second SIGTERM stops at once: exit {p.returncode} {dt:.2f} s after it")
+        expect(os.path.exists(os.path.join(d, "checkpoint", "latest")), "the last checkpoint is kept")
+        rows = open(hist).read().splitlines()
+        expect(all(len(r.split(",")) == 8 for r in rows), f"history.csv: {len(rows) - 1} whole rows")
+    # The cost warning comes before the run spends it (stopped once it is printed).
+    with tempfile.TemporaryDirectory() as d:
+        p = subprocess.Popen([CAPSULE, "run", SCENE, "--no-progress", "--out", d,
+                              *sets(capsule__mesh="icosphere:81920", output__fields="false")],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        line = ""
+        for line in p.stdout:
+            if "warning: a large run" in line or "capsule: t =" in line:
+                break
+        p.send_signal(signal.SIGKILL)
+        p.communicate()
+        print(line)
+        expect("warning: a large run" in line and " per velocity evaluation" in line and "GB of memory" in line,
+               "icosphere:81920: a large run says its predicted time and memory first")
+
+
+def check_steady_t_max():
+    """'Until steady' that cannot or did not settle says so (issue 20, item 7: t_max 0.5
+    gave status ok and no warning, the plan predicted 0.0014 for a D12 far from steady).
+    A bound within one stop.steady_window is refused naming the key; a run that reaches
+    time.t_max unsettled has status not_steady and a warning that names time.t_max."""
+    with tempfile.TemporaryDirectory() as d:
+        r = run("--out", d, *sets(**SMALL, time__t_end='"steady"', time__t_max=0.5))
+        expect(r.returncode == 1 and "time.t_max" in r.stderr and "steady_window" in r.stderr,
+               "time.t_max = 0.5 within the steady window: refused naming time.t_max")
+        goal = os.path.join(d, "goal.toml")
+        import re
+        text = re.sub(r"(?m)^t_end\s*=.*$", "", open(SCENE).read())  # bounded by time.t_max
+        open(goal, "w").write(text + '\n[goal]\nquantity = "D12"\ntolerance = 1e-3\nat = "steady"\n')
+        r = run("--out", d, *sets(**SMALL, time__t_max=0.01, goal__plan="false"), scene=goal)
+        expect(r.returncode == 1 and "time.t_max" in r.stderr, "goal.at = steady with t_max = 0.01: refused")
+        expect(not os.path.exists(os.path.join(d, "summary.json")), "nothing written")
+        r = run("--out", d, *sets(**SMALL, time__t_end='"steady"', time__t_max=3,
+                                  stop__steady_tolerance=1e-9, output__fields="false"))
+        s = summary(d)
+        expect(r.returncode == 0 and s["status"] == "not_steady" and abs(s["t"] - 3) < 1e-9,
+               f"unsettled at t_max: status {s['status']}")
+        w = [x for x in s["warnings"] if x.startswith("not steady")]
+        expect(len(w) == 1 and "time.t_max" in w[0] and "time.t_end" not in w[0] and "not steady" in r.stdout
+               and s["steady_window_D12_range"] > 1e-9,
+               f"one warning, naming time.t_max: {w}")
+
+
+def check_wrinkles_input():
+    """`capsule wrinkles` input (issue 20, items 10-11): a time between frames takes the
+    nearest frame within half the frame interval and says which (an Euler run lands on
+    2.0135, not 2); beyond that the message names the nearest frame; --times "" is
+    refused like ",," and writes nothing; a malformed summary.json is refused naming the
+    file."""
+    with tempfile.TemporaryDirectory() as d:
+        r = run("--out", d, *sets(**SMALL, time__t_end=2.2, time__dt=0.0137,
+                                  output__fields_interval=0.5))
+        expect(r.returncode == 0, "an Euler run with frames every 0.5 (steps of 0.0137)")
+        frames = sorted(float(f[len("profile_yz_t"):-4]) for f in os.listdir(os.path.join(d, "profiles"))
+                        if f.startswith("profile_yz_t"))
+        near = [f for f in frames if abs(f - 1.5) < 0.25][0]
+        expect(near != 1.5, f"frames off the requested times: {frames}")
+        r = subprocess.run([CAPSULE, "wrinkles", d, "--times", "1.5"], capture_output=True, text=True)
+        print(r.stdout, r.stderr)
+        expect(r.returncode == 0, "--times 1.5 between frames: accepted")
+        j = json.load(open(os.path.join(d, "wrinkles.json")))
+        expect(f"{near:.6g}" in r.stdout and abs(j["instants"][0]["t"] - near) < 1e-9,
+               f"--times 1.5 takes the frame at {near} and says so")
+        os.remove(os.path.join(d, "wrinkles.json"))
+        r = subprocess.run([CAPSULE, "wrinkles", d, "--times", "1.2"], capture_output=True, text=True)
+        expect(r.returncode == 1 and "nearest" in r.stderr and f"{[f for f in frames if abs(f - 1) < 0.25][0]:g}" in r.stderr,
+               f"--times 1.2 (no frame within 0.25): refused naming the nearest frame: {r.stderr.strip()}")
+        for t in ("", ",,"):
+            r = subprocess.run([CAPSULE, "wrinkles", d, "--times", t], capture_output=True, text=True)
+            expect(r.returncode == 1 and "--times" in r.stderr and not os.path.exists(os.path.join(d, "wrinkles.json")),
+                   f"--times {t!r}: refused, no wrinkles.json")
+        open(os.path.join(d, "summary.json"), "w").write('{"radius": 1.0, "mesh": ')
+        r = subprocess.run([CAPSULE, "wrinkles", d, "--times", "1.5"], capture_output=True, text=True)
+        expect(r.returncode == 1 and "summary.json" in r.stderr and "capsule: error" in r.stderr,
+               f"malformed summary.json: refused naming the file: {r.stderr.strip()}")
+
+
+def check_octahedron_roughness():
+    """A mesh with no roughness of its own (the octahedron as a .msh: every node alike)
+    gave "(infx the undeformed mesh's ...)" (issue 20, item 12): the warning, if any, and
+    the summary hold finite numbers."""
+    with tempfile.TemporaryDirectory() as d:
+        msh = os.path.join(d, "octa.msh")
+        write_sphere_msh(msh, 1.0)
+        r = run("--out", os.path.join(d, "o"), *sets(capsule__mesh=f'"{msh}"', time__t_end=0.3,
+                                                       stop__max_volume_change=0.9,
+                                                       output__fields="false"))
+        s = summary(os.path.join(d, "o"))
+        text = " ".join(s["warnings"]) + r.stdout
+        expect(r.returncode == 0 and "inf" not in text.lower() and "nan" not in text.lower()
+               and math.isfinite(s["mesh_roughness"]) and s["mesh_roughness_t0"] < 1e-9,
+               f"octahedron (roughness {s['mesh_roughness_t0']:.2g} at t = 0): no inf in the warnings")
+
+
+def check_build_discovery():
+    """The build does not run the test executables (issue 20, item 18: gtest_discover_tests
+    listed them at build time with a 5 s timeout, and test_shell's PETSc start-up on a
+    loaded machine failed the build). With DISCOVERY_MODE PRE_TEST the discovery runs
+    from ctest (the include script calls gtest_discover_tests_impl itself, with a 120 s
+    timeout) and no build rule runs GoogleTestAddTests.cmake."""
+    build = os.path.dirname(CAPSULE)
+    tests = os.path.join(build, "tests")
+    incs = sorted(f for f in os.listdir(tests) if f.endswith("_include.cmake"))
+    expect(len(incs) == 4, f"{len(incs)} gtest discovery scripts: {incs}")
+    for f in incs:
+        text = open(os.path.join(tests, f)).read()
+        expect("gtest_discover_tests_impl(" in text and "TEST_DISCOVERY_TIMEOUT [==[120]==]" in text,
+               f"{f}: discovery when ctest runs, timeout 120 s")
+    rules = [os.path.join(root, "build.make") for root, _, names in os.walk(os.path.join(tests, "CMakeFiles"))
+             if "build.make" in names]
+    at_build = [r for r in rules if "GoogleTestAddTests" in open(r).read()]
+    expect(rules and not at_build, f"no build rule runs a test executable ({len(rules)} rule files; {at_build})")
 
 if __name__ == "__main__":
     CAPSULE = os.path.abspath(sys.argv[1])

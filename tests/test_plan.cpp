@@ -164,3 +164,33 @@ TEST(Plan, FixedKeysLeaveOnlyTheirValues)
   EXPECT_FALSE(run.goal_plan);
   EXPECT_EQ(run.far_rule, "dunavant6"); // the P2 defaults of load_scene apply
 }
+
+// Issue 20, item 7: a pilot "until steady" that reached time.t_max unsettled carries the
+// range of D12 over its last window; no candidate's stop error may then be below it (the
+// plan had predicted 0.0014 for a run whose D12 was far from steady).
+TEST(Plan, UnsettledPilotBoundsTheStopError)
+{
+  const io::Scene sc = membrane_scene();
+  Plan plan;
+  plan.quantity = "D12", plan.tolerance = 1e-3, plan.wall = "membrane";
+  for (const auto& s : pilot_settings(sc))
+  {
+    PilotResult r;
+    r.setting = s;
+    r.dx = dx_of(s.mesh);
+    r.Q = 0.4 * (1 + 0.2 * std::pow(r.dx, s.element == "p2" ? 3.69 : 1.63));
+    r.nodes = nodes_of(s);
+    r.evaluations = 100, r.seconds = 1e-4 * r.nodes * r.evaluations;
+    if (s.label() == pilot_settings(sc)[1].label())
+      r.status = "not_steady", r.unsettled_range = 0.02;
+    plan.pilots.push_back(r);
+  }
+  evaluate_plan(plan, sc, candidate_settings(sc),
+                [](const Setting& s) { return std::make_pair(nodes_of(s), dx_of(s.mesh)); });
+  ASSERT_FALSE(plan.candidates.empty());
+  for (const auto& c : plan.candidates)
+  {
+    EXPECT_GE(c.stop_error, 0.02) << c.setting.label();
+    EXPECT_FALSE(c.meets) << c.setting.label(); // 0.02 > the 1e-3 goal: nothing meets it
+  }
+}

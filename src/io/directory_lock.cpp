@@ -1,5 +1,7 @@
 #include "io/directory_lock.h"
 
+#include "io/output.h"
+
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
@@ -69,8 +71,8 @@ DirectoryLock::DirectoryLock(const std::string& dir)
       const int err = errno;
       ::unlink(_path.c_str());
       ::close(fd);
-      throw std::runtime_error("cannot write the lock file '" + _path + "': "
-                               + std::strerror(err));
+      // A full disk: an output error (exit 4), as any failed write.
+      throw OutputError("cannot write the lock file '" + _path + "': " + std::strerror(err));
     }
     _fd = fd;
     return;

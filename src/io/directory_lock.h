@@ -21,7 +21,8 @@ public:
   /// An unheld lock.
   DirectoryLock() = default;
   /// Take the lock of directory @p dir (which must exist). Throws std::runtime_error
-  /// naming the holder's PID if another process holds it, or the system's reason.
+  /// naming the holder's PID if another process holds it, or the system's reason;
+  /// io::OutputError if the lock file cannot be written (full disk).
   explicit DirectoryLock(const std::string& dir);
   /// Releases the lock (removes DIR/.lock while still holding it).
   ~DirectoryLock();

@@ -167,10 +167,10 @@ MeshRepair check_surface_mesh(SurfaceMesh& m, bool closed)
   const std::size_t nn = m.num_nodes(), nt = m.num_triangles();
   if (m.x.size() % 3 != 0 || m.triangles.size() % 3 != 0)
     fail(m, "coordinate or triangle array is not a multiple of 3");
-  if (closed && nt < 4)
-    fail(m, "has " + std::to_string(nt) + " triangles; a closed surface needs at least 4");
-  if (nt < 1)
-    fail(m, "has no triangles");
+  if (nt < 4)
+    fail(m, "has " + std::to_string(nt) + " triangles; "
+                + (closed ? "a closed surface needs at least 4"
+                          : "an open surface needs at least 4 for a wall solve"));
   // Sizes far from 1 overflow or underflow the areas, volumes and moduli (|x|^4 for the
   // second moments): refuse them rather than give D12 = null.
   double xmax = 0;

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Build and run one libFuzzer target (issue 9): tests/fuzz/run_fuzz.sh TARGET SECONDS [BUILD_DIR]
-#   TARGET: scene | mesh | mesh_check.  The readers' sources are compiled with clang and
+#   TARGET: scene | mesh | mesh_check | cli.  The readers' sources are compiled with clang and
 #   -fsanitize=fuzzer,address,undefined (coverage-guided, every error a crash); the
 #   seed corpus is tests/fuzz/corpus_TARGET/, the working corpus BUILD_DIR/fuzz/corpus_TARGET/
 #   (grows over runs). Exit 0 if no crash, leak, timeout or finding; otherwise the
@@ -30,13 +30,28 @@ case $target in
          libs=(-lgmsh -lfmt) ;;
   mesh_check) sources=("$here/fuzz_mesh_check.cpp" "$src/src/mesh/surface_mesh.cpp")
          libs=(-lfmt) ;;
-  *) echo "run_fuzz: unknown target '$target' (scene | mesh | mesh_check)" >&2; exit 1 ;;
+  cli)   # capsule characterize / wrinkles arguments (issue 20), through analysis_commands
+         sources=("$here/fuzz_cli.cpp" "$src/src/analysis/analysis_commands.cpp"
+                  "$src/src/analysis/characterize.cpp" "$src/src/analysis/wrinkles_report.cpp"
+                  "$src/src/analysis/wrinkles.cpp" "$src/src/io/field_reader.cpp" "$src/src/io/output.cpp"
+                  "$src/src/mesh/surface_mesh.cpp" "$src/src/mesh/sphere_mesh.cpp"
+                  "$src/src/mesh/gmsh_mesh.cpp" "$src/src/mesh/mesh_source.cpp"
+                  "$src/src/geometry/plane_section.cpp")
+         flags+=(-I"$build/generated" -I/usr/include/hdf5/openmpi -I/usr/lib/x86_64-linux-gnu/openmpi/include)
+         libs=(-lgmsh -lfmt -L/usr/lib/x86_64-linux-gnu/hdf5/openmpi -lhdf5 -lmpi)
+         if [ ! -f "$out/fixture_run/summary.json" ]; then
+           # The finished run that `wrinkles` inputs read (written by the capsule binary).
+           "$build/capsule" run "$src/demos/shear_membrane/scene.toml" --no-progress \
+             --set capsule.mesh='"icosphere:80"' --set time.t_end=0.6 \
+             --set output.fields_interval=0.2 --out "$out/fixture_run" >/dev/null
+         fi ;;
+  *) echo "run_fuzz: unknown target '$target' (scene | mesh | mesh_check | cli)" >&2; exit 1 ;;
 esac
 bin=$out/fuzz_$target
 stale=1
 if [ -x "$bin" ]; then
   stale=0
-  for f in "${sources[@]}" "$src"/src/io/*.h "$src"/src/mesh/*.h; do
+  for f in "${sources[@]}" "$src"/src/io/*.h "$src"/src/mesh/*.h "$src"/src/analysis/*.h; do
     [ "$f" -nt "$bin" ] && stale=1
   done
 fi
