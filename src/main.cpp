@@ -118,10 +118,15 @@ int main(int argc, char** argv)
   auto* run = app.add_subcommand("run", "Run a scene; writes history.csv, summary.json, "
                                         "fields.xdmf/.h5, profiles into the output directory "
                                         "(the files of an earlier run there are replaced; "
-                                        "one run at a time per directory).\nExit 0 ok, 1 bad "
-                                        "input (also command-line errors), 3 unstable, 4 output error (disk full), 130/143 "
-                                        "stopped by SIGINT/SIGTERM "
-                                        "after the current step.");
+                                        "one run at a time per directory).\nExit 0 ok (summary "
+                                        "status ok, or not_steady for a run until steady that "
+                                        "reached time.t_max unsettled), 1 bad "
+                                        "input (also command-line errors and an OMP_NUM_THREADS "
+                                        "OpenMP cannot start), 3 unstable, 4 output error (disk "
+                                        "full), 130/143 stopped by SIGINT/SIGTERM after the "
+                                        "current step (a second signal: at once, keeping the "
+                                        "last checkpoint). The messages of exits 1, 3 and 4 go "
+                                        "to stderr.");
   std::string scene_path, out_dir;
   std::vector<std::string> sets;
   bool quiet = false;
