@@ -105,6 +105,7 @@ add_library(capsule_core STATIC
   src/time/heun.cpp
   src/time/rkc.cpp
   src/time/time_step.cpp
+  src/time/integrator_factory.cpp
   src/io/scene.cpp
   src/io/toml_reader.cpp
   src/io/output.cpp
@@ -146,6 +147,9 @@ target_include_directories(capsule_wall PUBLIC ${CMAKE_SOURCE_DIR}/src ${FORMS_O
 target_link_libraries(capsule_wall PUBLIC capsule_core dolfinx)
 
 add_library(capsule_driver STATIC src/driver/capsule_run.cpp src/driver/static_run.cpp
+            src/driver/capsule_velocity.cpp src/driver/run_setup.cpp src/driver/run_identity.cpp
+            src/driver/run_state.cpp src/driver/run_checks.cpp src/driver/time_loop.cpp
+            src/driver/run_report.cpp
             src/driver/model_choice.cpp
             src/driver/plan.cpp)
 target_include_directories(capsule_driver PRIVATE ${CMAKE_BINARY_DIR}/generated)

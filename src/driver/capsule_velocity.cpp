@@ -1,0 +1,62 @@
+#include "driver/capsule_velocity.h"
+
+#include "fluid/stokeslet_p2.h"
+#include "time/integrator.h"
+
+#include <chrono>
+#include <cmath>
+#include <mpi.h>
+#include <stdexcept>
+#include <string>
+
+namespace capsule::driver
+{
+namespace
+{
+using clock = std::chrono::steady_clock;
+double seconds_since(clock::time_point t0)
+{
+  return std::chrono::duration<double>(clock::now() - t0).count();
+}
+} // namespace
+
+void CapsuleVelocity::operator()(std::span<const double> pos, std::span<double> vel)
+{
+  q.resize(pos.size());
+  auto t0 = clock::now();
+  try
+  {
+    wall.load(pos, q);
+  }
+  catch (const std::runtime_error& e)
+  {
+    // A wall solve that fails on a shape the flow has torn apart is the symptom of
+    // an unstable step; reported as such (exit 3), with the last good output.
+    throw time::EvaluationFailure(std::string("the wall solve failed (") + e.what() + ")");
+  }
+  t_wall += seconds_since(t0);
+  t0 = clock::now();
+  if (m.order == 2)
+    fluid::stokeslet_velocity_p2(pos, m.triangles, q, mu, vel, fopt);
+  else
+    fluid::stokeslet_velocity(pos, m.triangles, q, mu, vel, fopt);
+  if (nranks > 1)
+    MPI_Allreduce(MPI_IN_PLACE, vel.data(), static_cast<int>(vel.size()), MPI_DOUBLE,
+                  MPI_SUM, MPI_COMM_WORLD);
+  t_fluid += seconds_since(t0);
+  flow.add_velocity(pos, vel);
+  ++evaluations;
+  bool finite = true;
+  for (std::size_t i = 0; i < pos.size() / 3; ++i)
+  {
+    double s2 = vel[3 * i] * vel[3 * i] + vel[3 * i + 1] * vel[3 * i + 1]
+                + vel[3 * i + 2] * vel[3 * i + 2];
+    finite = finite && std::isfinite(s2);
+    vmax = std::max(vmax, std::sqrt(s2));
+  }
+  umax = std::max(umax, flow.max_speed(pos));
+  if (!finite)
+    throw time::EvaluationFailure("the velocity or positions are no longer finite");
+}
+
+} // namespace capsule::driver

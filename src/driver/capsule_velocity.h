@@ -1,0 +1,40 @@
+// The right-hand side of Eq. 15: node velocities from the wall load (Eq. 22-24a), the
+// Stokeslet integral (Eq. 14) and the undisturbed flow.
+#pragma once
+
+#include "flow/background_flow.h"
+#include "fluid/stokeslet.h"
+#include "mesh/surface_mesh.h"
+#include "wall/wall_model.h"
+
+#include <span>
+#include <vector>
+
+namespace capsule::driver
+{
+
+/// Node velocities of Eq. 15 for node positions (3 per node). Keeps the load of the last
+/// evaluation and what run-away detection needs; throws time::EvaluationFailure when the
+/// wall solve fails or a value is not finite. Under MPI each rank sums its block of
+/// Stokeslet targets (fopt.target_begin/end) and the blocks are added up.
+struct CapsuleVelocity
+{
+  const mesh::SurfaceMesh& m;
+  wall::WallModel& wall;
+  const flow::BackgroundFlow& flow;
+  const fluid::StokesletOptions& fopt;
+  int nranks = 1;
+  double mu = 1;
+  std::vector<double> q;          ///< load of the last evaluation
+  double vmax = 0, umax = 0;      ///< largest node / undisturbed speed since reset()
+  double t_wall = 0, t_fluid = 0; ///< seconds in the wall and in the fluid
+  long evaluations = 0;
+
+  /// Forget the largest speeds (at the start of a step).
+  void reset() { vmax = umax = 0; }
+
+  /// @p vel (3 per node) at positions @p pos.
+  void operator()(std::span<const double> pos, std::span<double> vel);
+};
+
+} // namespace capsule::driver

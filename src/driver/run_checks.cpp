@@ -1,0 +1,264 @@
+#include "driver/run_checks.h"
+
+#include "geometry/mesh_roughness.h"
+
+#include <cmath>
+#include <fmt/format.h>
+
+namespace capsule::driver
+{
+namespace
+{
+/// Mesh-scale buckling warning: the roughness in excess of the wall's ellipsoid of inertia
+/// (geometry::mesh_roughness_excess) above this many times the undeformed mesh's own
+/// roughness. Measured (docs/plan.md): the Hooke membrane at Ca_s = 0.01 that buckles on
+/// icosphere:1280 (D12 +13 % by t = 4) 20x; smooth shapes 0.25-2.1x (Ca_s 0.01-1.0,
+/// icosphere:320 and 1280, the largest at Ca_s 1.0 on icosphere:320).
+constexpr double kBucklingRoughness = 4.0;
+/// The reference roughness is at least this (in edge lengths): a mesh with no roughness
+/// of its own (an octahedron, every node alike) would otherwise make any excess an
+/// infinite multiple (issue 20). Below the finest ladder mesh's own (icosphere:20480,
+/// 2.7e-4), so it changes nothing there.
+constexpr double kBucklingRoughnessFloor = 1e-4;
+} // namespace
+
+StepVerdict check_step(const geometry::ShapeMeasures& sn, const geometry::ShapeMeasures& shape,
+                       const geometry::ShapeMeasures& shape0, const CapsuleVelocity& velocity,
+                       const flow::BackgroundFlow& flow, double ell, const io::Scene& sc)
+{
+  StepVerdict v;
+  const double dv = sn.volume / shape0.volume - 1, ar = sn.area / shape0.area;
+  if (!std::isfinite(sn.volume) || !std::isfinite(sn.area))
+    v.failure = "the velocity or positions are no longer finite";
+  else if (velocity.vmax > 20 * std::max(velocity.umax, flow.rate() * ell))
+    v.failure = fmt::format("a node moves at {:.3g} ell*rate, far above the flow speed",
+                            velocity.vmax);
+  else if (std::abs(dv) > sc.max_volume_change)
+  {
+    v.failure = fmt::format("the volume changed by {:.2f}% (stop.max_volume_change = {})",
+                            100 * dv, sc.max_volume_change);
+    // A slow, smooth drift (the last step made under 1 % of the change, nodes at the
+    // flow's speed) is the discretization's volume error, not an instability.
+    v.last_dv_step = std::abs(sn.volume - shape.volume) / shape0.volume;
+    v.drift = v.last_dv_step < 0.01 * std::abs(dv)
+              && velocity.vmax < 3 * std::max(velocity.umax, flow.rate() * ell);
+  }
+  else if (ar > sc.max_area_ratio || ar < 1.0 / sc.max_area_ratio)
+    v.failure = fmt::format("the area ratio reached {:.3f} (stop.max_area_ratio = {})", ar,
+                            sc.max_area_ratio);
+  return v;
+}
+
+bool record_and_test_steady(std::deque<std::array<double, 3>>& recent, double t,
+                            const geometry::ShapeMeasures& shape, const io::Scene& sc)
+{
+  const double recent_span = std::max(1.0, sc.steady_window);
+  recent.push_back({t, shape.D12, shape.theta});
+  while (recent.size() > 2 && recent[1][0] <= t - recent_span)
+    recent.pop_front();
+  if (sc.steady_tolerance && t >= sc.steady_window && recent.front()[0] <= t - sc.steady_window)
+  {
+    double dlo = INFINITY, dhi = -INFINITY, tlo = INFINITY, thi = -INFINITY;
+    for (const auto& r : recent)
+      if (r[0] >= t - sc.steady_window - 1e-12)
+        dlo = std::min(dlo, r[1]), dhi = std::max(dhi, r[1]), tlo = std::min(tlo, r[2]),
+        thi = std::max(thi, r[2]);
+    return dhi - dlo <= *sc.steady_tolerance * std::abs(shape.D12)
+           && thi - tlo <= *sc.steady_tolerance * M_PI;
+  }
+  return false;
+}
+
+void check_steadiness(const RunEnd& r, nlohmann::json& j, std::vector<std::string>& warnings)
+{
+  const io::Scene& sc = r.setup.sc;
+  const double t = r.state.t;
+  const geometry::ShapeMeasures& shape = r.shape;
+  if (!r.failed && r.state.recent.size() > 1 && r.state.recent.front()[0] <= t - 1 + 1e-9)
+  {
+    // The change of D12 over the last unit of flow time (from the last entry at or
+    // before t - 1).
+    double d_ago = r.state.recent.front()[1];
+    for (const auto& e : r.state.recent)
+      if (e[0] <= t - 1 + 1e-9)
+        d_ago = e[1];
+    const double dD = shape.D12 - d_ago;
+    j["D12_change_last_unit_time"] = dD;
+    if (!r.stopped_steady && !r.unsettled && std::abs(dD) > 1e-3 * std::abs(shape.D12))
+      warnings.push_back(fmt::format(
+          "not steady: D12 changed by {:+.2g} ({:+.2g} %) over the last unit of flow time; "
+          "run longer (time.t_end) or set stop.steady_tolerance", dD, 100 * dD / shape.D12));
+  }
+  if (sc.until_steady && sc.steady_tolerance && !r.failed)
+  {
+    // The ranges of D12 (relative) and Theta (over pi) in the last stop.steady_window:
+    // what the steady stop compares with stop.steady_tolerance.
+    double dlo = INFINITY, dhi = -INFINITY, tlo = INFINITY, thi = -INFINITY;
+    for (const auto& e : r.state.recent)
+      if (e[0] >= t - sc.steady_window - 1e-12)
+        dlo = std::min(dlo, e[1]), dhi = std::max(dhi, e[1]), tlo = std::min(tlo, e[2]),
+        thi = std::max(thi, e[2]);
+    const bool window_covered = !r.state.recent.empty() && r.state.recent.front()[0] <= t - sc.steady_window + 1e-12;
+    const double dr = (dhi - dlo) / std::abs(shape.D12), tr = (thi - tlo) / M_PI;
+    if (window_covered)
+    {
+      j["steady_window_D12_range"] = dr;
+      j["steady_window_theta_range_over_pi"] = tr;
+    }
+    if (r.unsettled)
+      warnings.push_back(fmt::format(
+          "not steady: time.t_max = {:g} was reached before D12 and Theta settled to "
+          "stop.steady_tolerance = {:g} over stop.steady_window = {:g}{}; the values are not "
+          "the steady ones: raise time.t_max",
+          sc.t_end, *sc.steady_tolerance, sc.steady_window,
+          window_covered ? fmt::format(" (over the last window D12 ranged over {:.2g} of "
+                                       "itself, Theta over {:.2g} pi)", dr, tr)
+                         : std::string()));
+  }
+}
+
+void check_compression(const RunEnd& r, nlohmann::json& j, std::vector<std::string>& warnings)
+{
+  const io::Scene& sc = r.setup.sc;
+  const mesh::SurfaceMesh& m = r.setup.m;
+  const std::vector<double>& x = r.state.x;
+  const double dx = r.setup.dx, ell = r.setup.ell;
+  if (!r.failed && !r.output_failed)
+  {
+    // Compressive tensions: a membrane has no bending stiffness and buckles at the mesh
+    // scale where the smaller principal tension is negative (Lac et al. 2004).
+    std::vector<double> tens;
+    try
+    {
+      tens = r.setup.wall->principal_tensions(); // collective, at the last load
+    }
+    catch (const std::exception&)
+    {
+    }
+    if (tens.size() == 2 * m.num_triangles())
+    {
+      double area = 0, comp = 0, tmin = INFINITY;
+      for (std::size_t e = 0; e < m.num_triangles(); ++e)
+      {
+        const auto* tr = &m.triangles[m.nodes_per_triangle() * e]; // its flat vertex triangle
+        double a[3], b[3];
+        for (int k = 0; k < 3; ++k)
+          a[k] = x[3 * tr[1] + k] - x[3 * tr[0] + k], b[k] = x[3 * tr[2] + k] - x[3 * tr[0] + k];
+        const double c0 = a[1] * b[2] - a[2] * b[1], c1 = a[2] * b[0] - a[0] * b[2],
+                     c2 = a[0] * b[1] - a[1] * b[0];
+        const double A = 0.5 * std::sqrt(c0 * c0 + c1 * c1 + c2 * c2);
+        area += A;
+        const double t2 = tens[2 * e + 1] / r.setup.wp.G_s;
+        tmin = std::min(tmin, t2);
+        if (t2 < -1e-3)
+          comp += A;
+      }
+      j["compressed_area_fraction"] = comp / area;
+      j["min_tension_over_Gs"] = tmin;
+      if (comp > 0.01 * area && sc.wall == "membrane")
+        warnings.push_back(fmt::format(
+            "compressive tensions on {:.0f} % of the wall (smallest principal tension {:.2g} "
+            "G_s): a membrane has no bending stiffness and buckles there at the mesh scale "
+            "(Lac et al. 2004), which changes D12 and Theta; use capsule.wall = \"shell\" "
+            "with the wall's thickness (its wrinkles have lambda_e ~ 2.5 sqrt(alpha) ell, "
+            "Eq. 28)",
+            100 * comp / area, tmin));
+      if (comp > 0.01 * area && sc.wall == "shell" && sc.thickness)
+      {
+        const double lam = 2.5 * std::sqrt(*sc.thickness) * ell; // Eq. 28
+        // Measured (docs/wrinkles.md, Fig. 9 series at alpha = 0.01): lambda_e is within
+        // 2 % of the finest mesh at 3.7 dx per wavelength, 14 % off at 3.4, 50 % at 2.8.
+        if (lam < 4 * dx)
+          warnings.push_back(fmt::format(
+              "compressive tensions on {:.0f} % of the wall: wrinkles of lambda_e ~ {:.3g} "
+              "ell (Eq. 28, alpha = {:g}) are expected, under 4 dx = {:.3g} ell of this "
+              "mesh: they are not resolved (their wavelength is set by the mesh, Fig. 9 of "
+              "docs/wrinkles.md); refine the mesh for wrinkle results",
+              100 * comp / area, lam / ell, *sc.thickness, 4 * dx / ell));
+      }
+    }
+  }
+}
+
+void check_mesh_roughness(const RunEnd& r, nlohmann::json& j, std::vector<std::string>& warnings)
+{
+  const io::Scene& sc = r.setup.sc;
+  const mesh::SurfaceMesh& m = r.setup.m;
+  const std::vector<double>& x = r.state.x;
+  const double dx = r.setup.dx, ell = r.setup.ell;
+  const geometry::ShapeMeasures& shape = r.shape;
+  {
+    // Mesh-scale buckling: the second difference of the normal umbrella offsets grows
+    // from the reference mesh's own level (valence defects, flat facets) when a
+    // compressed membrane buckles at the mesh scale (geometry/mesh_roughness.h).
+    const int npt = static_cast<int>(m.nodes_per_triangle());
+    const double r0 = geometry::mesh_roughness(m.x, m.triangles, npt);
+    const double ax[3] = {shape.L1, shape.L2, shape.L3};
+    const auto xs = geometry::project_on_ellipsoid(x, shape.centroid.data(), ax, shape.theta);
+    const double r1 = geometry::mesh_roughness_excess(x, xs, m.triangles, npt);
+    j["mesh_roughness"] = r1;
+    j["mesh_roughness_t0"] = r0;
+    const double r_ref = std::max(r0, kBucklingRoughnessFloor);
+    if (!r.failed && sc.wall == "membrane" && r1 > kBucklingRoughness * r_ref)
+      warnings.push_back(fmt::format(
+          "mesh-scale buckling: the wall's mesh-scale roughness grew to {:.2g} of the edge "
+          "length ({:.1f}x {}, threshold {:g}x): the membrane has "
+          "wrinkled at the mesh scale, so D12 and Theta depend on the mesh; use "
+          "capsule.wall = \"shell\" with the wall's thickness (wrinkles of lambda_e ~ 2.5 "
+          "sqrt(alpha) ell, Eq. 28, against dx = {:.3g} ell here)",
+          r1, r1 / r_ref,
+          r0 >= kBucklingRoughnessFloor
+              ? std::string("the undeformed mesh's")
+              : fmt::format("the floor {:g}, the undeformed mesh's own being {:.2g}",
+                            kBucklingRoughnessFloor, r0),
+          kBucklingRoughness, dx / ell));
+  }
+}
+
+void check_volume(const RunEnd& r, std::vector<std::string>& warnings)
+{
+  const geometry::ShapeMeasures& shape = r.shape;
+  {
+    // Volume drift: a Stokes capsule keeps its volume; the discretization does not
+    // exactly (flat triangles, first-order time steps). Above 1 % the shape (D12 of an
+    // inflated or deflated capsule) is no longer the one of the scene's capsule.
+    const double dv = shape.volume / r.shape0.volume - 1;
+    if (!r.failed && std::abs(dv) > 0.01)
+      warnings.push_back(fmt::format(
+          "the volume changed by {:+.2f} % (a Stokes capsule keeps it): D12 and Theta are "
+          "those of a {} capsule; refine the mesh (or capsule.element = \"p2\"), reduce "
+          "the time error, or stop earlier",
+          100 * dv, dv > 0 ? "swollen" : "shrunken"));
+  }
+}
+
+std::string check_saddle(const RunEnd& r, nlohmann::json& j, std::vector<std::string>& warnings)
+{
+  const io::Scene& sc = r.setup.sc;
+  const double t = r.state.t, dx = r.setup.dx, ell = r.setup.ell;
+  std::string saddle_message;
+  if (r.state.first_saddle_t >= 0)
+  {
+    // The director field solved for at fixed mid-surface was a saddle of the wall's
+    // energy: not unique, so the velocity is not a smooth function of the positions and
+    // adaptive steps shrink (docs/wrinkles.md, "Locking").
+    j["first_saddle_t"] = r.state.first_saddle_t;
+    saddle_message = fmt::format(
+        "from t = {:.4g} on, the shell's director equilibrium was a saddle of the wall "
+        "energy, not a minimum (up to {:g} negative eigenvalues of the condensed director "
+        "Hessian): the directors at fixed mid-surface are not unique there, so the "
+        "velocity need not be a smooth function of the positions and adaptive time steps "
+        "can shrink without end{}. Measured (docs/wrinkles.md) with capsule.shell_tying = "
+        "\"duran_liberman\" at alpha = 0.005: saddles with 3.0 elements per Eq. 28 "
+        "wavelength lambda_e = 2.5 sqrt(alpha) ell, none with 4.7, and none with MITC3 on "
+        "the same run: refine the mesh to dx <= lambda_e / 4.7 = {:.3g} ell (here dx = "
+        "{:.3g} ell) or use shell_tying = \"mitc3\"",
+        r.state.first_saddle_t, r.setup.wall->diagnostics().at("shell_negative_pivots_max"),
+        !r.failed ? "" : " (the likely cause of this run's failure)",
+        2.5 * std::sqrt(sc.thickness.value_or(0.0)) / 4.7, dx / ell);
+    warnings.push_back(saddle_message);
+  }
+  return saddle_message;
+}
+
+} // namespace capsule::driver

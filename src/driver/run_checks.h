@@ -1,0 +1,75 @@
+// The checks of a run: after every step (run-away, steady state) and at its end (the
+// warnings of issue 11 and 20: not steady, compressive tensions, mesh-scale buckling,
+// volume drift, a saddle of the shell's director energy). Each end-of-run check writes
+// its summary keys into the summary and its warning, if any, into the list.
+#pragma once
+
+#include "driver/capsule_velocity.h"
+#include "driver/run_state.h"
+#include "flow/background_flow.h"
+#include "geometry/inertia_ellipsoid.h"
+#include "io/scene.h"
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+namespace capsule::driver
+{
+
+/// Why a proposed step is refused ("" if it is not), and whether that is a slow volume
+/// drift rather than an instability.
+struct StepVerdict
+{
+  std::string failure;
+  bool drift = false;       ///< a smooth volume drift (the discretization's), not a blow-up
+  double last_dv_step = 0;  ///< the volume change of the refused step, over the initial volume
+};
+
+/// Run-away tests of the proposed state @p sn after the step from @p shape (@p shape0 at
+/// t = 0): non-finite, nodes far faster than the flow (@p v's largest speeds), volume
+/// change above stop.max_volume_change, area ratio beyond stop.max_area_ratio.
+StepVerdict check_step(const geometry::ShapeMeasures& sn, const geometry::ShapeMeasures& shape,
+                       const geometry::ShapeMeasures& shape0, const CapsuleVelocity& v,
+                       const flow::BackgroundFlow& flow, double ell, const io::Scene& sc);
+
+/// Record the accepted state (t, D12, Theta) in @p recent (the last max(1,
+/// stop.steady_window) of flow time kept) and say whether the run is steady: with
+/// stop.steady_tolerance, D12 and Theta ranged over less than it (times D12 and pi) in
+/// the last stop.steady_window.
+bool record_and_test_steady(std::deque<std::array<double, 3>>& recent, double t,
+                            const geometry::ShapeMeasures& shape, const io::Scene& sc);
+
+/// What the end-of-run checks need.
+struct RunEnd
+{
+  const RunSetup& setup;
+  const RunState& state;
+  const geometry::ShapeMeasures& shape;  ///< at the final time
+  const geometry::ShapeMeasures& shape0; ///< at t = 0
+  bool failed;         ///< the run stopped unstable or drifting
+  bool output_failed;  ///< a write failed
+  bool stopped_steady; ///< the steady stop ended it
+  bool unsettled;      ///< until steady, but time.t_max was reached unsettled
+};
+
+/// Steadiness: D12_change_last_unit_time and the "not steady" warning; for a run until
+/// steady, the ranges over the last window and the warning naming time.t_max.
+void check_steadiness(const RunEnd& r, nlohmann::json& j, std::vector<std::string>& warnings);
+
+/// Compressive tensions (a membrane buckles there, Lac et al. 2004; a shell's wrinkles
+/// not resolved by the mesh, Eq. 28): compressed_area_fraction, min_tension_over_Gs.
+/// Collective (the wall's tensions).
+void check_compression(const RunEnd& r, nlohmann::json& j, std::vector<std::string>& warnings);
+
+/// Mesh-scale buckling of a membrane: mesh_roughness, mesh_roughness_t0.
+void check_mesh_roughness(const RunEnd& r, nlohmann::json& j, std::vector<std::string>& warnings);
+
+/// Volume drift above 1 % (a Stokes capsule keeps its volume).
+void check_volume(const RunEnd& r, std::vector<std::string>& warnings);
+
+/// A saddle of the shell's director equilibrium: first_saddle_t and the warning; returns
+/// the warning ("" if none), which also explains a failed run.
+std::string check_saddle(const RunEnd& r, nlohmann::json& j, std::vector<std::string>& warnings);
+
+} // namespace capsule::driver

@@ -1,0 +1,84 @@
+#include "driver/run_identity.h"
+
+#include "io/checkpoint.h"
+
+#include <fmt/format.h>
+#include <fstream>
+#include <iterator>
+#include <set>
+#include <vector>
+
+namespace capsule::driver
+{
+namespace
+{
+/// FNV-1a hash of the running executable: two builds of different code never share it.
+std::string executable_hash()
+{
+  std::ifstream f("/proc/self/exe", std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  return fmt::format("{:016x}", io::fnv1a(bytes.data(), bytes.size()));
+}
+
+} // namespace
+
+nlohmann::json run_identity(const io::Scene& sc, const mesh::SurfaceMesh& m, double dt,
+                            int nranks)
+{
+  nlohmann::json id;
+  for (const auto& [k, v] : io::scene_settings(sc))
+    id["scene"][k] = v;
+  std::uint64_t h = io::fnv1a(m.x.data(), m.x.size() * sizeof(double));
+  h = io::fnv1a(m.triangles.data(), m.triangles.size() * sizeof(m.triangles[0]), h);
+  id["mesh"] = fmt::format("{} ({} nodes, {} triangles, hash {:016x})", m.source,
+                           m.num_nodes(), m.num_triangles(), h);
+  id["dt"] = io::hex_bits(dt);
+  id["mpi_ranks"] = nranks;
+  id["build"] = fmt::format("{} (executable hash {})", CAPSULE_VERSION, executable_hash());
+  return id;
+}
+
+void check_identity(const nlohmann::json& ck, const nlohmann::json& now, const std::string& dir)
+{
+  std::vector<std::string> diff;
+  auto text = [](const nlohmann::json& j) { return j.is_string() ? j.get<std::string>() : j.dump(); };
+  // The time step is compared bit for bit and shown as a number.
+  auto shown = [&](const std::string& key, const nlohmann::json& j)
+  {
+    if (key == "dt" && j.is_string())
+      return fmt::format("{:.17g}", io::double_from_hex_bits(j.get<std::string>()));
+    return text(j);
+  };
+  for (const std::string key : {"mesh", "dt", "mpi_ranks", "build"})
+    if (ck.value(key, nlohmann::json()) != now[key])
+      diff.push_back(fmt::format("{}: checkpoint {}, this run {}", key,
+                                 shown(key, ck.value(key, nlohmann::json("none"))),
+                                 shown(key, now[key])));
+  const auto& a = ck.value("scene", nlohmann::json::object());
+  const auto& b = now["scene"];
+  std::set<std::string> keys;
+  for (auto it = a.begin(); it != a.end(); ++it)
+    keys.insert(it.key());
+  for (auto it = b.begin(); it != b.end(); ++it)
+    keys.insert(it.key());
+  for (const auto& k : keys)
+  {
+    const auto va = a.contains(k) ? text(a[k]) : std::string("(absent)");
+    const auto vb = b.contains(k) ? text(b[k]) : std::string("(absent)");
+    if (va != vb)
+      diff.push_back(fmt::format("{}: checkpoint {}, this scene {}", k, va, vb));
+  }
+  if (!diff.empty())
+  {
+    std::string msg = "the checkpoint in '" + dir + "' belongs to another run, so it cannot "
+                      "be resumed here:";
+    for (const auto& d : diff)
+      msg += "\n  " + d;
+    msg += "\n  Resume with the scene and build that wrote it, or start afresh without "
+           "--resume.";
+    throw io::CheckpointError(msg);
+  }
+}
+
+
+} // namespace capsule::driver

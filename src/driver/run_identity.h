@@ -1,0 +1,23 @@
+// What a checkpoint must share with the run that resumes it.
+#pragma once
+
+#include "io/scene.h"
+#include "mesh/surface_mesh.h"
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace capsule::driver
+{
+
+/// The identity of a run: every setting of the scene, the mesh (node and triangle
+/// hash), the bits of the time step, the MPI ranks and the build (version and a hash of
+/// the executable).
+nlohmann::json run_identity(const io::Scene& sc, const mesh::SurfaceMesh& m, double dt,
+                            int nranks);
+
+/// Throws io::CheckpointError listing every difference between a checkpoint's identity
+/// @p ck and this run's @p now (the time steps as numbers), for the checkpoint in @p dir.
+void check_identity(const nlohmann::json& ck, const nlohmann::json& now, const std::string& dir);
+
+} // namespace capsule::driver

@@ -1,0 +1,269 @@
+#include "driver/run_report.h"
+
+#include "driver/capsule_run.h"
+#include "time/rkc.h"
+#include "time/time_step.h"
+
+#include <cmath>
+#include <csignal>
+#include <fmt/format.h>
+#include <omp.h>
+#include <sys/resource.h>
+
+namespace capsule::driver
+{
+namespace
+{
+std::string scheme_title(const std::string& s)
+{
+  return s == "heun" ? "Heun" : s == "rkc" ? "RKC" : "Explicit Euler";
+}
+} // namespace
+
+nlohmann::json run_summary(const RunSetup& s, const RunState& st, const LoopOutcome& o,
+                           const geometry::ShapeMeasures& shape,
+                           const geometry::ShapeMeasures& shape0, const std::string& output_error,
+                           long resumed_from_step, const RunSeconds& seconds, bool& unsettled)
+{
+  const io::Scene& sc = s.sc;
+  const mesh::SurfaceMesh& m = s.m;
+  const std::vector<double>& x = st.x;
+  const double t = st.t;
+  const double ell = s.ell;
+  const double dx = s.dx;
+  const std::size_t step = st.step;
+  const std::size_t nn = s.num_nodes();
+  const bool adaptive = s.adaptive();
+  const bool root = s.root();
+  const double dt = s.step.dt;
+  const double rho0 = s.step.rho0;
+  const double rho_hooke = s.step.rho_hooke;
+  const double dt19 = s.step.dt19;
+  const std::string& dt_source = s.step.source;
+  const std::string& failure = o.verdict.failure;
+  const bool drift = o.verdict.drift;
+  const bool stopped_steady = o.stopped_steady;
+  const int stop_signal = o.stop_signal;
+  const auto& integrator = s.integrator;
+  const CapsuleVelocity& velocity = s.velocity;
+  const auto& flow = s.flow;
+  const wall::WallModel& wall = *s.wall;
+  const wall::WallParameters& wp = s.wp;
+  const double wall_seconds = seconds.run_before + seconds.run_part;
+  const double wall_seconds_part = seconds.run_part;
+  const double t_loop = seconds.loop_before + seconds.loop_part, t_loop_part = seconds.loop_part;
+  const double work = velocity.t_wall + velocity.t_fluid;
+  nlohmann::json j;
+  // A run "until steady" that reached time.t_max unsettled did not do what was asked
+  // (issue 20: it said ok).
+  unsettled = sc.until_steady && !stopped_steady && failure.empty()
+                         && !o.output_failed && !stop_signal;
+  j["status"] = !failure.empty() ? (drift ? "volume_drift" : "unstable")
+                : o.output_failed   ? "output_error"
+                : stop_signal     ? "interrupted"
+                : unsettled       ? "not_steady"
+                                  : "ok";
+  if (o.output_failed && root)
+    j["message"] = output_error;
+  if (stop_signal)
+    j["signal"] = stop_signal == SIGINT ? "SIGINT" : "SIGTERM";
+  if (resumed_from_step >= 0)
+    j["resumed_from_step"] = resumed_from_step;
+  j["checkpoints_written"] = o.checkpoints_written;
+  if (!failure.empty())
+    j["message"] = failure;
+  j["t"] = t;
+  j["t_end"] = sc.t_end;
+  j["D12"] = shape.D12;
+  j["theta_over_pi"] = shape.theta / M_PI;
+  j["L1"] = shape.L1 / ell;
+  j["L2"] = shape.L2 / ell;
+  j["L3"] = shape.L3 / ell;
+  {
+    // The front-tracking papers' deformation measure (e.g. Huet & Wachs 2023):
+    // D_r = (r_max - r_min) / (r_max + r_min) from the largest and smallest node
+    // distances to the centroid; ~D12 for an ellipsoid, larger for pointed shapes.
+    double rmin = INFINITY, rmax = 0;
+    for (std::size_t i = 0; i < nn; ++i)
+    {
+      const double r = std::hypot(x[3 * i] - shape.centroid[0], x[3 * i + 1] - shape.centroid[1],
+                                  x[3 * i + 2] - shape.centroid[2]);
+      rmin = std::min(rmin, r), rmax = std::max(rmax, r);
+    }
+    j["D_radii"] = (rmax - rmin) / (rmax + rmin);
+  }
+  j["steps"] = step;
+  if (!adaptive)
+  {
+    j["dt"] = dt;
+    j["dt_source"] = dt_source;
+  }
+  else
+    j["dt_mean"] = step ? t / double(step) : 0.0;
+  if (rho0 > 0)
+  {
+    j["spectral_radius_t0"] = rho0;
+    j["spectral_radius_t0_hooke"] = rho_hooke;
+    j["dt_eq19"] = dt19;
+  }
+  j["scheme"] = sc.scheme;
+  j["scheme_order"] = integrator->order();
+  for (const auto& [k, v] : integrator->statistics())
+    j[k] = v;
+  j["evaluations"] = velocity.evaluations;
+  j["flow"] = flow->name();
+  j["n_elements"] = m.num_triangles();
+  j["n_nodes"] = nn;
+  j["mesh"] = m.source;
+  j["radius"] = ell;
+  j["dx_over_ell"] = dx / ell;
+  j["element"] = m.order == 2 ? "p2" : "p1";
+  j["wall"] = sc.wall;
+  if (s.requested.wall == "auto")
+  {
+    j["wall_choice"] = {{"requested", "auto"}, {"wall", s.choice.wall}, {"reason", s.choice.reason}};
+    if (s.choice.bending_effect >= 0)
+      j["wall_choice"]["bending_effect_estimate"] = s.choice.bending_effect;
+  }
+  if (sc.goal_given || sc.until_steady)
+    j["goal"] = {{"quantity", sc.goal_quantity}, {"tolerance", sc.goal_tolerance},
+                 {"at", sc.until_steady ? std::string("steady") : fmt::format("{:g}", sc.t_end)}};
+  j["model"] = wall.name();
+  j["law"] = wall.law();
+  j["Ca_s"] = wp.Ca_s;
+  if (wp.Ca_v)
+    j["Ca_v"] = *wp.Ca_v;
+  for (const auto& [k, v] : wall.diagnostics())
+    j[k] = v;
+  j["wall_seconds"] = wall_seconds;
+  j["seconds_per_step"] = step ? work / step : 0.0;
+  j["seconds_per_evaluation"] = velocity.evaluations ? work / velocity.evaluations : 0.0;
+  j["wall_model_seconds"] = velocity.t_wall;
+  j["fluid_seconds"] = velocity.t_fluid;
+  j["loop_seconds"] = t_loop; // the time loop: fluid + wall + the rest (shape, output)
+  if (resumed_from_step >= 0)
+  {
+    // Every *_seconds above adds up all parts of the run; these are this part's.
+    j["this_part_seconds"] = wall_seconds_part;
+    j["this_part_loop_seconds"] = t_loop_part;
+  }
+  {
+    struct rusage ru{};
+    if (::getrusage(RUSAGE_SELF, &ru) == 0)
+      j["memory_peak_MB"] = double(ru.ru_maxrss) / 1024.0; // this process (rank 0)
+  }
+  j["mpi_ranks"] = s.nranks;
+  j["omp_threads"] = omp_get_max_threads();
+  j["volume_rel_change"] = shape.volume / shape0.volume - 1;
+  j["area_rel_change"] = shape.area / shape0.area - 1;
+  return j;
+}
+
+int report_end(const RunSetup& s, const RunState& st, const LoopOutcome& o,
+               const geometry::ShapeMeasures& shape, const geometry::ShapeMeasures& shape0,
+               const std::string& output_error, bool output_failed,
+               const std::vector<std::string>& warnings, const std::string& saddle_message,
+               const RunSeconds& seconds, const std::string& out_dir, std::ostream& out,
+               std::ostream& err)
+{
+  const io::Scene& sc = s.sc;
+  const double t = st.t;
+  const double ell = s.ell;
+  const double dx = s.dx;
+  const std::size_t step = st.step;
+  const bool adaptive = s.adaptive();
+  const double dt = s.step.dt;
+  const double dt19 = s.step.dt19;
+  const double dt_rho = s.step.dt_rho;
+  const std::string& failure = o.verdict.failure;
+  const bool drift = o.verdict.drift;
+  const int stop_signal = o.stop_signal;
+  const auto& integrator = s.integrator;
+  const CapsuleVelocity& velocity = s.velocity;
+  const wall::WallModel& wall = *s.wall;
+  const wall::WallParameters& wp = s.wp;
+  const bool rkc = sc.scheme == "rkc";
+  const double work = velocity.t_wall + velocity.t_fluid;
+  (void)rkc;
+  if (output_failed)
+  {
+    // Every rank returns the same code; rank 0 has the message.
+    err << fmt::format("capsule: output error: {}.\n  The run stopped at t = {:.4g} (step {}); "
+                       "the files written before are intact.\n",
+                       output_error, t, step);
+    return ExitCode::output_error;
+  }
+
+  if (!failure.empty() && drift)
+  {
+    err << fmt::format(
+        "capsule: the run stopped at t = {:.4g} (step {}): {}.\n"
+        "  The volume drifted slowly ({:.2g} % per unit time on average, {:.2g} % in the last "
+        "step): this is the volume error of the discretization over a long run, not an "
+        "instability, and a smaller dt will not remove it.\n"
+        "  Use a finer mesh (the drift shrinks as the mesh is refined), or raise "
+        "stop.max_volume_change.\n"
+        "  The output in {} stops at the last good step.\n",
+        t, step + 1, failure, 100 * (shape.volume / shape0.volume - 1) / std::max(t, 1e-300),
+        100 * o.verdict.last_dv_step, out_dir);
+    return ExitCode::unstable;
+  }
+  if (!failure.empty())
+  {
+    err << fmt::format("capsule: the run went unstable at t = {:.4g} (step {}): {}.\n", t,
+                       step + 1, failure);
+    if (!saddle_message.empty())
+      err << "  Why: " << saddle_message << ".\n";
+    else if (adaptive)
+      err << fmt::format("  RKC chose its steps for time.tolerance = {:.3g} and its stages for "
+                         "the spectral radius {:.4g}.\n  Try a smaller time.tolerance (e.g. "
+                         "{:.3g}).\n",
+                         sc.tolerance, dynamic_cast<const time::Rkc&>(*integrator).spectral_radius(), sc.tolerance / 10);
+    else if (rkc)
+      err << fmt::format("  RKC took the fixed time.dt = {:.4g} with stages for the spectral "
+                         "radius {:.4g}.\n  Try time.dt = {:.3g} (or leave time.dt unset "
+                         "for error control).\n",
+                         dt, dynamic_cast<const time::Rkc&>(*integrator).spectral_radius(), dt / 4);
+    else
+    {
+      err << fmt::format(
+          "  {} is stable only for dt < ~{} dx Ca_s / (ell (1 + Ca_s)) = {:.3g} "
+          "(Eq. 19, measured for the Hooke membrane); here dt = {:.4g}.\n",
+          scheme_title(sc.scheme), time::eq19_constant,
+          time::stability_time_step(dx, ell, wp.Ca_s, s.g), dt);
+      if (sc.dt && dt > std::min(dt19, dt_rho))
+        err << fmt::format("  Try time.dt = {:.3g} (or leave time.dt unset for the "
+                           "default {:.3g}).\n",
+                           std::min(dt / 4, dt19), dt19);
+      else
+        err << fmt::format("  Try time.dt = {:.3g}, or time.scheme = \"rkc\" (stages "
+                           "follow the wall's spectral radius).\n",
+                           dt / 4);
+    }
+    err << fmt::format("  The output in {} stops at the last good step.\n", out_dir);
+    return ExitCode::unstable;
+  }
+  if (stop_signal)
+  {
+    out << fmt::format("capsule: interrupted by {} at t = {:.4g} (step {}, of t_end = {}): "
+                       "D12 = {:.5f}; the output in {} is complete up to that step{}.\n",
+                       stop_signal == SIGINT ? "SIGINT" : "SIGTERM", t, step, sc.t_end,
+                       shape.D12, out_dir,
+                       o.checkpoints_written ? fmt::format(", and its checkpoint continues "
+                                                         "it: capsule resume {}", out_dir)
+                                           : std::string());
+    return stop_signal == SIGINT ? ExitCode::interrupted_by_sigint
+                                 : ExitCode::interrupted_by_sigterm;
+  }
+  for (const auto& w : warnings)
+    out << "capsule: warning: " << w << "\n";
+  out << fmt::format("capsule: t = {:.4g}: D12 = {:.5f}, theta/pi = {:.4f}, L1/ell = {:.4f}, "
+                     "L2/ell = {:.4f}, L3/ell = {:.4f}; volume change {:.2e}, area change "
+                     "{:.2e}; {:.1f} s ({:.3g} s/step)\n",
+                     t, shape.D12, shape.theta / M_PI, shape.L1 / ell, shape.L2 / ell,
+                     shape.L3 / ell, shape.volume / shape0.volume - 1,
+                     shape.area / shape0.area - 1, seconds.run_before + seconds.run_part, step ? work / step : 0.0);
+  return ExitCode::ok;
+}
+
+} // namespace capsule::driver

@@ -1,0 +1,102 @@
+#include "driver/run_setup.h"
+
+#include "flow/flow_factory.h"
+#include "mesh/mesh_source.h"
+#include "time/integrator_factory.h"
+#include "time/rkc.h"
+#include "time/time_step.h"
+
+#include <cmath>
+#include <fmt/format.h>
+#include <functional>
+#include <mpi.h>
+
+namespace capsule::driver
+{
+namespace
+{
+fluid::StokesletOptions fluid_options(const io::Scene& sc)
+{
+  fluid::StokesletOptions fopt;
+  fopt.near_factor = sc.near_factor;
+  fopt.singular_points = sc.singular_points;
+  fopt.far_rule = fluid::far_rule_from_string(sc.far_rule);
+  fopt.correction_factor = sc.correction_factor;
+  return fopt;
+}
+} // namespace
+
+RunSetup::RunSetup(const io::Scene& scene)
+    : requested(scene), sc(resolve_wall(scene, &choice)),
+      m(mesh::load_surface_mesh(sc.mesh, sc.radius, sc.base_dir, sc.element == "p2" ? 2 : 1)),
+      ell(sc.radius), wp(wall::wall_parameters(sc)), flow(flow::make_flow(sc)),
+      g(flow::shear_equivalent_factor(*flow)), wall(wall::make_wall(sc, m)),
+      dx(mesh::table1_mesh_size(m)),
+      fields_dt(sc.fields_interval ? *sc.fields_interval : sc.t_end / 40),
+      fopt(fluid_options(sc)), velocity{m, *wall, *flow, fopt, 1, mu, {}}
+{
+  // MPI: every rank holds the whole surface and time loop; the wall is assembled on
+  // the distributed DOLFINx mesh, the Stokeslet targets are split into contiguous
+  // blocks and summed. Rank 0 alone writes.
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &nranks);
+  const std::size_t n = m.num_nodes();
+  fopt.target_begin = n * rank / nranks;
+  fopt.target_end = n * (rank + 1) / nranks;
+  velocity.nranks = nranks;
+  integrator = time::make_integrator(sc);
+  step = choose_time_step(*this);
+}
+
+TimeStepChoice choose_time_step(const RunSetup& s)
+{
+  const io::Scene& sc = s.sc;
+  const auto& m = s.m;
+  const bool rkc = dynamic_cast<const time::Rkc*>(s.integrator.get()) != nullptr;
+  TimeStepChoice c;
+  // Six-node triangles: the nodes are dx/2 apart, the bound is taken at that spacing.
+  c.dt19 = time::default_time_step(m.order == 2 ? s.dx / 2 : s.dx, s.ell, s.wp.Ca_s, s.g);
+  auto spectral_radius_at_rest = [&](const io::Scene& probe_scene)
+  {
+    auto probe_wall = wall::make_wall(probe_scene, m);
+    CapsuleVelocity probe{m, *probe_wall, *s.flow, s.fopt, s.nranks, s.mu, {}};
+    time::RkcOptions po;
+    po.length_scale = s.ell;
+    time::Rkc estimator(po);
+    std::vector<double> v(3 * m.num_nodes());
+    probe(m.x, v);
+    return estimator.estimate_spectral_radius(m.x, v, std::ref(probe));
+  };
+  if (!sc.dt && !rkc)
+  {
+    c.dt = c.dt19;
+    c.source = "Eq. 19 default";
+    if (!(sc.wall == "membrane" && sc.law == "hooke"))
+    {
+      io::Scene hooke = sc;
+      hooke.wall = "membrane", hooke.law = "hooke", hooke.law_parameters.clear();
+      hooke.Ca_s = s.wp.Ca_s, hooke.Ca_v.reset();
+      c.rho_hooke = spectral_radius_at_rest(hooke);
+      c.rho0 = spectral_radius_at_rest(sc);
+      // The power-iteration estimates scatter by ~1 %; within 10 % the wall counts as
+      // no stiffer than the Hooke membrane that Eq. 19 was measured on.
+      c.dt_rho = c.dt19 * 1.1 * c.rho_hooke / c.rho0;
+      if (c.dt_rho < c.dt)
+        c.dt = c.dt_rho, c.source = "Eq. 19 default scaled by the spectral radius";
+    }
+  }
+  else if (sc.dt)
+    c.dt = *sc.dt;
+  const bool adaptive = s.integrator->adaptive();
+  if (!adaptive && !(sc.t_end / c.dt <= sc.max_steps))
+    throw io::SceneError(fmt::format(
+        "{}: the default dt = {:.3g} (from {}) makes {:.3g} steps to time.t_end = {}, more "
+        "than time.max_steps = {:.3g}: check flow.Ca_s and the mesh, or raise time.max_steps",
+        sc.file.empty() ? "scene" : sc.file, c.dt, c.source, sc.t_end / c.dt, sc.t_end,
+        sc.max_steps));
+  c.nsteps = adaptive ? std::size_t(0)
+                      : static_cast<std::size_t>(std::ceil(sc.t_end / c.dt - 1e-9));
+  return c;
+}
+
+} // namespace capsule::driver

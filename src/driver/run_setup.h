@@ -1,0 +1,77 @@
+// What a run is made of, built from its scene before any output is written: the model
+// (capsule.wall = "auto" resolved), the mesh, the flow, the wall, the fluid options with
+// this MPI rank's block of targets, and the time step.
+#pragma once
+
+#include "driver/capsule_velocity.h"
+#include "driver/model_choice.h"
+#include "flow/background_flow.h"
+#include "fluid/stokeslet.h"
+#include "io/scene.h"
+#include "mesh/surface_mesh.h"
+#include "time/integrator.h"
+#include "wall/wall_factory.h"
+#include "wall/wall_model.h"
+
+#include <cmath>
+#include <memory>
+#include <string>
+
+namespace capsule::driver
+{
+
+/// The time step of a run and where it came from.
+struct TimeStepChoice
+{
+  double dt = 0;               ///< fixed step (RKC with error control: 0)
+  std::string source = "scene"; ///< "scene", "Eq. 19 default", "... scaled by the spectral radius"
+  double dt19 = 0;             ///< the Eq. 19 default (half the measured bound)
+  double dt_rho = INFINITY;    ///< Eq. 19 scaled by rho_Hooke / rho_wall (if probed)
+  double rho0 = 0;             ///< spectral radius at rest of this wall (0: not probed)
+  double rho_hooke = 0;        ///< the same for the Hooke membrane at this Ca_s
+  std::size_t nsteps = 0;      ///< fixed steps to t_end (adaptive: 0)
+};
+
+/// Everything a run needs from its scene; every input error is raised while building it.
+/// Not copyable or movable: the velocity holds references into it.
+struct RunSetup
+{
+  /// Resolve @p scene (capsule.wall = "auto"), load the mesh, build flow, wall, fluid
+  /// options and integrator, split the Stokeslet targets over the MPI ranks, and choose
+  /// the time step (choose_time_step). Throws on bad input (mesh, law, parameters, a
+  /// default step count above time.max_steps).
+  explicit RunSetup(const io::Scene& scene);
+  RunSetup(const RunSetup&) = delete;
+  RunSetup& operator=(const RunSetup&) = delete;
+
+  const io::Scene& requested; ///< the scene as given (capsule.wall may be "auto")
+  ModelChoice choice;         ///< why capsule.wall = "auto" chose what it chose
+  const io::Scene sc;         ///< the scene with the wall resolved
+  const mesh::SurfaceMesh m;  ///< the reference mesh
+  const double ell, mu = 1.0;
+  const wall::WallParameters wp;
+  const std::unique_ptr<flow::BackgroundFlow> flow;
+  const double g; ///< flow::shear_equivalent_factor
+  std::unique_ptr<wall::WallModel> wall;
+  const double dx;        ///< Table I mesh size
+  const double fields_dt; ///< field frame interval
+  fluid::StokesletOptions fopt;
+  int rank = 0, nranks = 1;
+  std::unique_ptr<time::Integrator> integrator;
+  TimeStepChoice step;
+  CapsuleVelocity velocity;
+
+  bool root() const { return rank == 0; }
+  std::size_t num_nodes() const { return m.num_nodes(); }
+  bool adaptive() const { return integrator->adaptive(); }
+};
+
+/// The time step. Euler and Heun without time.dt: half the measured Eq. 19 bound
+/// (measured for the Hooke membrane), scaled down by rho_Hooke / rho_wall of the
+/// velocity Jacobian at t = 0 where this wall is stiffer (stiff laws such as Skalak with
+/// a large C, thick shells); both radii are estimated on separate probe walls so that the
+/// run itself is unchanged. RKC: the error control chooses dt, the spectral radius the
+/// stages. Throws io::SceneError if the fixed steps to t_end exceed time.max_steps.
+TimeStepChoice choose_time_step(const RunSetup& s);
+
+} // namespace capsule::driver

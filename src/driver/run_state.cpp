@@ -1,0 +1,83 @@
+#include "driver/run_state.h"
+
+#include <filesystem>
+
+namespace capsule::driver
+{
+namespace
+{
+/// The scalar metadata of a checkpoint, each key once: @p f(key, value, required) for
+/// pack and unpack alike. Optional keys keep their value when a checkpoint lacks them.
+template <class State, class Velocity, class F>
+void scalars(State& st, Velocity& v, F&& f)
+{
+  f("t", st.t, true);
+  f("step", st.step, true);
+  f("h_next", st.h_next, true);
+  f("have_v0", st.have_v0, true);
+  f("evaluations", v.evaluations, true);
+  f("seconds_wall_model", v.t_wall, true);
+  f("seconds_fluid", v.t_fluid, true);
+  f("first_saddle_t", st.first_saddle_t, false);
+}
+} // namespace
+
+io::CheckpointData make_checkpoint(const RunState& st, RunSetup& s, const nlohmann::json& identity,
+                                   nlohmann::json output, double seconds_loop, double seconds_run)
+{
+  io::CheckpointData d;
+  d.meta["identity"] = identity;
+  d.meta["scene_file"] = s.sc.file.empty() ? std::string()
+                                           : std::filesystem::absolute(s.sc.file).string();
+  d.meta["overrides"] = s.sc.overrides;
+  scalars(st, s.velocity, [&](const char* k, const auto& value, bool) { d.meta[k] = value; });
+  d.meta["output"] = std::move(output);
+  d.meta["output"]["t"] = st.t;
+  d.meta["seconds_loop"] = seconds_loop;
+  d.meta["seconds_run"] = seconds_run;
+  d.arrays["driver_x"] = st.x;
+  for (const auto& r : st.recent)
+    d.arrays["driver_recent"].insert(d.arrays["driver_recent"].end(), r.begin(), r.end());
+  d.arrays["driver_q"] = s.velocity.q;
+  if (st.have_v0)
+    d.arrays["driver_v0"] = st.v0;
+  for (auto& [k, v] : s.integrator->state())
+    d.arrays[k] = std::move(v);
+  for (auto& [k, v] : s.wall->state())
+    d.arrays[k] = std::move(v);
+  return d;
+}
+
+void restore_checkpoint(RunState& st, RunSetup& s, const io::CheckpointData& ck,
+                        const std::string& dir)
+{
+  const std::size_t nn = s.num_nodes();
+  const auto& md = ck.meta;
+  auto arr = [&](const std::string& k) -> const std::vector<double>&
+  {
+    auto it = ck.arrays.find(k);
+    if (it == ck.arrays.end() || it->second.size() != 3 * nn)
+      throw io::CheckpointError("the checkpoint in '" + dir + "' has no valid '" + k + "'");
+    return it->second;
+  };
+  st.x = arr("driver_x");
+  scalars(st, s.velocity, [&](const char* k, auto& value, bool required)
+          {
+            using T = std::decay_t<decltype(value)>;
+            value = required ? md.at(k).get<T>() : md.value(k, value);
+          });
+  if (st.have_v0)
+    st.v0 = arr("driver_v0");
+  s.velocity.q = arr("driver_q");
+  // Timings of the parts before: a resumed run's summary adds them up (issue 20).
+  st.seconds_before_loop = md.value("seconds_loop", 0.0);
+  st.seconds_before_run = md.value("seconds_run", 0.0);
+  s.integrator->restore_state(ck.arrays);
+  s.wall->restore_state(ck.arrays);
+  st.recent.clear();
+  if (auto it = ck.arrays.find("driver_recent"); it != ck.arrays.end())
+    for (std::size_t k = 0; k + 2 < it->second.size(); k += 3)
+      st.recent.push_back({it->second[k], it->second[k + 1], it->second[k + 2]});
+}
+
+} // namespace capsule::driver
