@@ -23,8 +23,28 @@ find_path(GMSH_INCLUDE_DIR gmsh.h REQUIRED)
 
 # ---------------------------------------------------------------------------
 # UFL -> C: every forms/laws/*.py is a membrane law. Adding a law = adding a file.
-set(FFCX /usr/bin/ffcx)
-set(PYTHON_FORMS /usr/bin/python3)
+# The Python that has FFCx and UFL (Debian's python3-ffcx; the python3 first on PATH may
+# be another interpreter without them): CAPSULE_PYTHON if given, else the first of
+# /usr/bin/python3 and the python3 on PATH that imports both. FFCx runs as `python -m ffcx`.
+find_program(CAPSULE_PYTHON_ON_PATH python3)
+set(PYTHON_FORMS "")
+foreach(py ${CAPSULE_PYTHON} /usr/bin/python3 ${CAPSULE_PYTHON_ON_PATH})
+  if(EXISTS "${py}")
+    execute_process(COMMAND "${py}" -c "import ffcx, ufl" RESULT_VARIABLE py_rc
+                    OUTPUT_QUIET ERROR_QUIET)
+    if(py_rc EQUAL 0)
+      set(PYTHON_FORMS "${py}")
+      break()
+    endif()
+  endif()
+endforeach()
+if(NOT PYTHON_FORMS)
+  message(FATAL_ERROR "No Python that imports ffcx and ufl was found (tried ${CAPSULE_PYTHON} "
+          "/usr/bin/python3 ${CAPSULE_PYTHON_ON_PATH}). Install Debian's python3-ffcx "
+          "(scripts/install-deps.sh does), or give -DCAPSULE_PYTHON=/path/to/python3.")
+endif()
+message(STATUS "UFL forms compiled by ${PYTHON_FORMS} -m ffcx")
+set(FFCX "${PYTHON_FORMS}" -m ffcx)
 file(GLOB LAW_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/forms/laws/*.py)
 set(FORMS_OUT ${CMAKE_BINARY_DIR}/forms)
 file(MAKE_DIRECTORY ${FORMS_OUT})

@@ -157,7 +157,7 @@ int main(int argc, char** argv)
               "Richardson constants, time errors against RKC 1e-4) and the cost model "
               "(data/plan_model.json), and prints every candidate (element, mesh, RKC "
               "tolerance) with its predicted error and wall time, and the pick (the cheapest "
-              "predicted within half the tolerance). Writes DIR/plan.json and the pilots in "
+              "predicted within goal.safety times the tolerance; goal.safety is 1 by default). Writes DIR/plan.json and the pilots in "
               "DIR/plan/pilots. Keys fixed in the scene (capsule.mesh, capsule.element, "
               "time.*) are kept and their error predicted. capsule run on a scene with a "
               "[goal] runs this plan first (goal.plan = false: not).");

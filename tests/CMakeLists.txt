@@ -32,21 +32,21 @@ foreach(check bad_input laws_listed unstable_run gmsh_scene volume_conservation 
               lock_race resume_refusals hostile_environment mpi_resume_refusal second_signal
               steady_t_max wrinkles_input octahedron_roughness build_discovery)
   add_test(NAME cli.${check}
-           COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/cli_checks.py $<TARGET_FILE:capsule> ${check}
+           COMMAND ${PYTHON_FORMS} ${CMAKE_SOURCE_DIR}/tests/cli_checks.py $<TARGET_FILE:capsule> ${check}
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(cli.${check} PROPERTIES LABELS "short" TIMEOUT 600)
 endforeach()
 
 # A full disk (a tmpfs mounted by the check; skipped, exit 77, where mount is not allowed).
 add_test(NAME cli.full_disk
-         COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/cli_checks.py $<TARGET_FILE:capsule> full_disk
+         COMMAND ${PYTHON_FORMS} ${CMAKE_SOURCE_DIR}/tests/cli_checks.py $<TARGET_FILE:capsule> full_disk
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 set_tests_properties(cli.full_disk PROPERTIES LABELS "short" TIMEOUT 600 SKIP_RETURN_CODE 77)
 
 # Long validations (make validate): ctest label "validation".
 foreach(check small_deformation_fine mesh_convergence shell_membrane_limit dl_saddle_warning)
   add_test(NAME validation.${check}
-           COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/cli_checks.py $<TARGET_FILE:capsule> ${check}
+           COMMAND ${PYTHON_FORMS} ${CMAKE_SOURCE_DIR}/tests/cli_checks.py $<TARGET_FILE:capsule> ${check}
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(validation.${check} PROPERTIES LABELS "validation" TIMEOUT 3600)
 endforeach()

@@ -224,8 +224,6 @@ StaticResult solve_shell_static(const mesh::SurfaceMesh& m, ShellTying tying,
   VecCreateSeq(PETSC_COMM_SELF, red.size(), &r_red);
   VecDuplicate(r_red, &d_red);
   Mat K_red = nullptr;
-  // MUMPS: more workspace for the saddle-point systems of very thin shells.
-  PetscOptionsSetValue(nullptr, "-mat_mumps_icntl_14", "200");
   KSP ksp;
   KSPCreate(MPI_COMM_WORLD, &ksp);
   KSPSetType(ksp, KSPPREONLY);
@@ -269,6 +267,15 @@ StaticResult solve_shell_static(const mesh::SurfaceMesh& m, ShellTying tying,
     MatZeroRowsColumns(K_red, static_cast<PetscInt>(rows.size()), rows.data(), 1.0, nullptr,
                        nullptr);
     KSPSetOperators(ksp, K_red, K_red);
+    if (it == 0)
+    {
+      // MUMPS: more workspace (ICNTL(14), percent) for the saddle-point systems of very
+      // thin shells, on this solver's factor only (not a global PETSc option).
+      PCFactorSetUpMatSolverType(pc);
+      Mat F;
+      PCFactorGetMatrix(pc, &F);
+      MatMumpsSetIcntl(F, 14, 200);
+    }
     KSPSolve(ksp, r_red, d_red);
     KSPConvergedReason reason;
     KSPGetConvergedReason(ksp, &reason);

@@ -30,8 +30,10 @@ public:
   /// The constitutive law, e.g. "hooke" or "hooke (3D, nu = 1/2)".
   virtual std::string law() const = 0;
 
-  /// Called by the driver when the time step that used the last load() is accepted:
-  /// a wall with internal state (the shell's directors) commits it here.
+  /// Called by the driver after each accepted time step. No wall overrides it today:
+  /// the shell keeps the directors of its last load() as the start of the next Newton
+  /// solve (a rejected RKC step included), and the checkpoint takes them from state().
+  /// A wall whose state must not advance on a rejected step would commit it here.
   virtual void accept() {}
 
   /// The wall's own parameters (a shell: "thickness" alpha = h / ell, "K_b" of Eq. 18,
