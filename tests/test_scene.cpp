@@ -127,3 +127,23 @@ TEST(Scene, SyntaxErrorNamesFileAndLine)
   auto msg = error_of("[flow\nCa_s = 1\n");
   EXPECT_NE(msg.find("capsule_test_scene.toml:1"), std::string::npos) << msg;
 }
+
+// Issue 19: the shell's Newton tolerance changes the numbers, so it is a scene key (it
+// was the environment variable CAPSULE_NEWTON_RTOL) and part of a checkpoint's identity
+// (scene_settings), refused where it has no meaning.
+TEST(Scene, ShellNewtonToleranceIsASceneKeyOfTheRunIdentity)
+{
+  const std::string shell = "[capsule]\nwall = \"shell\"\nthickness = 0.01\n";
+  auto s = load_scene(write_scene(shell), {"capsule.shell_newton_rtol=1e-9"});
+  EXPECT_DOUBLE_EQ(s.shell_newton_rtol, 1e-9);
+  EXPECT_EQ(scene_settings(s).at("capsule.shell_newton_rtol"), "1e-09");
+  auto d = load_scene(write_scene(shell));
+  EXPECT_DOUBLE_EQ(d.shell_newton_rtol, 1e-5);
+  EXPECT_NE(scene_settings(d).at("capsule.shell_newton_rtol"),
+            scene_settings(s).at("capsule.shell_newton_rtol"));
+  auto msg = error_of("[capsule]\n", {"capsule.shell_newton_rtol=1e-6"});
+  EXPECT_NE(msg.find("'capsule.shell_newton_rtol' applies to capsule.wall = \"shell\" only"),
+            std::string::npos) << msg;
+  msg = error_of(shell, {"capsule.shell_newton_rtol=0"});
+  EXPECT_NE(msg.find("capsule.shell_newton_rtol"), std::string::npos) << msg;
+}

@@ -130,12 +130,17 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
       r.fail("capsule.element", "= \"p2\" is available for the membrane wall only (the P2 "
                                 "shell is not done; docs/accuracy.md)");
     r.string("capsule.shell_tying", s.shell_tying);
+    r.number("capsule.shell_newton_rtol", s.shell_newton_rtol, 1e-14, 1e-1, false);
     if (s.shell_tying != "mitc3" && s.shell_tying != "duran_liberman")
       r.fail("capsule.shell_tying", "= \"" + s.shell_tying
                                         + "\": expected \"mitc3\" or \"duran_liberman\"");
   }
   else if (root.at_path("capsule.shell_tying").node())
     r.fail("capsule.shell_tying", "applies to capsule.wall = \"shell\" only");
+  else if (root.at_path("capsule.shell_newton_rtol").node() && s.wall != "auto")
+    r.fail("capsule.shell_newton_rtol", "applies to capsule.wall = \"shell\" only");
+  if (s.wall == "auto" && root.at_path("capsule.shell_newton_rtol").node())
+    r.number("capsule.shell_newton_rtol", s.shell_newton_rtol, 1e-14, 1e-1, false);
   // [goal] (issue 11): the quantity and relative tolerance the run is for, and when.
   if (const toml::node* g = root.at_path("goal").node())
   {
@@ -296,6 +301,7 @@ std::map<std::string, std::string> scene_settings(const Scene& s)
       {"capsule.thickness", opt(s.thickness)},
       {"capsule.element", s.element},
       {"capsule.shell_tying", s.wall == "shell" ? s.shell_tying : std::string("unset")},
+      {"capsule.shell_newton_rtol", s.wall == "shell" ? num(s.shell_newton_rtol) : std::string("unset")},
       {"capsule.law", s.law},
       {"flow.type", s.flow_type},
       {"flow.Ca_s", num(s.Ca_s)},
@@ -356,6 +362,8 @@ std::string scene_keys_help()
                           6-node triangles (mid-edge nodes on the sphere or,
                           for a .geo, on gmsh's surface), P2 load and P2
                           Stokeslet; membrane wall only; docs/accuracy.md [p1]
+  capsule.shell_newton_rtol  the shell's Newton (Eq. 24b) stops at |r| <=
+                          rtol |r_0| (1e-14 .. 0.1)                        [1e-5]
   capsule.shell_tying     shell transverse-shear element: mitc3 (P1 directors,
                           tying at edge midpoints) | duran_liberman (P2
                           directors, edge-moment tying; ~4x the rotation

@@ -34,6 +34,9 @@ struct Scene
   std::string wall = "membrane";       ///< capsule.wall: membrane | shell | auto
   std::optional<double> thickness;     ///< capsule.thickness alpha (wall thickness / ell)
   std::string shell_tying = "mitc3";   ///< capsule.shell_tying: mitc3 | duran_liberman
+  /// capsule.shell_newton_rtol: the shell's Newton stops at |r| <= rtol |r_0| (it changes
+  /// the numbers, so it is a scene key and part of a checkpoint's identity).
+  double shell_newton_rtol = 1e-5;
   std::string element = "p1";          ///< capsule.element: p1 (flat) | p2 (curved six-node)
   std::string law = "hooke";           ///< capsule.law (a file of forms/laws/; membrane)
   std::map<std::string, double> law_parameters; ///< capsule.law_parameters.*

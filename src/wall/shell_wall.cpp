@@ -276,9 +276,11 @@ struct ShellWall::Impl
 };
 
 ShellWall::ShellWall(const mesh::SurfaceMesh& reference, double G, double thickness,
-                     double nu, double shear_factor, double length_unit, ShellTying tying)
+                     double nu, double shear_factor, double length_unit, ShellTying tying,
+                     double newton_rtol)
     : _impl(std::make_unique<Impl>())
 {
+  _impl->rtol = newton_rtol;
   int size = 1;
   MPI_Comm_size(MPI_COMM_WORLD, &size);
   if (size != 1)
@@ -482,13 +484,6 @@ void ShellWall::load(std::span<const double> x, std::span<double> q)
   // rate of the iteration degrades (or it fails), and reused across iterations and
   // time steps otherwise; the residual is always the exact one.
   const double atol = 1e-11 * s.G_s;
-  // CAPSULE_NEWTON_RTOL: override of rtol (diagnostics).
-  static const double rtol_env = [] {
-    const char* v = std::getenv("CAPSULE_NEWTON_RTOL");
-    return v ? std::atof(v) : 0.0;
-  }();
-  if (rtol_env > 0)
-    s.rtol = rtol_env;
   double r0 = 0, rn = 0, rprev = 0;
   int it = 0;
   bool last_fresh = false; // the last solve used a matrix factored at that iteration

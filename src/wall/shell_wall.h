@@ -19,10 +19,11 @@ namespace capsule::wall
 class ShellWall : public WallModel
 {
 public:
-  /// @p length_unit ell, for the reported alpha = h / ell and K_b = M_b / (G_s ell^2).
+  /// @p length_unit ell, for the reported alpha = h / ell and K_b = M_b / (G_s ell^2);
+  /// Newton stops at |r| <= @p newton_rtol |r_0| (capsule.shell_newton_rtol).
   ShellWall(const mesh::SurfaceMesh& reference, double G, double thickness, double nu = 0.5,
             double shear_factor = 5.0 / 6.0, double length_unit = 1.0,
-            ShellTying tying = ShellTying::mitc3);
+            ShellTying tying = ShellTying::mitc3, double newton_rtol = 1e-5);
   ~ShellWall() override;
 
   void load(std::span<const double> x, std::span<double> q) override;

@@ -34,7 +34,7 @@ std::unique_ptr<WallModel> make_wall(const io::Scene& sc, const mesh::SurfaceMes
     const ShellTying tying = sc.shell_tying == "duran_liberman" ? ShellTying::duran_liberman
                                                                 : ShellTying::mitc3;
     return std::make_unique<ShellWall>(reference, p.G_s / h, h, 0.5, 5.0 / 6.0, sc.radius,
-                                       tying);
+                                       tying, sc.shell_newton_rtol);
   }
   return std::make_unique<MembraneWall>(reference, sc.law, p.G_s, sc.law_parameters);
 }
