@@ -267,9 +267,10 @@ int main(int argc, char** argv)
       const auto file = ck.meta.value("scene_file", std::string());
       const auto ov = ck.meta.value("overrides", std::vector<std::string>());
       capsule::io::Scene scene = capsule::io::load_scene(file, ov);
+      scene.planned = ck.meta.value("planned", false); // the run a plan chose
       const int rc = capsule::driver::run_capsule(scene, resume_dir, std::cout, !resume_quiet, true);
-      if (std::find(ov.begin(), ov.end(), "goal.plan=false") != ov.end())
-        capsule::driver::finish_planned_run(resume_dir, std::cout); // a planned run
+      if (scene.planned)
+        capsule::driver::finish_planned_run(resume_dir, std::cout);
       return rc;
     }
     if (plan->parsed())

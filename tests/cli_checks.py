@@ -1685,6 +1685,31 @@ def check_build_discovery():
     at_build = [r for r in rules if "GoogleTestAddTests" in open(r).read()]
     expect(rules and not at_build, f"no build rule runs a test executable ({len(rules)} rule files; {at_build})")
 
+def check_planned_resume():
+    """A planned run stopped by SIGTERM and continued by `capsule resume DIR` is finished as
+    a planned run: its summary gets the plan and the error estimate (issue 19: the resume
+    recognised a planned run by the text "goal.plan=false" in its overrides; now the
+    checkpoint says so)."""
+    import signal
+    goal = os.path.join(ROOT, "demos", "plan", "default_goal.toml")
+    with tempfile.TemporaryDirectory() as d:
+        p = subprocess.Popen([CAPSULE, "run", goal, "--no-progress", "--out", d,
+                              *sets(goal__tolerance=1e-3, output__checkpoint_interval=0.1)],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        wait_for_rows(p, os.path.join(d, "history.csv"), 6, poll=0.02)  # ~20 RKC steps in all
+        p.send_signal(signal.SIGTERM)
+        out, err = p.communicate(timeout=300)
+        print(out, err)
+        expect(p.returncode == 143 and "plan: running" in out and os.path.exists(os.path.join(d, "checkpoint", "latest")),
+               "the planned run stopped by SIGTERM with a checkpoint")
+        r = subprocess.run([CAPSULE, "resume", d, "--no-progress"], capture_output=True, text=True, timeout=600)
+        print(r.stdout, r.stderr)
+        s = summary(d)
+        expect(r.returncode == 0 and s["status"] == "ok" and "plan" in s and "error_estimate" in s
+               and "error estimate" in r.stdout,
+               f"capsule resume finishes it as a planned run (chosen {s.get('plan', {}).get('chosen')})")
+
+
 if __name__ == "__main__":
     CAPSULE = os.path.abspath(sys.argv[1])
     globals()["check_" + sys.argv[2]]()

@@ -122,6 +122,13 @@ io::CheckpointData read_checked_checkpoint(const std::string& dir, const nlohman
 int run_capsule(const io::Scene& scene, const std::string& out_dir, std::ostream& log,
                 bool progress, bool resume, std::ostream* err_stream)
 {
+  return run_capsule_result(scene, out_dir, log, progress, resume, err_stream).exit_code;
+}
+
+RunResult run_capsule_result(const io::Scene& scene, const std::string& out_dir,
+                             std::ostream& log, bool progress, bool resume,
+                             std::ostream* err_stream)
+{
   const auto t_start = clock::now();
   // 1. The model (capsule.wall = "auto" resolved), mesh, flow, wall, fluid, integrator
   //    and time step: everything that can fail on input, before any output is written.
@@ -212,10 +219,22 @@ int run_capsule(const io::Scene& scene, const std::string& out_dir, std::ostream
   if ((j["status"] == "ok" || j["status"] == "not_steady") && guarded.error.empty())
     io::remove_checkpoint(out_dir);
   const bool output_failed = o.output_failed || (!guarded.error.empty() && s.root());
+  if (s.nranks > 1)
+  {
+    // The caller's values are rank 0's, as the file is (timings differ between ranks).
+    std::string text = s.root() ? j.dump() : std::string();
+    int n = static_cast<int>(text.size());
+    MPI_Bcast(&n, 1, MPI_INT, 0, MPI_COMM_WORLD);
+    text.resize(std::size_t(n));
+    MPI_Bcast(text.data(), n, MPI_CHAR, 0, MPI_COMM_WORLD);
+    if (!s.root())
+      j = nlohmann::json::parse(text);
+  }
 
   // 8. What the user is told, and the exit code.
-  return report_end(s, st, o, shape, shape0, guarded.error, output_failed, warnings,
-                    saddle_message, seconds, out_dir, out, err);
+  const int code = report_end(s, st, o, shape, shape0, guarded.error, output_failed, warnings,
+                              saddle_message, seconds, out_dir, out, err);
+  return {code, std::move(j)};
 }
 
 } // namespace capsule::driver

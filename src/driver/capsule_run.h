@@ -5,6 +5,7 @@
 #include "io/scene.h"
 
 #include <iosfwd>
+#include <nlohmann/json.hpp>
 #include <string>
 
 namespace capsule::driver
@@ -39,5 +40,19 @@ enum ExitCode : int
 /// started (full disk).
 int run_capsule(const io::Scene& scene, const std::string& out_dir, std::ostream& log,
                 bool progress = true, bool resume = false, std::ostream* err = nullptr);
+
+/// What a run gives its caller: the exit code and the summary (the values of
+/// summary.json, rank 0's on every rank), so that a caller (the planner's pilots) reads
+/// results as values, not back from a file.
+struct RunResult
+{
+  int exit_code = 0;
+  nlohmann::json summary;
+};
+
+/// run_capsule, returning the summary with the exit code (collective under MPI).
+RunResult run_capsule_result(const io::Scene& scene, const std::string& out_dir,
+                             std::ostream& log, bool progress = true, bool resume = false,
+                             std::ostream* err = nullptr);
 
 } // namespace capsule::driver

@@ -374,14 +374,10 @@ Plan make_plan(const io::Scene& sc, const std::string& dir, std::ostream& log_ro
     pr.setting = s;
     pr.dir = (std::filesystem::path(dir) / "pilots" / name).string();
     std::ostringstream quiet;
-    const int rc = run_capsule(ps, pr.dir, quiet, false, false, &quiet);
-    MPI_Barrier(MPI_COMM_WORLD); // rank 0 has written summary.json
-    nlohmann::json j;
-    {
-      std::ifstream in(pr.dir + "/summary.json");
-      if (in)
-        in >> j;
-    }
+    // The pilot's results as values (rank 0's on every rank), not read back from a file.
+    const RunResult result = run_capsule_result(ps, pr.dir, quiet, false, false, &quiet);
+    const int rc = result.exit_code;
+    const nlohmann::json& j = result.summary;
     const std::string status = j.is_null() ? std::string() : j.value("status", std::string());
     if (rc != ExitCode::ok || (status != "ok" && status != "not_steady"))
     {
@@ -602,7 +598,8 @@ int run_with_plan(const io::Scene& sc, const std::string& out_dir, std::ostream&
     MPI_Barrier(MPI_COMM_WORLD);
     chosen = plan.candidates[plan.chosen].setting;
   }
-  const io::Scene run_scene = with_setting(sc, chosen);
+  io::Scene run_scene = with_setting(sc, chosen);
+  run_scene.planned = true;
   log << "plan: running " << chosen.label() << "\n";
   const int rc = run_capsule(run_scene, out_dir, log_all, progress, resume);
   MPI_Barrier(MPI_COMM_WORLD);

@@ -253,7 +253,7 @@ std::string check_saddle(const RunEnd& r, nlohmann::json& j, std::vector<std::st
         "wavelength lambda_e = 2.5 sqrt(alpha) ell, none with 4.7, and none with MITC3 on "
         "the same run: refine the mesh to dx <= lambda_e / 4.7 = {:.3g} ell (here dx = "
         "{:.3g} ell) or use shell_tying = \"mitc3\"",
-        r.state.first_saddle_t, r.setup.wall->diagnostics().at("shell_negative_pivots_max"),
+        r.state.first_saddle_t, double(r.setup.wall->health().negative_pivots_max),
         !r.failed ? "" : " (the likely cause of this run's failure)",
         2.5 * std::sqrt(sc.thickness.value_or(0.0)) / 4.7, dx / ell);
     warnings.push_back(saddle_message);

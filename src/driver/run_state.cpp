@@ -30,6 +30,7 @@ io::CheckpointData make_checkpoint(const RunState& st, RunSetup& s, const nlohma
   d.meta["scene_file"] = s.sc.file.empty() ? std::string()
                                            : std::filesystem::absolute(s.sc.file).string();
   d.meta["overrides"] = s.sc.overrides;
+  d.meta["planned"] = s.sc.planned;
   scalars(st, s.velocity, [&](const char* k, const auto& value, bool) { d.meta[k] = value; });
   d.meta["output"] = std::move(output);
   d.meta["output"]["t"] = st.t;

@@ -133,12 +133,8 @@ LoopOutcome run_time_loop(RunSetup& s, RunState& st, geometry::ShapeMeasures& sh
     wall.accept();
     st.x.swap(xn);
     st.t += res.h;
-    if (st.first_saddle_t < 0 && sc.wall == "shell")
-    {
-      const auto dg = wall.diagnostics();
-      if (auto it = dg.find("shell_saddle_factorizations"); it != dg.end() && it->second > 0)
-        st.first_saddle_t = st.t;
-    }
+    if (st.first_saddle_t < 0 && wall.health().saddle_factorizations > 0)
+      st.first_saddle_t = st.t;
     shape = sn;
     ++st.step;
     st.have_v0 = res.end_velocity;

@@ -92,6 +92,9 @@ struct Scene
   /// (pilot runs, driver/plan.h) before it runs; false: the goal only drives
   /// capsule.wall = "auto" and the steady stop.
   bool goal_plan = true;
+  /// Set by the planner on the run it chose (not a scene key): recorded in the run's
+  /// checkpoints, so that `capsule resume` finishes it as a planned run.
+  bool planned = false;
   /// goal.safety: the plan picks the cheapest candidate predicted within safety x
   /// goal.tolerance (docs/plan.md: 1 met the tolerance in 12 of 12 validation cases).
   double goal_safety = 1.0;

@@ -592,6 +592,11 @@ std::map<std::string, double> ShellWall::diagnostics() const
           {"shell_seconds_load_and_mass", s.t_load}};
 }
 
+WallHealth ShellWall::health() const
+{
+  return {_impl->negative_pivots_max, _impl->saddle_factorizations};
+}
+
 std::map<std::string, std::vector<double>> ShellWall::state() const
 {
   const Impl& s = *_impl;

@@ -31,6 +31,8 @@ public:
   std::string name() const override;
   std::string law() const override { return "hooke (3D, nu = 1/2)"; }
   std::map<std::string, double> diagnostics() const override;
+  /// The inertia of the condensed director Hessian over all factorizations.
+  WallHealth health() const override;
   /// Directors, tying fields, frames, the load's warm start, and the state at which the
   /// reused Newton factorization was computed (rebuilt on restore).
   std::map<std::string, std::vector<double>> state() const override;

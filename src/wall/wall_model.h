@@ -9,6 +9,16 @@
 namespace capsule::wall
 {
 
+/// The health of a wall's solves, for the run's checks (typed, not diagnostics() keys).
+struct WallHealth
+{
+  /// The most negative eigenvalues of the shell's condensed director Hessian at any
+  /// factorization (its inertia from MUMPS): > 0 means a saddle, not a minimum.
+  int negative_pivots_max = 0;
+  /// Factorizations that found a saddle.
+  long saddle_factorizations = 0;
+};
+
 /// A capsule wall. Node order is the order of the reference SurfaceMesh it was built on.
 class WallModel
 {
@@ -40,6 +50,9 @@ public:
   /// "nu") and solver statistics accumulated over all load() calls (e.g. Newton
   /// iterations). A membrane reports no thickness and no K_b.
   virtual std::map<std::string, double> diagnostics() const { return {}; }
+
+  /// The health of the solves so far (a membrane: always healthy).
+  virtual WallHealth health() const { return {}; }
 
   /// Internal state that the next load() depends on (warm starts, reused
   /// factorizations, counters), as named arrays local to this MPI rank: with it a run
