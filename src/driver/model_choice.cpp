@@ -1,6 +1,7 @@
 #include "driver/model_choice.h"
 
 #include "shipped_data.h"
+#include "wall/wall_factory.h"
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -22,7 +23,7 @@ nlohmann::json shipped(const char* text)
 ModelChoice choose_wall(const io::Scene& sc)
 {
   ModelChoice c;
-  const double Ca_s = sc.Ca_v && sc.thickness ? *sc.Ca_v / *sc.thickness : sc.Ca_s;
+  const double Ca_s = wall::wall_parameters(sc).Ca_s; // Eq. 17, from Ca_s or Ca_v / alpha
   if (sc.goal_quantity == "wrinkle_wavelength")
   {
     if (!sc.thickness)
@@ -119,7 +120,7 @@ io::Scene resolve_wall(const io::Scene& sc, ModelChoice* choice)
   {
     out.law = "hooke";
     if (out.Ca_v && out.thickness)
-      out.Ca_s = *out.Ca_v / *out.thickness, out.Ca_v.reset();
+      out.Ca_s = wall::wall_parameters(out).Ca_s, out.Ca_v.reset();
   }
   if (choice)
     *choice = c;
