@@ -112,7 +112,7 @@ add_library(capsule_core STATIC
   src/fluid/stokeslet.cpp
   src/fluid/stokeslet_p2.cpp
   src/fluid/point_sum.cpp
-  src/fluid/quadrature.cpp
+  src/numerics/quadrature.cpp
   src/geometry/inertia_ellipsoid.cpp
   src/geometry/plane_section.cpp
   src/geometry/node_normals.cpp

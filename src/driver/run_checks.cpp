@@ -1,6 +1,7 @@
 #include "driver/run_checks.h"
 
 #include "geometry/mesh_roughness.h"
+#include "numerics/vec3.h"
 
 #include <cmath>
 #include <fmt/format.h>
@@ -141,12 +142,7 @@ void check_compression(const RunEnd& r, nlohmann::json& j, std::vector<std::stri
       for (std::size_t e = 0; e < m.num_triangles(); ++e)
       {
         const auto* tr = &m.triangles[m.nodes_per_triangle() * e]; // its flat vertex triangle
-        double a[3], b[3];
-        for (int k = 0; k < 3; ++k)
-          a[k] = x[3 * tr[1] + k] - x[3 * tr[0] + k], b[k] = x[3 * tr[2] + k] - x[3 * tr[0] + k];
-        const double c0 = a[1] * b[2] - a[2] * b[1], c1 = a[2] * b[0] - a[0] * b[2],
-                     c2 = a[0] * b[1] - a[1] * b[0];
-        const double A = 0.5 * std::sqrt(c0 * c0 + c1 * c1 + c2 * c2);
+        const double A = 0.5 * numerics::norm(numerics::triangle_normal(x, tr[0], tr[1], tr[2]));
         area += A;
         const double t2 = tens[2 * e + 1] / r.setup.wp.G_s;
         tmin = std::min(tmin, t2);

@@ -8,6 +8,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "numerics/vec3.h"
+
 namespace capsule::fluid
 {
 
@@ -15,15 +17,11 @@ namespace capsule::fluid
 /// P2 kernels.
 namespace point_kernel
 {
-using Vec3 = std::array<double, 3>;
-
-inline Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-inline double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-inline double norm(const Vec3& a) { return std::sqrt(dot(a, a)); }
-inline Vec3 cross(const Vec3& a, const Vec3& b)
-{
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
+using numerics::cross;
+using numerics::dot;
+using numerics::norm;
+using numerics::sub;
+using numerics::Vec3;
 
 /// Add w * G(r) . f to acc, G = I/|r| + r r /|r|^3.
 inline void add_stokeslet(const Vec3& r, const Vec3& f, double w, Vec3& acc)

@@ -1,7 +1,7 @@
 #include "fluid/stokeslet.h"
 
 #include "fluid/point_sum.h"
-#include "fluid/quadrature.h"
+#include "numerics/quadrature.h"
 
 #include <algorithm>
 #include <array>
@@ -11,6 +11,11 @@
 
 namespace capsule::fluid
 {
+using numerics::collapsed_gauss;
+using numerics::dunavant6;
+using numerics::dunavant7;
+using numerics::gauss_legendre01;
+using numerics::TriangleRule;
 namespace
 {
 using namespace point_kernel;

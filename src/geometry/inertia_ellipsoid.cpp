@@ -1,6 +1,6 @@
 #include "geometry/inertia_ellipsoid.h"
 
-#include "fluid/quadrature.h"
+#include "numerics/quadrature.h"
 #include "mesh/quadratic_triangle.h"
 
 #include <Eigen/Dense>
@@ -26,7 +26,7 @@ ShapeMeasures inertia_ellipsoid(std::span<const double> x,
   Eigen::Matrix3d m2 = Eigen::Matrix3d::Zero();
   if (order == 2)
   {
-    static const fluid::TriangleRule rule = fluid::collapsed_gauss(5);
+    static const numerics::TriangleRule rule = numerics::collapsed_gauss(5);
     for (std::size_t e = 0; e < ne; ++e)
     {
       Eigen::Vector3d p[6];

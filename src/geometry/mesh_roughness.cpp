@@ -1,6 +1,8 @@
 #include "geometry/mesh_roughness.h"
 
 #include <algorithm>
+#include "numerics/vec3.h"
+
 #include <cmath>
 #include <vector>
 
@@ -24,11 +26,7 @@ std::vector<double> second_differences(std::span<const double> x,
   for (std::size_t e = 0; e < nt; ++e)
   {
     const std::int32_t* t = &tri[nodes_per_triangle * e];
-    double a[3], b[3];
-    for (int k = 0; k < 3; ++k)
-      a[k] = x[3 * t[1] + k] - x[3 * t[0] + k], b[k] = x[3 * t[2] + k] - x[3 * t[0] + k];
-    const double c[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
-                         a[0] * b[1] - a[1] * b[0]};
+    const numerics::Vec3 c = numerics::triangle_normal(x, t[0], t[1], t[2]);
     for (int v = 0; v < 3; ++v)
     {
       const std::int32_t i = t[v], j = t[(v + 1) % 3];

@@ -1,5 +1,7 @@
 #include "geometry/node_normals.h"
 
+#include "numerics/vec3.h"
+
 #include <cmath>
 
 namespace capsule::geometry
@@ -11,14 +13,7 @@ std::vector<double> node_normals(std::span<const double> x, std::span<const std:
   for (std::size_t e = 0; e < tri.size() / 3; ++e)
   {
     const auto* v = &tri[3 * e];
-    double a[3], b[3];
-    for (int d = 0; d < 3; ++d)
-    {
-      a[d] = x[3 * v[1] + d] - x[3 * v[0] + d];
-      b[d] = x[3 * v[2] + d] - x[3 * v[0] + d];
-    }
-    double c[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
-                   a[0] * b[1] - a[1] * b[0]};
+    const numerics::Vec3 c = numerics::triangle_normal(x, v[0], v[1], v[2]);
     for (int k = 0; k < 3; ++k)
       for (int d = 0; d < 3; ++d)
         n[3 * v[k] + d] += c[d];

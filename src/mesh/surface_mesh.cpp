@@ -1,6 +1,7 @@
 #include "mesh/surface_mesh.h"
 
 #include "mesh/quadratic_triangle.h"
+#include "numerics/vec3.h"
 
 #include <algorithm>
 #include <array>
@@ -12,18 +13,10 @@ namespace capsule::mesh
 {
 namespace
 {
-using Vec3 = std::array<double, 3>;
+using numerics::cross;
+using numerics::Vec3;
 
-Vec3 node(const SurfaceMesh& m, std::int32_t i)
-{
-  return {m.x[3 * i], m.x[3 * i + 1], m.x[3 * i + 2]};
-}
-
-Vec3 cross(const Vec3& a, const Vec3& b)
-{
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
-          a[0] * b[1] - a[1] * b[0]};
-}
+Vec3 node(const SurfaceMesh& m, std::int32_t i) { return numerics::point(m.x, i); }
 
 double triangle_area(const SurfaceMesh& m, std::size_t t)
 {

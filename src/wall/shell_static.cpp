@@ -1,5 +1,6 @@
 #include "wall/shell_static.h"
 
+#include "numerics/vec3.h"
 #include "wall/dolfinx_surface.h"
 #include "wall/nodal_frames.h"
 
@@ -22,17 +23,10 @@ namespace capsule::wall
 {
 namespace
 {
-using Vec3 = std::array<double, 3>;
-Vec3 cross(const Vec3& a, const Vec3& b)
-{
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-Vec3 normalized(Vec3 a)
-{
-  double l = std::sqrt(dot(a, a));
-  return {a[0] / l, a[1] / l, a[2] / l};
-}
+using numerics::cross;
+using numerics::dot;
+using numerics::normalized;
+using numerics::Vec3;
 } // namespace
 
 std::vector<double> shell_node_normals(const mesh::SurfaceMesh& m,

@@ -1,9 +1,9 @@
-#include "fluid/quadrature.h"
+#include "numerics/quadrature.h"
 
 #include <cmath>
 #include <stdexcept>
 
-namespace capsule::fluid
+namespace capsule::numerics
 {
 
 const TriangleRule& dunavant7()
@@ -85,4 +85,4 @@ std::pair<std::vector<double>, std::vector<double>> gauss_legendre01(int n)
   return {x, w};
 }
 
-} // namespace capsule::fluid
+} // namespace capsule::numerics

@@ -1,10 +1,11 @@
-// Quadrature rules used by the boundary integral.
+// Quadrature rules on the triangle and the interval: the boundary integral (src/fluid),
+// the curved-element geometry (src/geometry) and the wrinkle sections use them.
 #pragma once
 
 #include <array>
 #include <vector>
 
-namespace capsule::fluid
+namespace capsule::numerics
 {
 
 /// A rule on the reference triangle: barycentric points (l0, l1, l2), weights summing to 1.
@@ -28,4 +29,4 @@ TriangleRule collapsed_gauss(int n);
 /// Gauss-Legendre rule with @p n points on [0, 1]: (points, weights summing to 1).
 std::pair<std::vector<double>, std::vector<double>> gauss_legendre01(int n);
 
-} // namespace capsule::fluid
+} // namespace capsule::numerics
