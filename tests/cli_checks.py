@@ -1394,7 +1394,7 @@ def check_lock_race():
     """Two runs never write into one directory (issue 20, item 1). The old lock read a
     stale PID, then unlinked the lock file: a run B that had read a stale .lock removed
     the live lock of a run A taken in between, and both ran to exit 0 (deterministic with
-    a delay before B's unlink). Here B opens the stale lock and waits 3 s
+    a delay before B's unlink). Here B opens the stale lock and waits 4 s
     (CAPSULE_FAULT_LOCK_DELAY_SECONDS, the fault-injection hook of io/directory_lock.cpp)
     while A starts and takes it: B must be refused, A must finish, and the history must
     be A's alone. Then three runs started together, five times: exactly one runs."""
@@ -1404,11 +1404,15 @@ def check_lock_race():
         d = os.path.join(td, "rr")
         os.makedirs(d)
         open(os.path.join(d, ".lock"), "w").write("999999\n")  # stale: no such process
-        env = dict(os.environ, CAPSULE_FAULT_LOCK_DELAY_SECONDS="3")
+        env = dict(os.environ, CAPSULE_FAULT_LOCK_DELAY_SECONDS="4")  # A starts 0.5 s later
         b = subprocess.Popen([CAPSULE, "run", SCENE, *args, "--out", d], env=env,
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        time.sleep(1.0)
-        a = subprocess.Popen([CAPSULE, "run", SCENE, *args, "--out", d],
+        time.sleep(0.5)
+        # A runs ~10 s (t_end 20 in steps of 0.003): it holds the lock from its start-up
+        # (~0.5 s, 3 s of margin) until well after B wakes.
+        long_args = ["--no-progress", *sets(**SMALL, time__t_end=20, time__dt=0.003,
+                                            stop__max_volume_change=0.9, output__fields="false")]
+        a = subprocess.Popen([CAPSULE, "run", SCENE, *long_args, "--out", d],
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         bo, be = b.communicate(timeout=300)
         ao, ae = a.communicate(timeout=300)
@@ -1416,8 +1420,8 @@ def check_lock_race():
         expect(a.returncode == 0 and b.returncode == 1 and "another run" in be,
                f"the delayed run is refused while the other holds the lock (A exit {a.returncode}, B exit {b.returncode})")
         rows = open(os.path.join(d, "history.csv")).read().splitlines()
-        expect(all(len(r.split(",")) == 8 for r in rows) and abs(float(rows[-1].split(",")[0]) - 30) < 1e-9,
-               f"history.csv: {len(rows) - 1} well-formed rows of one run to t = 30")
+        expect(all(len(r.split(",")) == 8 for r in rows) and abs(float(rows[-1].split(",")[0]) - 20) < 1e-9,
+               f"history.csv: {len(rows) - 1} well-formed rows of one run to t = 20")
         expect(not os.path.exists(os.path.join(d, ".lock")), "the lock is released at the end")
         for k in range(5):
             d = os.path.join(td, f"race{k}")
