@@ -11,6 +11,7 @@
 #include "io/checkpoint.h"
 #include "io/output.h"
 #include "io/output_monitor.h"
+#include "mesh/element.h"
 
 #include <chrono>
 #include <cmath>
@@ -49,12 +50,12 @@ void print_run_header(const RunSetup& s, std::ostream& out)
   if (adaptive)
     out << fmt::format("capsule: {} ({} triangles, {} nodes, dx/ell = {:.4f}), {}, {}, Ca_s = {}, "
                        "rkc with time.tolerance = {:.3g} (adaptive dt) to t = {}\n",
-                       m.source + (m.order == 2 ? " P2" : ""), m.num_triangles(), m.num_nodes(),
+                       m.source + mesh::element(m.order).label, m.num_triangles(), m.num_nodes(),
                        dx / ell, wall.name(), flow->name(), wp.Ca_s, sc.tolerance, sc.t_end);
   else
     out << fmt::format("capsule: {} ({} triangles, {} nodes, dx/ell = {:.4f}), {}, Ca_s = {}, "
                        "dt = {:.4g}, {} steps to t = {}\n",
-                       m.source + (m.order == 2 ? " P2" : ""), m.num_triangles(), m.num_nodes(),
+                       m.source + mesh::element(m.order).label, m.num_triangles(), m.num_nodes(),
                        dx / ell, wall.name(), wp.Ca_s, dt, nsteps, sc.t_end);
   if (s.requested.wall == "auto")
     out << fmt::format("capsule: capsule.wall = auto -> {}: {}\n", s.choice.wall, s.choice.reason);
@@ -72,7 +73,7 @@ void print_run_header(const RunSetup& s, std::ostream& out)
     // said nothing). Seconds per evaluation from the planner's cost model, memory from
     // the measured peak resident size (docs/robustness.md: ~100 MB + 1.1 KB per node
     // for the membrane, 23 KB per node for the shell's director factorization).
-    const double spe = predicted_seconds_per_evaluation(sc.wall, m.order == 2 ? "p2" : "p1", nn);
+    const double spe = predicted_seconds_per_evaluation(sc.wall, mesh::element(m.order).name, nn);
     const double evals_per_step = sc.scheme == "heun" ? 2 : sc.scheme == "rkc" ? 3 : 1;
     const double mem_gb = (100e6 + nn * (sc.wall == "shell" ? 23.4e3 : 1.1e3)) / 1e9;
     const double ram_gb = double(::sysconf(_SC_PHYS_PAGES)) * double(::sysconf(_SC_PAGESIZE)) / 1e9;

@@ -2,6 +2,7 @@
 
 #include "driver/capsule_run.h"
 #include "io/output.h"
+#include "mesh/element.h"
 #include "mesh/mesh_source.h"
 #include "mesh/surface_mesh.h"
 #include "shipped_data.h"
@@ -428,7 +429,7 @@ Plan make_plan(const io::Scene& sc, const std::string& dir, std::ostream& log_ro
     if (!sizes.count(key))
     {
       const mesh::SurfaceMesh m
-          = mesh::load_surface_mesh(s.mesh, sc.radius, sc.base_dir, s.element == "p2" ? 2 : 1);
+          = mesh::load_surface_mesh(s.mesh, sc.radius, sc.base_dir, mesh::element_named(s.element).order);
       sizes[key] = {int(m.num_nodes()), mesh::table1_mesh_size(m) / sc.radius};
     }
     return sizes[key];

@@ -1,6 +1,7 @@
 #include "driver/run_report.h"
 
 #include "driver/capsule_run.h"
+#include "mesh/element.h"
 #include "time/rkc.h"
 #include "time/time_step.h"
 
@@ -117,7 +118,7 @@ nlohmann::json run_summary(const RunSetup& s, const RunState& st, const LoopOutc
   j["mesh"] = m.source;
   j["radius"] = ell;
   j["dx_over_ell"] = dx / ell;
-  j["element"] = m.order == 2 ? "p2" : "p1";
+  j["element"] = mesh::element(m.order).name;
   j["wall"] = sc.wall;
   if (s.requested.wall == "auto")
   {

@@ -1,6 +1,7 @@
 #include "driver/run_setup.h"
 
 #include "flow/flow_factory.h"
+#include "mesh/element.h"
 #include "mesh/mesh_source.h"
 #include "time/integrator_factory.h"
 #include "time/rkc.h"
@@ -28,7 +29,7 @@ fluid::StokesletOptions fluid_options(const io::Scene& sc)
 
 RunSetup::RunSetup(const io::Scene& scene)
     : requested(scene), sc(resolve_wall(scene, &choice)),
-      m(mesh::load_surface_mesh(sc.mesh, sc.radius, sc.base_dir, sc.element == "p2" ? 2 : 1)),
+      m(mesh::load_surface_mesh(sc.mesh, sc.radius, sc.base_dir, mesh::element_named(sc.element).order)),
       ell(sc.radius), wp(wall::wall_parameters(sc)), flow(flow::make_flow(sc)),
       g(flow::shear_equivalent_factor(*flow)), wall(wall::make_wall(sc, m)),
       dx(mesh::table1_mesh_size(m)),
@@ -54,8 +55,8 @@ TimeStepChoice choose_time_step(const RunSetup& s)
   const auto& m = s.m;
   const bool rkc = dynamic_cast<const time::Rkc*>(s.integrator.get()) != nullptr;
   TimeStepChoice c;
-  // Six-node triangles: the nodes are dx/2 apart, the bound is taken at that spacing.
-  c.dt19 = time::default_time_step(m.order == 2 ? s.dx / 2 : s.dx, s.ell, s.wp.Ca_s, s.g);
+  // At the node spacing (six-node triangles: the nodes are dx/2 apart).
+  c.dt19 = time::default_time_step(s.dx * mesh::element(m.order).node_spacing, s.ell, s.wp.Ca_s, s.g);
   auto spectral_radius_at_rest = [&](const io::Scene& probe_scene)
   {
     auto probe_wall = wall::make_wall(probe_scene, m);

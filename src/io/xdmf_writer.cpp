@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include "io/output.h"
+#include "mesh/element.h"
 
 #include <filesystem>
 #include <fstream>
@@ -213,7 +214,7 @@ void XdmfWriter::write_index() const
   for (const auto& fr : _frames)
   {
     o << "<Grid Name=\"surface\" GridType=\"Uniform\">\n<Time Value=\"" << fr.t << "\"/>\n"
-      << "<Topology TopologyType=\"" << (_npc == 6 ? "Triangle_6" : "Triangle")
+      << "<Topology TopologyType=\"" << mesh::element_with_nodes(std::size_t(_npc)).xdmf_topology
       << "\" NumberOfElements=\"" << _nt << "\">\n"
       << "<DataItem Dimensions=\"" << _nt << " " << _npc
       << "\" NumberType=\"Int\" Format=\"HDF\">"
