@@ -1,6 +1,6 @@
 # Thin driver over CMake. Both targets install missing Debian packages first (root).
 #   make demo   - build and run the default demo (demos/shear_membrane)
-#   make test   - build and run the default test suite (ctest labels "unit|short|fuzz", ~13.5 min)
+#   make test   - build and run the default test suite (ctest labels "unit|short|fuzz", ~14 min)
 #   make validate - the longer validations (ctest label "validation", ~8 min)
 BUILD ?= build
 JOBS ?= 2
