@@ -111,6 +111,7 @@ add_library(capsule_core STATIC
   src/mesh/mesh_source.cpp
   src/fluid/stokeslet.cpp
   src/fluid/stokeslet_p2.cpp
+  src/fluid/single_layer.cpp
   src/fluid/point_sum.cpp
   src/numerics/quadrature.cpp
   src/geometry/inertia_ellipsoid.cpp
@@ -124,8 +125,10 @@ add_library(capsule_core STATIC
   src/time/explicit_euler.cpp
   src/time/heun.cpp
   src/time/rkc.cpp
+  src/time/spectral_radius.cpp
   src/time/time_step.cpp
   src/time/integrator_factory.cpp
+  src/io/key_table.cpp
   src/io/scene.cpp
   src/io/toml_reader.cpp
   src/io/output.cpp
@@ -145,7 +148,7 @@ target_compile_options(capsule_core PRIVATE -Wall -Wextra -O3 -march=native)
 # The driver-side arithmetic (time stepping, undisturbed flow, output) without FMA
 # contraction, as it was compiled inside the driver: results stay bit-for-bit.
 set_source_files_properties(
-  src/time/explicit_euler.cpp src/time/heun.cpp src/time/rkc.cpp
+  src/time/explicit_euler.cpp src/time/heun.cpp src/time/rkc.cpp src/time/spectral_radius.cpp
   src/flow/simple_shear.cpp src/flow/planar_extension.cpp src/flow/linear_flow.cpp
   src/io/output_monitor.cpp src/geometry/node_normals.cpp
   PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
@@ -166,7 +169,7 @@ add_library(capsule_wall STATIC
 target_include_directories(capsule_wall PUBLIC ${CMAKE_SOURCE_DIR}/src ${FORMS_OUT})
 target_link_libraries(capsule_wall PUBLIC capsule_core dolfinx)
 
-add_library(capsule_driver STATIC src/driver/capsule_run.cpp src/driver/static_run.cpp
+add_library(capsule_driver STATIC src/driver/capsule_run.cpp src/driver/static_run.cpp src/driver/static_scene.cpp
             src/driver/capsule_velocity.cpp src/driver/run_setup.cpp src/driver/run_identity.cpp
             src/driver/run_state.cpp src/driver/run_checks.cpp src/driver/time_loop.cpp
             src/driver/run_report.cpp

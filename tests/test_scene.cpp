@@ -1,9 +1,12 @@
 // Scene files: defaults, overrides and errors that name the key.
 #include "io/scene.h"
+#include "io/scene_keys.h"
 
 #include <filesystem>
 #include <fstream>
 #include <gtest/gtest.h>
+#include <map>
+#include <set>
 
 using namespace capsule::io;
 
@@ -146,4 +149,83 @@ TEST(Scene, ShellNewtonToleranceIsASceneKeyOfTheRunIdentity)
             std::string::npos) << msg;
   msg = error_of(shell, {"capsule.shell_newton_rtol=0"});
   EXPECT_NE(msg.find("capsule.shell_newton_rtol"), std::string::npos) << msg;
+}
+
+// Issue 19: the key table (io/scene_keys.h) is the one place a key is written; the
+// reader, --help and the run identity come from it.
+TEST(Scene, KeyTableGeneratesHelpAndIdentity)
+{
+  const std::string help = scene_keys_help();
+  std::set<std::string> names;
+  for (const auto& k : scene_keys())
+  {
+    EXPECT_TRUE(names.insert(k.name).second) << "twice in the table: " << k.name;
+    const auto at = help.find("\n  " + k.name);
+    const char after = at == std::string::npos ? '?' : help[at + 3 + k.name.size()];
+    EXPECT_TRUE(after == ' ' || after == '\n') << k.name << " not in --help";
+    EXPECT_FALSE(k.help.empty()) << k.name;
+  }
+  // Every identity entry is a key of the table (or what one key derives: goal.at ->
+  // goal.until_steady), so no setting can change the numbers unseen by a resume.
+  for (const auto& [k, v] : scene_settings(load_scene("", {"capsule.law_parameters={ C = 2.0 }",
+                                                          "capsule.law=\"skalak\""})))
+    EXPECT_TRUE(names.count(k) || k == "goal.until_steady" || k.rfind("capsule.law_parameters.", 0) == 0)
+        << k;
+}
+
+// The default --help shows for a key is the default the reader uses: giving a key its
+// shown default changes no setting (checked for every key with a single shown value).
+TEST(Scene, ShownDefaultsAreTheReadersDefaults)
+{
+  const std::map<std::string, std::vector<std::string>> context{
+      {"capsule.shell_tying", {"capsule.wall=\"shell\"", "capsule.thickness=0.01"}},
+      {"capsule.shell_newton_rtol", {"capsule.wall=\"shell\"", "capsule.thickness=0.01"}},
+      {"time.tolerance", {"time.scheme=\"rkc\""}},
+      {"goal.quantity", {"goal.tolerance=0.01"}},
+      {"goal.tolerance", {"goal.quantity=\"D12\""}},
+      {"goal.plan", {"goal.quantity=\"D12\""}},
+      {"goal.safety", {"goal.quantity=\"D12\""}}};
+  int checked = 0;
+  for (const auto& k : scene_keys())
+  {
+    const std::string d = key_default(k);
+    if (d.empty() || d.find_first_of(";/") != std::string::npos)
+      continue;
+    std::vector<std::string> base;
+    if (auto it = context.find(k.name); it != context.end())
+      base = it->second;
+    std::vector<std::string> with = base;
+    with.push_back(k.name + "=" + (k.type == "string" ? "\"" + d + "\"" : d));
+    EXPECT_EQ(scene_settings(load_scene("", with)), scene_settings(load_scene("", base)))
+        << k.name << " = " << d;
+    EXPECT_EQ(load_scene("", with).out_dir, load_scene("", base).out_dir) << k.name;
+    EXPECT_EQ(load_scene("", with).checkpoint_minutes, load_scene("", base).checkpoint_minutes)
+        << k.name;
+    ++checked;
+  }
+  EXPECT_GE(checked, 25);
+}
+
+// The planner's scenes are built in memory from the parsed file (with_values): the file
+// is not read again, and the element-dependent defaults follow the new element.
+TEST(Scene, WithValuesReadsTheSceneAgainInMemory)
+{
+  const std::string p = write_scene("[capsule]\nmesh = \"icosphere:320\"\n[flow]\nCa_s = 0.3\n");
+  const Scene s = load_scene(p, {"time.t_end=2"});
+  std::filesystem::remove(p); // with_values must not need the file
+  const Scene t = with_values(s, {{"capsule.element", std::string("p2")}, {"time.t_end", 3.0},
+                                  {"output.fields", false}});
+  EXPECT_EQ(t.element, "p2");
+  EXPECT_EQ(t.far_rule, "dunavant6");
+  EXPECT_DOUBLE_EQ(t.near_factor, 1.5);
+  EXPECT_DOUBLE_EQ(t.t_end, 3.0);
+  EXPECT_DOUBLE_EQ(t.Ca_s, 0.3);
+  EXPECT_FALSE(t.fields);
+  EXPECT_EQ(t.mesh, "icosphere:320");
+  EXPECT_EQ(t.overrides, (std::vector<std::string>{"time.t_end=2", "capsule.element='p2'",
+                                                   "time.t_end=3", "output.fields=false"}));
+  // The record of the overrides reads back to the same scene (what a resume does).
+  const std::string q = write_scene("[capsule]\nmesh = \"icosphere:320\"\n[flow]\nCa_s = 0.3\n");
+  EXPECT_EQ(scene_settings(load_scene(q, t.overrides)), scene_settings(t));
+  EXPECT_THROW(with_values(s, {{"capsule.element", std::string("p3")}}), SceneError);
 }

@@ -3,6 +3,7 @@
 #include "driver/plan.h"
 #include "driver/run_checks.h"
 #include "driver/run_identity.h"
+#include "time/integrator_factory.h"
 #include "driver/run_report.h"
 #include "driver/run_setup.h"
 #include "driver/run_state.h"
@@ -46,7 +47,7 @@ void print_run_header(const RunSetup& s, std::ostream& out)
   const double dx = s.dx, ell = s.ell, dt = s.step.dt, dt19 = s.step.dt19;
   const double rho0 = s.step.rho0, rho_hooke = s.step.rho_hooke;
   const std::size_t nn = s.num_nodes(), nsteps = s.step.nsteps;
-  const bool adaptive = s.adaptive(), rkc = sc.scheme == "rkc";
+  const bool adaptive = s.adaptive(), rkc = time::integrator_kind(sc.scheme).stabilized;
   if (adaptive)
     out << fmt::format("capsule: {} ({} triangles, {} nodes, dx/ell = {:.4f}), {}, {}, Ca_s = {}, "
                        "rkc with time.tolerance = {:.3g} (adaptive dt) to t = {}\n",
@@ -74,7 +75,7 @@ void print_run_header(const RunSetup& s, std::ostream& out)
     // the measured peak resident size (docs/robustness.md: ~100 MB + 1.1 KB per node
     // for the membrane, 23 KB per node for the shell's director factorization).
     const double spe = predicted_seconds_per_evaluation(sc.wall, mesh::element(m.order).name, nn);
-    const double evals_per_step = sc.scheme == "heun" ? 2 : sc.scheme == "rkc" ? 3 : 1;
+    const double evals_per_step = time::integrator_kind(sc.scheme).evaluations_per_step;
     const double mem_gb = (100e6 + nn * (sc.wall == "shell" ? 23.4e3 : 1.1e3)) / 1e9;
     const double ram_gb = double(::sysconf(_SC_PHYS_PAGES)) * double(::sysconf(_SC_PAGESIZE)) / 1e9;
     const double total = adaptive ? NAN : spe * evals_per_step * double(nsteps);

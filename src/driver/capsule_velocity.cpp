@@ -1,6 +1,8 @@
 #include "driver/capsule_velocity.h"
 
-#include "fluid/stokeslet_p2.h"
+#include "fluid/single_layer.h"
+#include "mesh/element.h"
+
 #include "time/integrator.h"
 
 #include <chrono>
@@ -36,10 +38,8 @@ void CapsuleVelocity::operator()(std::span<const double> pos, std::span<double> 
   }
   t_wall += seconds_since(t0);
   t0 = clock::now();
-  if (m.order == 2)
-    fluid::stokeslet_velocity_p2(pos, m.triangles, q, mu, vel, fopt);
-  else
-    fluid::stokeslet_velocity(pos, m.triangles, q, mu, vel, fopt);
+  fluid::single_layer_velocity(mesh::element(m.order).nodes_per_triangle, pos, m.triangles, q,
+                               mu, vel, fopt);
   if (nranks > 1)
     MPI_Allreduce(MPI_IN_PLACE, vel.data(), static_cast<int>(vel.size()), MPI_DOUBLE,
                   MPI_SUM, MPI_COMM_WORLD);

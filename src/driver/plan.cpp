@@ -160,18 +160,17 @@ std::vector<Setting> candidate_settings(const io::Scene& sc)
 
 io::Scene with_setting(const io::Scene& sc, const Setting& s)
 {
-  std::vector<std::string> ov = sc.overrides;
-  const std::string wall = resolved_wall(sc);
+  std::vector<std::pair<std::string, io::SceneValue>> v;
   if (sc.wall == "auto")
-    ov.push_back("capsule.wall=\"" + wall + "\"");
-  ov.push_back("capsule.element=\"" + s.element + "\"");
-  ov.push_back("capsule.mesh=\"" + s.mesh + "\"");
-  ov.push_back("time.scheme=\"" + s.scheme + "\"");
-  ov.push_back(fmt::format("time.tolerance={:.17g}", s.tolerance));
+    v.emplace_back("capsule.wall", resolved_wall(sc));
+  v.emplace_back("capsule.element", s.element);
+  v.emplace_back("capsule.mesh", s.mesh);
+  v.emplace_back("time.scheme", s.scheme);
+  v.emplace_back("time.tolerance", s.tolerance);
   if (s.dt)
-    ov.push_back(fmt::format("time.dt={:.17g}", *s.dt));
-  ov.push_back("goal.plan=false"); // the setting is chosen: no plan of its own
-  io::Scene out = io::load_scene(sc.file, ov);
+    v.emplace_back("time.dt", *s.dt);
+  v.emplace_back("goal.plan", false); // the setting is chosen: no plan of its own
+  io::Scene out = io::with_values(sc, v);
   if (!s.dt)
   {
     out.dt.reset();

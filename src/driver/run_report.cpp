@@ -2,6 +2,7 @@
 
 #include "driver/capsule_run.h"
 #include "mesh/element.h"
+#include "time/integrator_factory.h"
 #include "time/rkc.h"
 #include "time/time_step.h"
 
@@ -13,13 +14,6 @@
 
 namespace capsule::driver
 {
-namespace
-{
-std::string scheme_title(const std::string& s)
-{
-  return s == "heun" ? "Heun" : s == "rkc" ? "RKC" : "Explicit Euler";
-}
-} // namespace
 
 nlohmann::json run_summary(const RunSetup& s, const RunState& st, const LoopOutcome& o,
                            const geometry::ShapeMeasures& shape,
@@ -183,7 +177,7 @@ int report_end(const RunSetup& s, const RunState& st, const LoopOutcome& o,
   const CapsuleVelocity& velocity = s.velocity;
   const wall::WallModel& wall = *s.wall;
   const wall::WallParameters& wp = s.wp;
-  const bool rkc = sc.scheme == "rkc";
+  const bool rkc = time::integrator_kind(sc.scheme).stabilized;
   const double work = velocity.t_wall + velocity.t_fluid;
   (void)rkc;
   if (output_failed)
@@ -230,7 +224,7 @@ int report_end(const RunSetup& s, const RunState& st, const LoopOutcome& o,
       err << fmt::format(
           "  {} is stable only for dt < ~{} dx Ca_s / (ell (1 + Ca_s)) = {:.3g} "
           "(Eq. 19, measured for the Hooke membrane); here dt = {:.4g}.\n",
-          scheme_title(sc.scheme), time::eq19_constant,
+          time::integrator_kind(sc.scheme).title, time::eq19_constant,
           time::stability_time_step(dx, ell, wp.Ca_s, s.g), dt);
       if (sc.dt && dt > std::min(dt19, dt_rho))
         err << fmt::format("  Try time.dt = {:.3g} (or leave time.dt unset for the "

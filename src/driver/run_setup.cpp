@@ -4,7 +4,7 @@
 #include "mesh/element.h"
 #include "mesh/mesh_source.h"
 #include "time/integrator_factory.h"
-#include "time/rkc.h"
+#include "time/spectral_radius.h"
 #include "time/time_step.h"
 
 #include <cmath>
@@ -30,7 +30,7 @@ fluid::StokesletOptions fluid_options(const io::Scene& sc)
 RunSetup::RunSetup(const io::Scene& scene)
     : requested(scene), sc(resolve_wall(scene, &choice)),
       m(mesh::load_surface_mesh(sc.mesh, sc.radius, sc.base_dir, mesh::element_named(sc.element).order)),
-      ell(sc.radius), wp(wall::wall_parameters(sc)), flow(flow::make_flow(sc)),
+      ell(sc.radius), wp(wall::wall_parameters(sc)), flow(flow::make_flow(sc.flow_type, {sc.gradient})),
       g(flow::shear_equivalent_factor(*flow)), wall(wall::make_wall(sc, m)),
       dx(mesh::table1_mesh_size(m)),
       fields_dt(sc.fields_interval ? *sc.fields_interval : sc.t_end / 40),
@@ -45,7 +45,10 @@ RunSetup::RunSetup(const io::Scene& scene)
   fopt.target_begin = n * rank / nranks;
   fopt.target_end = n * (rank + 1) / nranks;
   velocity.nranks = nranks;
-  integrator = time::make_integrator(sc);
+  time::IntegratorInput in;
+  in.tolerance = sc.tolerance, in.dt = sc.dt, in.spectral_refresh = sc.spectral_refresh;
+  in.max_stages = sc.max_stages, in.stages = sc.stages, in.length_scale = sc.radius;
+  integrator = time::make_integrator(sc.scheme, in);
   step = choose_time_step(*this);
 }
 
@@ -53,7 +56,7 @@ TimeStepChoice choose_time_step(const RunSetup& s)
 {
   const io::Scene& sc = s.sc;
   const auto& m = s.m;
-  const bool rkc = dynamic_cast<const time::Rkc*>(s.integrator.get()) != nullptr;
+  const bool rkc = time::integrator_kind(sc.scheme).stabilized;
   TimeStepChoice c;
   // At the node spacing (six-node triangles: the nodes are dx/2 apart).
   c.dt19 = time::default_time_step(s.dx * mesh::element(m.order).node_spacing, s.ell, s.wp.Ca_s, s.g);
@@ -61,12 +64,10 @@ TimeStepChoice choose_time_step(const RunSetup& s)
   {
     auto probe_wall = wall::make_wall(probe_scene, m);
     CapsuleVelocity probe{m, *probe_wall, *s.flow, s.fopt, s.nranks, s.mu, {}};
-    time::RkcOptions po;
-    po.length_scale = s.ell;
-    time::Rkc estimator(po);
+    time::SpectralRadiusEstimator estimator(s.ell);
     std::vector<double> v(3 * m.num_nodes());
     probe(m.x, v);
-    return estimator.estimate_spectral_radius(m.x, v, std::ref(probe));
+    return estimator.estimate(m.x, v, std::ref(probe));
   };
   if (!sc.dt && !rkc)
   {

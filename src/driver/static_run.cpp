@@ -1,5 +1,7 @@
 #include "driver/static_run.h"
 
+#include "driver/static_scene.h"
+
 #include <cmath>
 #include <fstream>
 #include <iterator>
@@ -23,30 +25,6 @@ namespace capsule::driver
 {
 namespace
 {
-struct Probe
-{
-  std::string name, group;
-  std::array<double, 3> direction{0, 0, 1};
-  std::optional<double> reference;
-};
-
-/// Check the keys of each table of the array at @p key.
-const toml::array* table_array(io::TomlReader& r, const std::string& key,
-                               const std::set<std::string>& allowed)
-{
-  const toml::node* n = r.find(key);
-  if (!n)
-    return nullptr;
-  const auto* a = n->as_array();
-  if (!a || !a->is_array_of_tables())
-    r.fail(key, "must be an array of tables ([[" + key + "]])");
-  for (std::size_t i = 0; i < a->size(); ++i)
-    for (const auto& [k, v] : *(*a)[i].as_table())
-      if (!allowed.count(std::string(k.str())))
-        r.fail(key + "[" + std::to_string(i) + "]." + std::string(k.str()), "is not a known key");
-  return a;
-}
-
 const std::vector<std::int32_t>& group_nodes(const mesh::SurfaceMesh& m,
                                              const std::string& where,
                                              const std::string& key, const std::string& g)
@@ -63,125 +41,47 @@ const std::vector<std::int32_t>& group_nodes(const mesh::SurfaceMesh& m,
   }
   return it->second;
 }
-
-std::array<double, 3> vec3(io::TomlReader& r, const toml::node& n, const std::string& key)
-{
-  const auto* a = n.as_array();
-  std::array<double, 3> v{};
-  if (!a || a->size() != 3)
-    r.fail(key, "must be an array of three numbers");
-  for (std::size_t i = 0; i < 3; ++i)
-  {
-    auto x = (*a)[i].value<double>();
-    if (!x)
-      r.fail(key, "must be an array of three numbers");
-    if (!std::isfinite(*x))
-      r.fail(key, "has a non-finite entry");
-    v[i] = *x;
-  }
-  return v;
-}
 } // namespace
-
-std::string static_scene_help()
-{
-  return R"(Static scene keys:
-  mesh.file             gmsh .geo/.msh with physical groups (relative to the scene)
-  mesh.parameters       table of ONELAB numbers for the .geo, e.g. { N = 16 }
-  mesh.closed           the surface is closed (checked, oriented outward)   [false]
-  shell.tying           mitc3 | duran_liberman | untied                     [mitc3]
-  shell.thickness, shell.E, shell.nu, shell.shear_factor (kappa)   [-, -, 0.3, 5/6]
-  loads.area_force      force per unit area [fx, fy, fz]                 [0, 0, 0]
-  loads.pressure        pressure along the triangle normals                   [0]
-  [[loads.point]]       group = "...", force = [fx, fy, fz] (at each node of the group)
-  [[constraint]]        group = "...", fix = ["ux", "uy", "uz", "rotations"],
-                        symmetry = "x" | "y" | "z" (plane x = const, etc.)
-  [[probe]]             name, group (one node), direction = [dx, dy, dz], reference
-  solver.newton_iterations  1 = linear (small displacement) solution          [1]
-  output.dir            output directory (--out overrides it)        [out/static]
-)";
-}
 
 int run_static(const std::string& path, const std::vector<std::string>& overrides,
                const std::string& out_dir_override, std::ostream& log)
 {
   auto t0 = std::chrono::steady_clock::now();
-  toml::table root = io::parse_toml_file(path);
-  for (const auto& ov : overrides)
-    io::apply_override(root, ov);
-  std::string where = path + (overrides.empty() ? "" : " (with --set)");
-  io::TomlReader r{root, where, {}};
-
-  std::string mesh_file, tying = "mitc3", out_dir = "out/static";
-  bool closed = false;
-  r.string("mesh.file", mesh_file);
-  if (mesh_file.empty())
-    r.fail("mesh.file", "is required");
-  r.boolean("mesh.closed", closed);
-  std::map<std::string, double> mesh_params;
-  if (const toml::node* n = r.find("mesh.parameters"))
-  {
-    if (!n->is_table())
-      r.fail("mesh.parameters", "must be a table of numbers");
-    for (const auto& [k, v] : *n->as_table())
-    {
-      auto x = v.value<double>();
-      if (!x)
-        r.fail("mesh.parameters." + std::string(k.str()), "must be a number");
-      mesh_params[std::string(k.str())] = *x;
-      r.used.insert("mesh.parameters." + std::string(k.str()));
-    }
-  }
+  const StaticScene sc = load_static_scene(path, overrides);
+  const std::string& where = sc.where;
+  const auto& mesh_params = sc.mesh_parameters;
+  const std::string& tying = sc.tying;
+  auto fail = [&](const std::string& key, const std::string& what)
+  { throw io::SceneError(where + ": key '" + key + "' " + what); };
   wall::ShellMaterial mat;
-  mat.thickness = -1;
-  mat.E = -1;
-  r.string("shell.tying", tying);
-  if (tying != "mitc3" && tying != "untied" && tying != "duran_liberman")
-    r.fail("shell.tying",
-           "= \"" + tying + "\": expected \"mitc3\", \"duran_liberman\" or \"untied\"");
-  r.number("shell.thickness", mat.thickness, 0, INFINITY, true);
-  r.number("shell.E", mat.E, 0, INFINITY, true);
-  r.number("shell.nu", mat.nu, -1, 0.5, true);
-  r.number("shell.shear_factor", mat.shear_factor, 0, INFINITY, true);
-  if (mat.thickness <= 0)
-    r.fail("shell.thickness", "is required");
-  if (mat.E <= 0)
-    r.fail("shell.E", "is required");
+  mat.thickness = sc.thickness, mat.E = sc.E, mat.nu = sc.nu, mat.shear_factor = sc.shear_factor;
   wall::StaticLoads loads;
-  r.vector3("loads.area_force", loads.area_force);
-  for (double f : loads.area_force)
-    if (!std::isfinite(f))
-      r.fail("loads.area_force", "has a non-finite entry");
-  r.number("loads.pressure", loads.pressure, -INFINITY, INFINITY, false);
-  int newton = 1;
-  r.integer("solver.newton_iterations", newton, 1, 100);
-  r.string("output.dir", out_dir);
-  const auto* points = table_array(r, "loads.point", {"group", "force"});
-  const auto* cons = table_array(r, "constraint", {"group", "fix", "symmetry"});
-  const auto* probes_t = table_array(r, "probe", {"name", "group", "direction", "reference"});
-  r.reject_unknown("capsule static --help");
+  loads.area_force = sc.area_force;
+  loads.pressure = sc.pressure;
+  const int newton = sc.newton_iterations;
+  std::string out_dir = sc.out_dir;
 
   // Mesh.
-  std::filesystem::path mp(mesh_file);
+  std::filesystem::path mp(sc.mesh_file);
   if (mp.is_relative())
     mp = (std::filesystem::path(path).parent_path() / mp).lexically_normal();
   if (!mesh_params.empty())
   {
     // A parameter the .geo never reads would be silently ignored: refuse it.
     if (mp.extension() != ".geo")
-      r.fail("mesh.parameters", "only applies to a .geo file (" + mp.string() + " is not one)");
+      fail("mesh.parameters", "only applies to a .geo file (" + mp.string() + " is not one)");
     std::ifstream g(mp);
     const std::string geo((std::istreambuf_iterator<char>(g)), std::istreambuf_iterator<char>());
     for (const auto& [k, v] : mesh_params)
       if (geo.find("\"Parameters/" + k + "\"") == std::string::npos)
-        r.fail("mesh.parameters." + k, "is not a parameter of " + mp.string()
+        fail("mesh.parameters." + k, "is not a parameter of " + mp.string()
                                            + " (it defines none named \"Parameters/" + k + "\")");
   }
   mesh::SurfaceMesh m;
   try
   {
     m = mesh::read_gmsh_surface(mp.string(), mesh_params);
-    mesh::check_surface_mesh(m, closed);
+    mesh::check_surface_mesh(m, sc.closed);
   }
   catch (const std::runtime_error& e)
   {
@@ -195,79 +95,26 @@ int run_static(const std::string& path, const std::vector<std::string>& override
     throw std::runtime_error(fmt::format("{}: mesh.parameters {{ {} }}: {}", path, given, e.what()));
   }
 
-  for (std::size_t i = 0; points && i < points->size(); ++i)
-  {
-    const auto& t = *(*points)[i].as_table();
-    std::string key = "loads.point[" + std::to_string(i) + "]";
-    auto g = t["group"].value<std::string>();
-    if (!g || !t["force"])
-      r.fail(key, "needs group = \"...\" and force = [fx, fy, fz]");
-    loads.points.push_back({group_nodes(m, where, key + ".group", *g),
-                            vec3(r, *t["force"].node(), key + ".force")});
-  }
+  for (const auto& p : sc.point_loads)
+    loads.points.push_back({group_nodes(m, where, p.key + ".group", p.group), p.force});
   std::vector<wall::NodeConstraint> constraints;
-  for (std::size_t i = 0; cons && i < cons->size(); ++i)
+  for (const auto& c : sc.constraints)
   {
-    const auto& t = *(*cons)[i].as_table();
-    std::string key = "constraint[" + std::to_string(i) + "]";
-    auto g = t["group"].value<std::string>();
-    if (!g)
-      r.fail(key, "needs group = \"...\"");
-    wall::NodeConstraint c;
-    c.nodes = group_nodes(m, where, key + ".group", *g);
-    if (t["fix"] && !t["fix"].as_array())
-      r.fail(key + ".fix", "must be an array, e.g. fix = [\"uy\"]");
-    if (t["symmetry"] && !t["symmetry"].is_string())
-      r.fail(key + ".symmetry", "must be \"x\", \"y\" or \"z\"");
-    if (!t["fix"] && !t["symmetry"])
-      r.fail(key, "fixes nothing: give fix = [...] or symmetry = \"x\" | \"y\" | \"z\"");
-    if (const auto* fix = t["fix"].as_array())
-      for (const auto& f : *fix)
-      {
-        auto s = f.value<std::string>();
-        if (s == "ux" || s == "uy" || s == "uz")
-          c.fix_u[(*s)[1] - 'x'] = true;
-        else if (s == "rotations")
-          c.fix_rotations = true;
-        else
-          r.fail(key + ".fix", "entries must be \"ux\", \"uy\", \"uz\" or \"rotations\"");
-      }
-    if (auto s = t["symmetry"].value<std::string>())
-    {
-      if (*s != "x" && *s != "y" && *s != "z")
-        r.fail(key + ".symmetry", "must be \"x\", \"y\" or \"z\"");
-      c.symmetry_axis = (*s)[0] - 'x';
-    }
-    constraints.push_back(c);
+    wall::NodeConstraint nc;
+    nc.nodes = group_nodes(m, where, c.key + ".group", c.group);
+    nc.fix_u = c.fix_u;
+    nc.fix_rotations = c.fix_rotations;
+    nc.symmetry_axis = c.symmetry_axis;
+    constraints.push_back(nc);
   }
-  std::vector<Probe> probes;
-  for (std::size_t i = 0; probes_t && i < probes_t->size(); ++i)
-  {
-    const auto& t = *(*probes_t)[i].as_table();
-    std::string key = "probe[" + std::to_string(i) + "]";
-    Probe p;
-    auto name = t["name"].value<std::string>();
-    auto g = t["group"].value<std::string>();
-    if (!name || !g)
-      r.fail(key, "needs name and group");
-    p.name = *name;
-    p.group = *g;
-    if (group_nodes(m, where, key + ".group", p.group).size() != 1)
-      r.fail(key + ".group", "must name a group of exactly one node");
-    if (t["direction"])
-    {
-      p.direction = vec3(r, *t["direction"].node(), key + ".direction");
-      if (p.direction[0] == 0 && p.direction[1] == 0 && p.direction[2] == 0)
-        r.fail(key + ".direction", "is the zero vector");
-    }
-    if (auto ref = t["reference"].value<double>())
-      p.reference = *ref;
-    probes.push_back(p);
-  }
+  for (const auto& p : sc.probes)
+    if (group_nodes(m, where, p.key + ".group", p.group).size() != 1)
+      fail(p.key + ".group", "must name a group of exactly one node");
+  const auto& probes = sc.probes;
   if (!out_dir_override.empty())
     out_dir = out_dir_override;
   if (constraints.empty())
-    r.fail("constraint", "none given: the shell's rigid-body motions make the stiffness "
+    fail("constraint", "none given: the shell's rigid-body motions make the stiffness "
                          "singular; add [[constraint]] tables (fix or symmetry)");
 
   // Solve.

@@ -1,15 +1,14 @@
 // `capsule static`: a static shell problem from a TOML scene (benchmarks, checks).
 #pragma once
 
+#include "driver/static_scene.h"
+
 #include <iosfwd>
 #include <string>
 #include <vector>
 
 namespace capsule::driver
 {
-
-/// Keys of a static scene, for --help.
-std::string static_scene_help();
 
 /// Read the static scene @p path with @p overrides, solve, write OUT/summary.json
 /// (probes: value, reference, ratio) and OUT/fields.xdmf. Throws io::SceneError or

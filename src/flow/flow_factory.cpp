@@ -5,17 +5,30 @@
 #include "flow/simple_shear.h"
 
 #include <Eigen/Eigenvalues>
+#include <stdexcept>
 
 namespace capsule::flow
 {
 
-std::unique_ptr<BackgroundFlow> make_flow(const io::Scene& sc)
+const std::vector<FlowKind>& flow_kinds()
 {
-  if (sc.flow_type == "planar_extension")
-    return std::make_unique<PlanarExtension>(1.0);
-  if (sc.flow_type == "linear")
-    return std::make_unique<LinearFlow>(sc.gradient);
-  return std::make_unique<SimpleShear>(1.0);
+  static const std::vector<FlowKind> kinds{
+      {"shear", "u = gamma_dot (y, 0, 0), rate gamma_dot (Eq. 1)",
+       [](const FlowInput&) { return std::make_unique<SimpleShear>(1.0); }},
+      {"planar_extension", "u = eps_dot (x, -y, 0), rate eps_dot",
+       [](const FlowInput&) { return std::make_unique<PlanarExtension>(1.0); }},
+      {"linear", "u = L x, L = flow.gradient in units of the rate (rate 1)",
+       [](const FlowInput& in) { return std::make_unique<LinearFlow>(in.gradient); }},
+  };
+  return kinds;
+}
+
+std::unique_ptr<BackgroundFlow> make_flow(const std::string& name, const FlowInput& input)
+{
+  for (const auto& k : flow_kinds())
+    if (k.name == name)
+      return k.make(input);
+  throw std::invalid_argument("no flow named '" + name + "'");
 }
 
 double shear_equivalent_factor(const BackgroundFlow& flow)

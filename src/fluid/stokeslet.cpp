@@ -1,5 +1,6 @@
 #include "fluid/stokeslet.h"
 
+#include "fluid/boundary_sum.h"
 #include "fluid/point_sum.h"
 #include "numerics/quadrature.h"
 
@@ -7,6 +8,7 @@
 #include <array>
 #include <cmath>
 #include <stdexcept>
+#include <tuple>
 #include <vector>
 
 namespace capsule::fluid
@@ -247,28 +249,21 @@ void coarse_rule(const Vec3& xt, const Tri& t, FarRule rule, Vec3& acc)
 
 } // namespace
 
-void stokeslet_velocity(std::span<const double> x, std::span<const std::int32_t> tri,
-                        std::span<const double> q, double mu, std::span<double> v,
-                        const StokesletOptions& opt)
+namespace
 {
-  check_sizes(x, tri, q, v);
-  if (!(opt.correction_factor >= 1.0))
-    throw std::invalid_argument("stokeslet_velocity: correction_factor must be >= 1");
-  const auto [gx, gw] = gauss_legendre01(opt.singular_points);
-  const std::size_t nn = x.size() / 3, ne = tri.size() / 3;
+/// The flat three-node triangles of boundary_sum: the load linear on each.
+struct FlatTriangles
+{
+  static constexpr int nodes = 3;
+  std::span<const double> x;
+  std::span<const std::int32_t> tri;
+  std::span<const double> q;
+  const StokesletOptions& opt;
+  const TriangleRule& qr = interior_rule(opt.far_rule);
+  std::vector<double> gx{}, gw{};
+  std::vector<double> lumped = std::vector<double>(opt.far_rule == FarRule::vertex ? x.size() / 3 : 0, 0.0);
 
-  // Far-rule source points and weighted loads, structure of arrays.
-  std::vector<double> yx, yy, yz, fx, fy, fz;
-  auto push = [&](const Vec3& y, const Vec3& f, double w)
-  {
-    yx.push_back(y[0]), yy.push_back(y[1]), yz.push_back(y[2]);
-    fx.push_back(w * f[0]), fy.push_back(w * f[1]), fz.push_back(w * f[2]);
-  };
-  std::vector<double> cx(ne), cy(ne), cz(ne), diam(ne);
-  std::vector<double> lumped(opt.far_rule == FarRule::vertex ? nn : 0, 0.0);
-  const auto& qr = interior_rule(opt.far_rule);
-  double max_reach = 0;
-  for (std::size_t e = 0; e < ne; ++e)
+  void prepare(std::size_t e, SourcePoints& src, Vec3& centroid, double& diameter)
   {
     Tri t = gather(x, tri, q, e);
     const double a = t.area();
@@ -277,56 +272,38 @@ void stokeslet_velocity(std::span<const double> x, std::span<const std::int32_t>
         lumped[tri[3 * e + k]] += a / 3;
     else
       for (std::size_t k = 0; k < qr.weights.size(); ++k)
-        push(t.at(qr.points[k], t.p), t.at(qr.points[k], t.f), qr.weights[k] * a);
-    Vec3 ce = t.centroid();
-    cx[e] = ce[0], cy[e] = ce[1], cz[e] = ce[2];
-    diam[e] = t.diameter();
-    max_reach = std::max(max_reach, opt.correction_factor * diam[e]);
+        src.push(t.at(qr.points[k], t.p), t.at(qr.points[k], t.f), qr.weights[k] * a);
+    centroid = t.centroid();
+    diameter = t.diameter();
   }
-  if (opt.far_rule == FarRule::vertex)
-    for (std::size_t i = 0; i < nn; ++i)
-      push({x[3 * i], x[3 * i + 1], x[3 * i + 2]},
-           {q[3 * i], q[3 * i + 1], q[3 * i + 2]}, lumped[i]);
-  const std::size_t np = yx.size();
-  const CellList cells(cx, cy, cz, max_reach);
-  const double c = -1.0 / (8 * M_PI * mu);
-  const std::size_t i0 = std::min(opt.target_begin, nn), i1 = std::min(opt.target_end, nn);
-  std::fill(v.begin(), v.begin() + 3 * i0, 0.0);
-  std::fill(v.begin() + 3 * i1, v.end(), 0.0);
-
-#pragma omp parallel for schedule(static)
-  for (std::size_t i = i0; i < i1; ++i)
+  /// The vertex rule: each node's load times a third of the area of its triangles.
+  void finish(SourcePoints& src)
   {
-    const double xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2];
-    // Far rule over every source point (a point at distance 0 is skipped).
-    double acc3[3];
-    far_sum(xi, yi, zi, yx.data(), yy.data(), yz.data(), fx.data(), fy.data(), fz.data(),
-            np, acc3);
-    const double ax = acc3[0], ay = acc3[1], az = acc3[2];
-    // Near elements: replace the far rule by the accurate one.
-    Vec3 corr{0, 0, 0};
-    const Vec3 xt{xi, yi, zi};
-    const auto ii = static_cast<std::int32_t>(i);
-    cells.around(xi, yi, zi,
-                 [&](std::int32_t e)
-                 {
-                   double dx = xi - cx[e], dy = yi - cy[e], dz = zi - cz[e];
-                   const double reach = opt.correction_factor * diam[e];
-                   const std::int32_t* nodes = &tri[3 * e];
-                   bool touches = nodes[0] == ii || nodes[1] == ii || nodes[2] == ii;
-                   if (!touches && dx * dx + dy * dy + dz * dz > reach * reach)
-                     return;
-                   Tri t = gather(x, tri, q, e);
-                   Vec3 coarse{0, 0, 0};
-                   coarse_rule(xt, t, opt.far_rule, coarse);
-                   element_contribution(x, t, nodes, ii, opt, gx, gw, corr);
-                   for (int d = 0; d < 3; ++d)
-                     corr[d] -= coarse[d];
-                 });
-    v[3 * i] = c * (ax + corr[0]);
-    v[3 * i + 1] = c * (ay + corr[1]);
-    v[3 * i + 2] = c * (az + corr[2]);
+    if (opt.far_rule == FarRule::vertex)
+      for (std::size_t i = 0; i < x.size() / 3; ++i)
+        src.push({x[3 * i], x[3 * i + 1], x[3 * i + 2]},
+                 {q[3 * i], q[3 * i + 1], q[3 * i + 2]}, lumped[i]);
   }
+  void near_correction(const Vec3& xt, std::size_t e, std::int32_t i, Vec3& corr) const
+  {
+    Tri t = gather(x, tri, q, e);
+    Vec3 coarse{0, 0, 0};
+    coarse_rule(xt, t, opt.far_rule, coarse);
+    element_contribution(x, t, &tri[3 * e], i, opt, gx, gw, corr);
+    for (int d = 0; d < 3; ++d)
+      corr[d] -= coarse[d];
+  }
+};
+} // namespace
+
+void stokeslet_velocity(std::span<const double> x, std::span<const std::int32_t> tri,
+                        std::span<const double> q, double mu, std::span<double> v,
+                        const StokesletOptions& opt)
+{
+  check_sizes(x, tri, q, v);
+  FlatTriangles el{x, tri, q, opt};
+  std::tie(el.gx, el.gw) = gauss_legendre01(opt.singular_points);
+  boundary_sum(x, tri, mu, v, opt, el, "stokeslet_velocity");
 }
 
 } // namespace capsule::fluid

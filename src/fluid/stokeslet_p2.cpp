@@ -1,5 +1,6 @@
 #include "fluid/stokeslet_p2.h"
 
+#include "fluid/boundary_sum.h"
 #include "fluid/point_sum.h"
 #include "numerics/quadrature.h"
 #include "mesh/quadratic_triangle.h"
@@ -7,6 +8,7 @@
 #include <array>
 #include <cmath>
 #include <stdexcept>
+#include <tuple>
 #include <vector>
 
 namespace capsule::fluid
@@ -234,6 +236,44 @@ void stokeslet_velocity_p2_reference(std::span<const double> x,
   }
 }
 
+namespace
+{
+/// The curved six-node triangles of boundary_sum: position and load quadratic on each.
+struct CurvedTriangles
+{
+  static constexpr int nodes = 6;
+  std::span<const double> x;
+  std::span<const std::int32_t> tri;
+  std::span<const double> q;
+  const StokesletOptions& opt;
+  const TriangleRule& fr = p2_far_rule(opt.far_rule);
+  std::vector<double> gx{}, gw{};
+
+  void prepare(std::size_t e, SourcePoints& src, Vec3& centroid, double& diameter) const
+  {
+    const Tri6 t = gather(x, tri, q, e);
+    for (std::size_t k = 0; k < fr.weights.size(); ++k)
+    {
+      Vec3 y, f;
+      double J;
+      t.eval(fr.points[k][1], fr.points[k][2], y, f, J);
+      src.push(y, f, 0.5 * fr.weights[k] * J);
+    }
+    centroid_and_diameter(t, centroid, diameter);
+  }
+  void finish(SourcePoints&) const {}
+  void near_correction(const Vec3& xt, std::size_t e, std::int32_t i, Vec3& corr) const
+  {
+    const Tri6 t = gather(x, tri, q, e);
+    Vec3 coarse{0, 0, 0};
+    piece_rule(xt, t, node_par[0], node_par[1], node_par[2], fr, coarse);
+    element_contribution(x, t, &tri[6 * e], i, opt, gx, gw, corr);
+    for (int d = 0; d < 3; ++d)
+      corr[d] -= coarse[d];
+  }
+};
+} // namespace
+
 void stokeslet_velocity_p2(std::span<const double> x, std::span<const std::int32_t> tri,
                            std::span<const double> q, double mu, std::span<double> v,
                            const StokesletOptions& opt)
@@ -241,73 +281,9 @@ void stokeslet_velocity_p2(std::span<const double> x, std::span<const std::int32
   check_sizes(x, tri, q, v);
   if (!(opt.correction_factor >= 1.0))
     throw std::invalid_argument("stokeslet_velocity_p2: correction_factor must be >= 1");
-  const TriangleRule& fr = p2_far_rule(opt.far_rule);
-  const auto [gx, gw] = gauss_legendre01(opt.singular_points);
-  const std::size_t nn = x.size() / 3, ne = tri.size() / 6;
-
-  // Far-rule source points and weighted loads (structure of arrays).
-  const std::size_t npe = fr.weights.size();
-  std::vector<double> yx(ne * npe), yy(ne * npe), yz(ne * npe), fx(ne * npe), fy(ne * npe),
-      fz(ne * npe);
-  std::vector<double> cx(ne), cy(ne), cz(ne), diam(ne);
-  double max_reach = 0;
-  for (std::size_t e = 0; e < ne; ++e)
-  {
-    const Tri6 t = gather(x, tri, q, e);
-    for (std::size_t k = 0; k < npe; ++k)
-    {
-      Vec3 y, f;
-      double J;
-      t.eval(fr.points[k][1], fr.points[k][2], y, f, J);
-      const double w = 0.5 * fr.weights[k] * J;
-      const std::size_t j = e * npe + k;
-      yx[j] = y[0], yy[j] = y[1], yz[j] = y[2];
-      fx[j] = w * f[0], fy[j] = w * f[1], fz[j] = w * f[2];
-    }
-    Vec3 ce;
-    centroid_and_diameter(t, ce, diam[e]);
-    cx[e] = ce[0], cy[e] = ce[1], cz[e] = ce[2];
-    max_reach = std::max(max_reach, opt.correction_factor * diam[e]);
-  }
-  const CellList cells(cx, cy, cz, max_reach);
-  const double c = -1.0 / (8 * M_PI * mu);
-  const std::size_t i0 = std::min(opt.target_begin, nn), i1 = std::min(opt.target_end, nn);
-  std::fill(v.begin(), v.begin() + 3 * i0, 0.0);
-  std::fill(v.begin() + 3 * i1, v.end(), 0.0);
-  const Par corners[3] = {node_par[0], node_par[1], node_par[2]};
-
-#pragma omp parallel for schedule(static)
-  for (std::size_t i = i0; i < i1; ++i)
-  {
-    const double xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2];
-    double acc[3];
-    far_sum(xi, yi, zi, yx.data(), yy.data(), yz.data(), fx.data(), fy.data(), fz.data(),
-            yx.size(), acc);
-    Vec3 corr{0, 0, 0};
-    const Vec3 xt{xi, yi, zi};
-    const auto ii = static_cast<std::int32_t>(i);
-    cells.around(xi, yi, zi,
-                 [&](std::int32_t e)
-                 {
-                   const double dx = xi - cx[e], dy = yi - cy[e], dz = zi - cz[e];
-                   const double reach = opt.correction_factor * diam[e];
-                   const std::int32_t* nodes = &tri[6 * e];
-                   bool touches = false;
-                   for (int k = 0; k < 6; ++k)
-                     touches = touches || nodes[k] == ii;
-                   if (!touches && dx * dx + dy * dy + dz * dz > reach * reach)
-                     return;
-                   const Tri6 t = gather(x, tri, q, e);
-                   Vec3 coarse{0, 0, 0};
-                   piece_rule(xt, t, corners[0], corners[1], corners[2], fr, coarse);
-                   element_contribution(x, t, nodes, ii, opt, gx, gw, corr);
-                   for (int d = 0; d < 3; ++d)
-                     corr[d] -= coarse[d];
-                 });
-    v[3 * i] = c * (acc[0] + corr[0]);
-    v[3 * i + 1] = c * (acc[1] + corr[1]);
-    v[3 * i + 2] = c * (acc[2] + corr[2]);
-  }
+  CurvedTriangles el{x, tri, q, opt};
+  std::tie(el.gx, el.gw) = gauss_legendre01(opt.singular_points);
+  boundary_sum(x, tri, mu, v, opt, el, "stokeslet_velocity_p2");
 }
 
 } // namespace capsule::fluid

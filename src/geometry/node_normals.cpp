@@ -7,7 +7,8 @@
 namespace capsule::geometry
 {
 
-std::vector<double> node_normals(std::span<const double> x, std::span<const std::int32_t> tri)
+std::vector<double> node_normals(std::span<const double> x, std::span<const std::int32_t> tri,
+                                 std::span<const PlaneNode> in_plane)
 {
   std::vector<double> n(x.size(), 0.0);
   for (std::size_t e = 0; e < tri.size() / 3; ++e)
@@ -18,6 +19,8 @@ std::vector<double> node_normals(std::span<const double> x, std::span<const std:
       for (int d = 0; d < 3; ++d)
         n[3 * v[k] + d] += c[d];
   }
+  for (const auto& p : in_plane)
+    n[3 * p.node + p.axis] = 0;
   for (std::size_t i = 0; i < x.size() / 3; ++i)
   {
     double l = std::sqrt(n[3 * i] * n[3 * i] + n[3 * i + 1] * n[3 * i + 1]

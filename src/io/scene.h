@@ -6,7 +6,10 @@
 #include <optional>
 #include <set>
 #include <stdexcept>
+#include <memory>
 #include <string>
+#include <utility>
+#include <variant>
 #include <vector>
 
 namespace capsule::io
@@ -18,6 +21,9 @@ class SceneError : public std::runtime_error
 public:
   using std::runtime_error::runtime_error;
 };
+
+/// A scene file as parsed (the TOML table), defined in scene.cpp.
+struct SceneSource;
 
 /// A capsule in a linear Stokes flow (simple shear v = (gamma_dot y, 0, 0), Eq. 1, by
 /// default). Units: the capsule radius ell, the flow's reference rate (gamma_dot for
@@ -102,20 +108,36 @@ struct Scene
   double t_max = 30;                 ///< time.t_max: bound of a run until steady
 
   std::set<std::string> given; ///< keys present in the file or --set
-  std::vector<std::string> overrides; ///< the --set strings, as given
+  /// The --set strings, as given (with_values appends its values): what a checkpoint
+  /// records, so that `capsule resume` reads the same scene.
+  std::vector<std::string> overrides;
+  /// The parsed file with the overrides applied (immutable, shared by copies): what
+  /// with_values starts from, so that the file is read from disk once.
+  std::shared_ptr<const SceneSource> source;
 };
+
+/// A value of a scene key given in code (with_values): a string, a number or a boolean.
+using SceneValue = std::variant<std::string, double, bool>;
 
 /// Read @p path (may be "" for defaults) and apply @p overrides of the form
 /// "section.key=value" (value in TOML syntax; bare words are taken as strings).
 /// Unknown keys, wrong types and out-of-range values throw SceneError naming the key.
 Scene load_scene(const std::string& path, const std::vector<std::string>& overrides = {});
 
+/// The scene @p scene with @p values set (key -> value, as if given by --set), read again
+/// in memory from the scene's source: the defaults that depend on other keys (the P2
+/// quadrature) follow, and every check runs. The planner builds its pilot and chosen
+/// scenes with it.
+Scene with_values(const Scene& scene,
+                  const std::vector<std::pair<std::string, SceneValue>>& values);
+
 /// Every setting that changes a run's numbers, as key -> exact value text (doubles in
 /// shortest round-trip form): what a checkpoint must agree on. Leaves out output.dir
 /// and the checkpoint keys.
 std::map<std::string, std::string> scene_settings(const Scene& scene);
 
-/// Text listing every scene key with its default, for --help.
+/// Text listing every scene key with its meaning, range and default, for --help
+/// (generated from scene_keys()).
 std::string scene_keys_help();
 
 } // namespace capsule::io

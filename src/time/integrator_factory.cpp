@@ -4,25 +4,48 @@
 #include "time/heun.h"
 #include "time/rkc.h"
 
+#include <stdexcept>
+
 namespace capsule::time
 {
 
-std::unique_ptr<Integrator> make_integrator(const io::Scene& sc)
+const std::vector<IntegratorKind>& integrator_kinds()
 {
-  if (sc.scheme == "heun")
-    return std::make_unique<Heun>();
-  if (sc.scheme == "rkc")
-  {
-    RkcOptions o;
-    o.tolerance = sc.tolerance;
-    o.fixed_step = sc.dt;
-    o.spectral_refresh = sc.spectral_refresh;
-    o.max_stages = sc.max_stages;
-    o.fixed_stages = sc.stages;
-    o.length_scale = sc.radius;
-    return std::make_unique<Rkc>(o);
-  }
-  return std::make_unique<ExplicitEuler>();
+  static const std::vector<IntegratorKind> kinds{
+      {"euler", "Explicit Euler", "explicit Euler (Eq. 15)", 1, false, false,
+       [](const IntegratorInput&) { return std::make_unique<ExplicitEuler>(); }},
+      {"heun", "Heun", "2nd order, two evaluations per step", 2, false, false,
+       [](const IntegratorInput&) { return std::make_unique<Heun>(); }},
+      {"rkc", "RKC",
+       "2nd-order Runge-Kutta-Chebyshev: s stages, stable for dt rho <= 0.65 s^2, s chosen "
+       "from rho, dt from the error",
+       3, true, true,
+       [](const IntegratorInput& in)
+       {
+         RkcOptions o;
+         o.tolerance = in.tolerance;
+         o.fixed_step = in.dt;
+         o.spectral_refresh = in.spectral_refresh;
+         o.max_stages = in.max_stages;
+         o.fixed_stages = in.stages;
+         o.length_scale = in.length_scale;
+         return std::make_unique<Rkc>(o);
+       }},
+  };
+  return kinds;
+}
+
+const IntegratorKind& integrator_kind(const std::string& name)
+{
+  for (const auto& k : integrator_kinds())
+    if (k.name == name)
+      return k;
+  throw std::invalid_argument("no time scheme named '" + name + "'");
+}
+
+std::unique_ptr<Integrator> make_integrator(const std::string& name, const IntegratorInput& input)
+{
+  return integrator_kind(name).make(input);
 }
 
 } // namespace capsule::time

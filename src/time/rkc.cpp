@@ -10,27 +10,10 @@ namespace
 {
 constexpr double damping = 2.0 / 13.0; // eps of Verwer et al. 1990
 
-double norm2(std::span<const double> a)
-{
-  double s = 0;
-  for (double v : a)
-    s += v * v;
-  return std::sqrt(s);
-}
 
-/// Deterministic pseudo-random start vector (xorshift64*), so runs are reproducible.
-void random_direction(std::span<double> v)
-{
-  std::uint64_t s = 0x9E3779B97F4A7C15ull;
-  for (double& a : v)
-  {
-    s ^= s >> 12, s ^= s << 25, s ^= s >> 27;
-    a = double((s * 0x2545F4914F6CDD1Dull) >> 11) / double(1ull << 53) - 0.5;
-  }
-}
 } // namespace
 
-Rkc::Rkc(const RkcOptions& opt) : _opt(opt) {}
+Rkc::Rkc(const RkcOptions& opt) : _opt(opt), _power(opt.length_scale) {}
 
 double Rkc::real_stability_interval(int s)
 {
@@ -52,45 +35,9 @@ double Rkc::stability_interval() const { return real_stability_interval(_last_st
 double Rkc::estimate_spectral_radius(std::span<const double> x, std::span<const double> v0,
                                      const VelocityFunction& f)
 {
-  const std::size_t n = x.size();
-  if (_eig.size() != n)
-  {
-    _eig.assign(n, 0.0);
-    random_direction(_eig);
-  }
-  _tmp.resize(n);
-  _fy.resize(n);
-  // Perturbation of RMS size 1e-6 ell per node: far above the wall solvers' tolerances,
-  // small enough for the linearization.
-  const double dnrm = 1e-6 * _opt.length_scale * std::sqrt(double(n) / 3);
-  double vn = norm2(_eig), sigma = 0;
-  if (!(vn > 0))
-    random_direction(_eig), vn = norm2(_eig);
-  // Converged when two successive estimates agree to 2 %: the safety factor (1.2) and
-  // the error control cover the rest. A warm start converges in a few iterations.
-  const int max_it = _power_estimates == 0 ? 30 : 10;
-  for (int it = 1; it <= max_it; ++it)
-  {
-    for (std::size_t k = 0; k < n; ++k)
-      _tmp[k] = x[k] + _eig[k] * (dnrm / vn);
-    f(_tmp, _fy);
-    ++_evaluations, ++_power_evaluations;
-    for (std::size_t k = 0; k < n; ++k)
-      _fy[k] -= v0[k];
-    const double dfn = norm2(_fy);
-    const double sigma_prev = sigma;
-    sigma = dfn / dnrm;
-    _eig.assign(_fy.begin(), _fy.end());
-    vn = dfn;
-    if (!(dfn > 0))
-    {
-      random_direction(_eig), vn = norm2(_eig);
-      continue;
-    }
-    if (it >= 2 && std::abs(sigma - sigma_prev) <= 0.02 * sigma)
-      break;
-  }
-  ++_power_estimates;
+  const long before = _power.evaluations();
+  const double sigma = _power.estimate(x, v0, f);
+  _evaluations += _power.evaluations() - before;
   return sigma;
 }
 
@@ -267,8 +214,8 @@ std::map<std::string, double> Rkc::statistics() const
           {"rkc_rejected_steps", double(_rejected)},
           {"rkc_failed_evaluations", double(_failed_evaluations)},
           {"rkc_evaluations", double(_evaluations)},
-          {"rkc_power_iteration_evaluations", double(_power_evaluations)},
-          {"rkc_spectral_estimates", double(_power_estimates)},
+          {"rkc_power_iteration_evaluations", double(_power.evaluations())},
+          {"rkc_spectral_estimates", double(_power.estimates())},
           {"rkc_stages_mean", _accepted ? double(_stages_total) / double(_accepted + _rejected) : 0.0},
           {"rkc_stages_max", double(_stages_max)},
           {"rkc_spectral_radius_last", _rho},
@@ -289,9 +236,9 @@ std::map<std::string, std::vector<double>> Rkc::state() const
            {_rho, _rho_max, _rho_min, double(_steps_since_rho), double(_last_stages),
             _time_since_rho, _last_rejected ? 1.0 : 0.0, _err_prev, _h_prev,
             double(_accepted), double(_rejected), double(_failed_evaluations),
-            double(_evaluations), double(_power_evaluations), double(_power_estimates),
+            double(_evaluations), double(_power.evaluations()), double(_power.estimates()),
             double(_stages_total), double(_stages_max)}},
-          {"rkc_eigenvector", _eig}};
+          {"rkc_eigenvector", _power.direction()}};
 }
 
 void Rkc::restore_state(const std::map<std::string, std::vector<double>>& st)
@@ -306,9 +253,9 @@ void Rkc::restore_state(const std::map<std::string, std::vector<double>>& st)
   _steps_since_rho = int(v[3]), _last_stages = int(v[4]);
   _time_since_rho = v[5], _last_rejected = v[6] != 0, _err_prev = v[7], _h_prev = v[8];
   _accepted = long(v[9]), _rejected = long(v[10]), _failed_evaluations = long(v[11]);
-  _evaluations = long(v[12]), _power_evaluations = long(v[13]),
-  _power_estimates = long(v[14]), _stages_total = long(v[15]), _stages_max = int(v[16]);
-  _eig = ev->second;
+  _evaluations = long(v[12]);
+  _power.restore(ev->second, long(v[13]), long(v[14]));
+  _stages_total = long(v[15]), _stages_max = int(v[16]);
 }
 
 } // namespace capsule::time

@@ -5,6 +5,7 @@
 #pragma once
 
 #include "time/integrator.h"
+#include "time/spectral_radius.h"
 
 #include <optional>
 #include <vector>
@@ -66,9 +67,9 @@ public:
   /// Smallest s >= 2 with beta(s) >= h rho.
   static int stages_for(double h_rho);
 
-  /// Spectral radius of df/dx at @p x (with v0 = f(x)) by nonlinear power iteration on
-  /// finite differences f(x + d) - f(x), warm-started from the previous direction.
-  /// Returns the estimate (without the safety factor); costs one f per iteration.
+  /// Spectral radius of df/dx at @p x (with v0 = f(x)) by the power iteration of
+  /// SpectralRadiusEstimator (counted in this integrator's evaluations). Returns the
+  /// estimate (without the safety factor); costs one f per iteration.
   double estimate_spectral_radius(std::span<const double> x, std::span<const double> v0,
                                   const VelocityFunction& f);
 
@@ -84,11 +85,12 @@ private:
   double _rho = 0, _rho_max = 0;
   int _steps_since_rho = 0, _last_stages = 2;
   double _time_since_rho = 0;
-  std::vector<double> _eig, _y1, _y2, _fy, _tmp;
+  SpectralRadiusEstimator _power;
+  std::vector<double> _y1, _y2, _fy;
   bool _last_rejected = false;
   double _err_prev = 0, _h_prev = 0; // for the step-size controller
   long _accepted = 0, _rejected = 0, _failed_evaluations = 0, _evaluations = 0,
-       _power_evaluations = 0, _power_estimates = 0, _stages_total = 0;
+       _stages_total = 0;
   int _stages_max = 0;
   double _rho_min = 0;
 };

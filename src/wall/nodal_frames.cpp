@@ -1,10 +1,14 @@
 #include "wall/nodal_frames.h"
 
+#include "numerics/vec3.h"
+
 #include <cmath>
 #include <stdexcept>
 
 namespace capsule::wall
 {
+using numerics::cross;
+using numerics::Vec3;
 
 FrameReduction::FrameReduction(std::size_t n_full,
                                const std::vector<std::array<std::int32_t, 3>>& theta_dofs,
@@ -63,15 +67,14 @@ std::vector<double> tangent_frames(const std::vector<double>& directors)
     for (int j = 1; j < 3; ++j)
       if (std::abs(d[j]) < std::abs(d[k]))
         k = j;
-    double e[3] = {0, 0, 0};
+    Vec3 e{0, 0, 0};
     e[k] = 1;
-    double t1[3] = {e[1] * d[2] - e[2] * d[1], e[2] * d[0] - e[0] * d[2],
-                    e[0] * d[1] - e[1] * d[0]};
+    const Vec3 dv{d[0], d[1], d[2]};
+    Vec3 t1 = cross(e, dv);
     double l = std::sqrt(t1[0] * t1[0] + t1[1] * t1[1] + t1[2] * t1[2]);
     for (double& c : t1)
       c /= l;
-    double t2[3] = {d[1] * t1[2] - d[2] * t1[1], d[2] * t1[0] - d[0] * t1[2],
-                    d[0] * t1[1] - d[1] * t1[0]};
+    const Vec3 t2 = cross(dv, t1);
     for (int c = 0; c < 3; ++c)
       f[6 * i + c] = t1[c], f[6 * i + 3 + c] = t2[c];
   }
@@ -98,14 +101,13 @@ std::vector<double> transport_frames(const std::vector<double>& frames,
       continue;
     }
     // Rodrigues: R v = v c + (k x v) + k (k . v) / (1 + c), k = a x b (|k| = sin).
-    const double k[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
-                         a[0] * b[1] - a[1] * b[0]};
+    const Vec3 av{a[0], a[1], a[2]}, bv{b[0], b[1], b[2]};
+    const Vec3 k = cross(av, bv);
     for (int m = 0; m < 2; ++m)
     {
       const double* v = &frames[6 * i + 3 * m];
       const double kv = k[0] * v[0] + k[1] * v[1] + k[2] * v[2];
-      const double kx[3] = {k[1] * v[2] - k[2] * v[1], k[2] * v[0] - k[0] * v[2],
-                            k[0] * v[1] - k[1] * v[0]};
+      const Vec3 kx = cross(k, {v[0], v[1], v[2]});
       for (int d = 0; d < 3; ++d)
         t[m][d] = v[d] * c + kx[d] + k[d] * kv / (1 + c);
     }
@@ -116,8 +118,7 @@ std::vector<double> transport_frames(const std::vector<double>& frames,
     const double l = std::sqrt(t[0][0] * t[0][0] + t[0][1] * t[0][1] + t[0][2] * t[0][2]);
     for (int d = 0; d < 3; ++d)
       t[0][d] /= l;
-    const double t2[3] = {b[1] * t[0][2] - b[2] * t[0][1], b[2] * t[0][0] - b[0] * t[0][2],
-                          b[0] * t[0][1] - b[1] * t[0][0]};
+    const Vec3 t2 = cross(bv, {t[0][0], t[0][1], t[0][2]});
     for (int d = 0; d < 3; ++d)
       f[6 * i + d] = t[0][d], f[6 * i + 3 + d] = t2[d];
   }

@@ -1,5 +1,7 @@
 #include "wall/shell_static.h"
 
+#include "geometry/node_normals.h"
+
 #include "numerics/vec3.h"
 #include "wall/dolfinx_surface.h"
 #include "wall/nodal_frames.h"
@@ -32,29 +34,12 @@ using numerics::Vec3;
 std::vector<double> shell_node_normals(const mesh::SurfaceMesh& m,
                                        const std::vector<NodeConstraint>& constraints)
 {
-  std::vector<double> n(m.x.size(), 0.0);
-  for (std::size_t e = 0; e < m.num_triangles(); ++e)
-  {
-    const auto* v = &m.triangles[3 * e];
-    Vec3 a, b;
-    for (int d = 0; d < 3; ++d)
-      a[d] = m.x[3 * v[1] + d] - m.x[3 * v[0] + d], b[d] = m.x[3 * v[2] + d] - m.x[3 * v[0] + d];
-    Vec3 c = cross(a, b);
-    for (int k = 0; k < 3; ++k)
-      for (int d = 0; d < 3; ++d)
-        n[3 * v[k] + d] += c[d];
-  }
+  std::vector<geometry::PlaneNode> in_plane;
   for (const auto& c : constraints)
     if (c.symmetry_axis)
       for (auto i : c.nodes)
-        n[3 * i + *c.symmetry_axis] = 0;
-  for (std::size_t i = 0; i < m.num_nodes(); ++i)
-  {
-    Vec3 v = normalized({n[3 * i], n[3 * i + 1], n[3 * i + 2]});
-    for (int d = 0; d < 3; ++d)
-      n[3 * i + d] = v[d];
-  }
-  return n;
+        in_plane.push_back({i, *c.symmetry_axis});
+  return geometry::node_normals(m.x, m.triangles, in_plane);
 }
 
 StaticResult solve_shell_static(const mesh::SurfaceMesh& m, ShellTying tying,

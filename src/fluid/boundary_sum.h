@@ -1,0 +1,99 @@
+// The production sum of the single layer (Eq. 14), written once for every element kind:
+// far-rule source points summed by one vectorized loop per target (far_sum), and the
+// elements near the target (found with a cell list) corrected from the far rule to the
+// accurate one. Internal to src/fluid; the element kinds are FlatTriangles
+// (stokeslet.cpp) and CurvedTriangles (stokeslet_p2.cpp).
+#pragma once
+
+#include "fluid/point_sum.h"
+#include "fluid/stokeslet.h"
+
+#include <cmath>
+#include <cstdint>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace capsule::fluid
+{
+
+/// Far-rule source points y_j and their weighted loads w_j q(y_j), structure of arrays.
+struct SourcePoints
+{
+  std::vector<double> yx, yy, yz, fx, fy, fz;
+  /// Add the point @p y with load @p f times the weight @p w.
+  void push(const point_kernel::Vec3& y, const point_kernel::Vec3& f, double w)
+  {
+    yx.push_back(y[0]), yy.push_back(y[1]), yz.push_back(y[2]);
+    fx.push_back(w * f[0]), fy.push_back(w * f[1]), fz.push_back(w * f[2]);
+  }
+  std::size_t size() const { return yx.size(); }
+};
+
+/// v_i = -1/(8 pi mu) sum_e int_e G(x_i - y) . q(y) dS(y) for the targets of @p opt, over
+/// the elements of kind @p E, which provides
+///   E::nodes                                      nodes per triangle;
+///   prepare(e, SourcePoints&, centroid, diameter) the far-rule points of element e, its
+///                                                 centroid and diameter;
+///   finish(SourcePoints&)                         points not owned by one element;
+///   near_correction(xt, e, i, corr)               corr += accurate - far rule of e at
+///                                                 target node i (position xt).
+template <class E>
+void boundary_sum(std::span<const double> x, std::span<const std::int32_t> tri, double mu,
+                  std::span<double> v, const StokesletOptions& opt, E& el, const char* name)
+{
+  using point_kernel::Vec3;
+  if (!(opt.correction_factor >= 1.0))
+    throw std::invalid_argument(std::string(name) + ": correction_factor must be >= 1");
+  const std::size_t nn = x.size() / 3, ne = tri.size() / E::nodes;
+  SourcePoints src;
+  std::vector<double> cx(ne), cy(ne), cz(ne), diam(ne);
+  double max_reach = 0;
+  for (std::size_t e = 0; e < ne; ++e)
+  {
+    Vec3 ce;
+    el.prepare(e, src, ce, diam[e]);
+    cx[e] = ce[0], cy[e] = ce[1], cz[e] = ce[2];
+    max_reach = std::max(max_reach, opt.correction_factor * diam[e]);
+  }
+  el.finish(src);
+  const std::size_t np = src.size();
+  const CellList cells(cx, cy, cz, max_reach);
+  const double c = -1.0 / (8 * M_PI * mu);
+  const std::size_t i0 = std::min(opt.target_begin, nn), i1 = std::min(opt.target_end, nn);
+  std::fill(v.begin(), v.begin() + 3 * i0, 0.0);
+  std::fill(v.begin() + 3 * i1, v.end(), 0.0);
+
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = i0; i < i1; ++i)
+  {
+    const double xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2];
+    // Far rule over every source point (a point at distance 0 is skipped).
+    double acc[3];
+    far_sum(xi, yi, zi, src.yx.data(), src.yy.data(), src.yz.data(), src.fx.data(),
+            src.fy.data(), src.fz.data(), np, acc);
+    // Near elements: replace the far rule by the accurate one.
+    Vec3 corr{0, 0, 0};
+    const Vec3 xt{xi, yi, zi};
+    const auto ii = static_cast<std::int32_t>(i);
+    cells.around(xi, yi, zi,
+                 [&](std::int32_t e)
+                 {
+                   const double dx = xi - cx[e], dy = yi - cy[e], dz = zi - cz[e];
+                   const double reach = opt.correction_factor * diam[e];
+                   const std::int32_t* nodes = &tri[E::nodes * e];
+                   bool touches = false;
+                   for (int k = 0; k < E::nodes; ++k)
+                     touches = touches || nodes[k] == ii;
+                   if (!touches && dx * dx + dy * dy + dz * dz > reach * reach)
+                     return;
+                   el.near_correction(xt, e, ii, corr);
+                 });
+    v[3 * i] = c * (acc[0] + corr[0]);
+    v[3 * i + 1] = c * (acc[1] + corr[1]);
+    v[3 * i + 2] = c * (acc[2] + corr[2]);
+  }
+}
+
+} // namespace capsule::fluid
