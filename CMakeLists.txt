@@ -49,33 +49,45 @@ file(GLOB LAW_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/forms/laws/*.py)
 set(FORMS_OUT ${CMAKE_BINARY_DIR}/forms)
 file(MAKE_DIRECTORY ${FORMS_OUT})
 set(GENERATED_FORMS_C "")
-file(MAKE_DIRECTORY ${FORMS_OUT}/p2)
-file(WRITE ${FORMS_OUT}/p2/capsule_element_order.py.in "ORDER = 2\n")
-configure_file(${FORMS_OUT}/p2/capsule_element_order.py.in
-               ${FORMS_OUT}/p2/capsule_element_order.py COPYONLY)
+# capsule_compile_form(<file.py> <order> <PYTHONPATH> <depends...>): FFCx compiles the UFL
+# file for the element order into FORMS_OUT/<name>.c, <name> the file's name with "_p<order>"
+# appended for order > 1. Order > 1 runs the file through a wrapper with
+# capsule_element_order.ORDER = <order> on the path (forms read it to pick their
+# coordinate and displacement elements). The C file joins GENERATED_FORMS_C.
+function(capsule_compile_form src order pypath)
+  get_filename_component(base ${src} NAME_WE)
+  if(order EQUAL 1)
+    set(name ${base})
+    set(input ${src})
+    set(path ${pypath})
+    set(order_dep "")
+  else()
+    set(name ${base}_p${order})
+    set(dir ${FORMS_OUT}/p${order})
+    file(MAKE_DIRECTORY ${dir})
+    file(WRITE ${dir}/capsule_element_order.py.in "ORDER = ${order}\n")
+    configure_file(${dir}/capsule_element_order.py.in ${dir}/capsule_element_order.py COPYONLY)
+    file(WRITE ${dir}/${name}.py.in "exec(open(r'${src}').read())\n")
+    configure_file(${dir}/${name}.py.in ${dir}/${name}.py COPYONLY)
+    set(input ${dir}/${name}.py)
+    set(path ${dir}:${pypath})
+    set(order_dep ${dir}/capsule_element_order.py)
+  endif()
+  file(RELATIVE_PATH shown ${CMAKE_SOURCE_DIR} ${src})
+  add_custom_command(
+    OUTPUT ${FORMS_OUT}/${name}.c ${FORMS_OUT}/${name}.h
+    COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${path} ${FFCX} -o ${FORMS_OUT} ${input}
+    DEPENDS ${src} ${ARGN} ${order_dep}
+    COMMENT "FFCx: ${shown} (P${order})"
+    VERBATIM)
+  set(GENERATED_FORMS_C ${GENERATED_FORMS_C} ${FORMS_OUT}/${name}.c PARENT_SCOPE)
+endfunction()
+# Every membrane law on flat P1 and curved P2 triangles.
 foreach(law_file ${LAW_FILES})
-  get_filename_component(law ${law_file} NAME_WE)
-  add_custom_command(
-    OUTPUT ${FORMS_OUT}/${law}.c ${FORMS_OUT}/${law}.h
-    COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_SOURCE_DIR}/forms
-            ${FFCX} -o ${FORMS_OUT} ${law_file}
-    DEPENDS ${law_file} ${CMAKE_SOURCE_DIR}/forms/membrane_kinematics.py
-    COMMENT "FFCx: forms/laws/${law}.py"
-    VERBATIM)
-  list(APPEND GENERATED_FORMS_C ${FORMS_OUT}/${law}.c)
-  # The same law on curved six-node triangles (P2 geometry and displacement): a wrapper
-  # that runs the law file with capsule_element_order.ORDER = 2 on the path.
-  file(WRITE ${FORMS_OUT}/p2/${law}_p2.py.in "exec(open(r'${law_file}').read())\n")
-  configure_file(${FORMS_OUT}/p2/${law}_p2.py.in ${FORMS_OUT}/p2/${law}_p2.py COPYONLY)
-  add_custom_command(
-    OUTPUT ${FORMS_OUT}/${law}_p2.c ${FORMS_OUT}/${law}_p2.h
-    COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${FORMS_OUT}/p2:${CMAKE_SOURCE_DIR}/forms
-            ${FFCX} -o ${FORMS_OUT} ${FORMS_OUT}/p2/${law}_p2.py
-    DEPENDS ${law_file} ${CMAKE_SOURCE_DIR}/forms/membrane_kinematics.py
-            ${FORMS_OUT}/p2/capsule_element_order.py
-    COMMENT "FFCx: forms/laws/${law}.py (P2)"
-    VERBATIM)
-  list(APPEND GENERATED_FORMS_C ${FORMS_OUT}/${law}_p2.c)
+  foreach(order 1 2)
+    capsule_compile_form(${law_file} ${order} ${CMAKE_SOURCE_DIR}/forms
+                         ${CMAKE_SOURCE_DIR}/forms/membrane_kinematics.py)
+  endforeach()
 endforeach()
 add_custom_command(
   OUTPUT ${FORMS_OUT}/membrane_law_registry.cpp
@@ -90,15 +102,8 @@ add_custom_command(
 file(GLOB SHELL_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/forms/shell/*.py)
 list(REMOVE_ITEM SHELL_FILES ${CMAKE_SOURCE_DIR}/forms/shell/shell_kinematics.py)
 foreach(shell_file ${SHELL_FILES})
-  get_filename_component(name ${shell_file} NAME_WE)
-  add_custom_command(
-    OUTPUT ${FORMS_OUT}/${name}.c ${FORMS_OUT}/${name}.h
-    COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_SOURCE_DIR}/forms/shell
-            ${FFCX} -o ${FORMS_OUT} ${shell_file}
-    DEPENDS ${shell_file} ${CMAKE_SOURCE_DIR}/forms/shell/shell_kinematics.py
-    COMMENT "FFCx: forms/shell/${name}.py"
-    VERBATIM)
-  list(APPEND GENERATED_FORMS_C ${FORMS_OUT}/${name}.c)
+  capsule_compile_form(${shell_file} 1 ${CMAKE_SOURCE_DIR}/forms/shell
+                       ${CMAKE_SOURCE_DIR}/forms/shell/shell_kinematics.py)
 endforeach()
 set_source_files_properties(${GENERATED_FORMS_C} PROPERTIES COMPILE_OPTIONS "-Wno-unused-variable")
 

@@ -6,6 +6,7 @@
 #include "driver/static_run.h"
 #include "io/checkpoint.h"
 #include "io/scene.h"
+#include "mesh/element.h"
 #include "mesh/mesh_source.h"
 #include "wall/membrane_law_registry.h"
 
@@ -93,16 +94,20 @@ void check_environment()
 
 int mesh_info(const std::string& spec, double radius, const std::string& element)
 {
-  if (element != "p1" && element != "p2")
+  const capsule::mesh::Element* el = nullptr;
+  for (const auto& e : capsule::mesh::elements())
+    if (element == e.name)
+      el = &e;
+  if (!el)
     throw capsule::mesh::MeshError("--element " + element + ": expected p1 or p2");
-  auto m = capsule::mesh::load_surface_mesh(spec, radius, ".", element == "p2" ? 2 : 1);
+  auto m = capsule::mesh::load_surface_mesh(spec, radius, ".", el->order);
   std::cout << fmt::format(
       "{}: N_E = {}, N_N = {}{}, dx/ell = {:.4f} (Table I: sqrt(4 A / (sqrt(3) N_E))), "
       "mean edge/ell = {:.4f}, area = {:.6f}, volume = {:.6f}{}\n",
       m.source, m.num_triangles(), m.num_nodes(),
-      m.order == 2 ? " (six-node triangles)" : "", capsule::mesh::table1_mesh_size(m) / radius,
+      el->description, capsule::mesh::table1_mesh_size(m) / radius,
       capsule::mesh::mean_edge_length(m) / radius, capsule::mesh::surface_area(m),
-      capsule::mesh::enclosed_volume(m), m.order == 2 ? " (of the flat vertex triangles)" : "");
+      capsule::mesh::enclosed_volume(m), el->flat_sub_triangles > 1 ? " (of the flat vertex triangles)" : "");
   return 0;
 }
 } // namespace

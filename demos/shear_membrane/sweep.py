@@ -12,9 +12,7 @@ usage: demos/shear_membrane/sweep.py [--mesh icosphere:1280] [--ca 0.05,0.2,0.6,
 """
 import argparse
 import csv
-import json
 import os
-import subprocess
 import sys
 
 import matplotlib
@@ -22,7 +20,10 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-CAPSULE = os.path.join(ROOT, "build", "capsule")
+sys.path.insert(0, os.path.join(ROOT, "demos"))
+import capsule_runs as cr  # noqa: E402
+
+CAPSULE = cr.CAPSULE
 SCENE = os.path.join(ROOT, "demos", "shear_membrane", "scene.toml")
 
 
@@ -41,16 +42,15 @@ def main():
     for law in a.laws.split(","):
         for ca in map(float, a.ca.split(",")):
             out = os.path.join(a.out_dir, f"{law}_Ca{ca:g}")
-            cmd = [a.capsule, "run", SCENE, "--no-progress", "--out", out,
-                   "--set", f"capsule.mesh={a.mesh}", "--set", f"capsule.law={law}",
-                   "--set", f"flow.Ca_s={ca}", "--set", f"time.t_end={a.t_end}",
-                   "--set", "output.fields=false"]
-            r = subprocess.run(cmd, capture_output=True, text=True)
-            if r.returncode not in (0, 3):
-                sys.exit(f"sweep: {' '.join(cmd)} failed:\n{r.stderr}")
-            s = json.load(open(os.path.join(out, "summary.json")))
-            with open(os.path.join(out, "history.csv")) as f:
-                h = list(csv.DictReader(f))
+            try:
+                # exit 3 (stopped as unstable) is a result here: the plot marks it
+                s = cr.run_scene(SCENE, out, {"capsule.mesh": a.mesh, "capsule.law": law,
+                                              "flow.Ca_s": ca, "time.t_end": a.t_end,
+                                              "output.fields": False},
+                                 a.capsule, ok_codes=(0, 3), reuse=False)
+            except cr.RunFailed as e:
+                sys.exit(f"sweep: {e}")
+            h = cr.read_history(out)
             t_last = float(h[-1]["t"])
             earlier = min(h, key=lambda x: abs(float(x["t"]) - (t_last - 0.5)))
             drift = abs(float(h[-1]["D12"]) - float(earlier["D12"]))

@@ -15,15 +15,16 @@ that the limit can be compared with the RKC real stability interval 0.65 S^2.
 """
 import argparse
 import csv
-import json
 import os
 import shutil
-import subprocess
 import sys
 import tempfile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-CAPSULE = os.environ.get("CAPSULE_BIN", os.path.join(ROOT, "build", "capsule"))
+sys.path.insert(0, os.path.join(ROOT, "demos"))
+import capsule_runs as cr  # noqa: E402
+
+CAPSULE = os.environ.get("CAPSULE_BIN", cr.CAPSULE)
 SCENE = os.path.join(ROOT, "demos", "shear_membrane", "scene.toml")
 
 
@@ -35,28 +36,28 @@ def run(mesh, ca, dt, law, t_end):
     # At least 100 steps, so that a growing mode has time to show.
     t_end = max(t_end, 100 * dt)
     with tempfile.TemporaryDirectory() as out:
-        cmd = [CAPSULE, "run", SCENE, "--no-progress", "--out", out,
-               "--set", f"capsule.mesh={mesh}", "--set", f"flow.Ca_s={ca}",
-               "--set", f"time.dt={dt}", "--set", f"time.t_end={t_end}",
-               "--set", "output.fields=false", "--set", f"time.scheme={OPTS.scheme}",
-               "--set", f"capsule.wall={OPTS.wall}"]
+        sets = {"capsule.mesh": mesh, "flow.Ca_s": ca, "time.dt": dt, "time.t_end": t_end,
+                "output.fields": False, "time.scheme": OPTS.scheme, "capsule.wall": OPTS.wall}
         if OPTS.scheme == "rkc":
-            cmd += ["--set", f"time.stages={OPTS.stages}"]
+            sets["time.stages"] = OPTS.stages
         if OPTS.wall == "shell":
-            cmd += ["--set", f"capsule.thickness={OPTS.thickness}"]
+            sets["capsule.thickness"] = OPTS.thickness
         else:
-            cmd += ["--set", f"capsule.law={law}"]
-        r = subprocess.run(cmd, capture_output=True, text=True)
-        if r.returncode not in (0, 3):
-            sys.exit(f"capsule failed: {r.stderr}")
-        s = json.load(open(os.path.join(out, "summary.json")))
+            sets["capsule.law"] = law
+        try:
+            # exit 3 (stopped as unstable) is the answer "unstable" here
+            s = cr.run_scene(SCENE, out, sets, CAPSULE, ok_codes=(0, 3), reuse=False)
+        except cr.RunFailed as e:
+            sys.exit(f"capsule failed: {e.stderr}")
+        # exit 0 <-> status "ok", exit 3 <-> "unstable" or "volume_drift"
+        stable = s["status"] == "ok"
         dx = s["dx_over_ell"]
         PROBES.append(dict(wall=OPTS.wall, thickness=OPTS.thickness if OPTS.wall == "shell"
                            else "", scheme=OPTS.scheme,
                            stages=OPTS.stages if OPTS.scheme == "rkc" else "", mesh=mesh, dx_over_ell=dx, Ca_s=ca,
-                           dt=dt, stable=int(r.returncode == 0), t_reached=s["t"],
+                           dt=dt, stable=int(stable), t_reached=s["t"],
                            t_end=t_end))
-        return r.returncode == 0, dx
+        return stable, dx
 
 
 def limit(mesh, ca, law, t_end, rel=0.05):

@@ -1,5 +1,7 @@
 #include "analysis/wrinkles_report.h"
 
+#include "mesh/element.h"
+
 #include "analysis/wrinkles.h"
 #include "io/output.h"
 #include "mesh/mesh_source.h"
@@ -110,11 +112,10 @@ nlohmann::json report_wrinkles(const std::string& dir, const std::vector<double>
   std::string floor_source;
   try
   {
-    const int order = summary.value("element", std::string("p1")) == "p2" ? 2 : 1;
+    const int order = mesh::element_named(summary.value("element", std::string("p1"))).order;
     const auto m = mesh::load_surface_mesh(summary.value("mesh", std::string()), ell, ".", order);
     // Six-node triangles: the section of their four flat sub-triangles (the profiles').
-    floor = mesh_noise_floor(m.x, order == 2 ? mesh::flat_refinement(m.triangles) : m.triangles,
-                             ell);
+    floor = mesh_noise_floor(m.x, mesh::flat_triangles(m.triangles, order), ell);
     floor_source = "twice the peak-to-peak faceting of a section of the reference mesh by a "
                    "plane in general position";
   }

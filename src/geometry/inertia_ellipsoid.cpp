@@ -1,5 +1,7 @@
 #include "geometry/inertia_ellipsoid.h"
 
+#include "mesh/element.h"
+
 #include "numerics/quadrature.h"
 #include "mesh/quadratic_triangle.h"
 
@@ -13,7 +15,7 @@ ShapeMeasures inertia_ellipsoid(std::span<const double> x,
                                 std::span<const std::int32_t> tri, int order)
 {
   ShapeMeasures s;
-  const std::size_t npt = order == 2 ? 6 : 3;
+  const std::size_t npt = mesh::element(order).nodes_per_triangle;
   const std::size_t ne = tri.size() / npt;
   // Reference point: the node mean, to keep the moments well conditioned.
   Eigen::Vector3d o = Eigen::Vector3d::Zero();

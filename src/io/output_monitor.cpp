@@ -1,5 +1,7 @@
 #include "io/output_monitor.h"
 
+#include "mesh/element.h"
+
 #include "mesh/quadratic_triangle.h"
 
 #include "geometry/node_normals.h"
@@ -27,8 +29,7 @@ OutputMonitor::OutputMonitor(const std::string& out_dir, const mesh::SurfaceMesh
                              double G_s, bool fields, double fields_interval, bool writer,
                              const nlohmann::json* resume)
     : _dir(out_dir), _m(reference),
-      _flat(reference.order == 2 ? mesh::flat_refinement(reference.triangles)
-                                 : reference.triangles),
+      _flat(mesh::flat_triangles(reference.triangles, reference.order)),
       _G_s(G_s), _fields(fields), _writer(writer),
       _interval(fields_interval)
 {

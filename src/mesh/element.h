@@ -2,10 +2,15 @@
 // asks of an element order is read from its descriptor, not from `order == 2` tests.
 #pragma once
 
+#include "mesh/quadratic_triangle.h"
+
 #include <array>
 #include <cstddef>
+#include <cstdint>
+#include <span>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace capsule::mesh
 {
@@ -21,13 +26,18 @@ struct Element
   /// mid-edge nodes; the Eq. 19 time step is taken at this spacing.
   double node_spacing;
   const char* label;              ///< appended to the mesh name in messages: "" or " P2"
+  /// Flat three-node triangles per element that draw it (sections, profiles, XDMF
+  /// frames, the wrinkles' reference): 1, or the 4 of flat_refinement.
+  int flat_sub_triangles;
+  const char* description;        ///< for messages: "" or " (six-node triangles)"
 };
 
 /// The elements this build has: P1 (flat three-node) and P2 (curved six-node) triangles.
 inline const std::array<Element, 2>& elements()
 {
-  static const std::array<Element, 2> e{{{1, "p1", 3, "Triangle", 1.0, ""},
-                                         {2, "p2", 6, "Triangle_6", 0.5, " P2"}}};
+  static const std::array<Element, 2> e{
+      {{1, "p1", 3, "Triangle", 1.0, "", 1, ""},
+       {2, "p2", 6, "Triangle_6", 0.5, " P2", 4, " (six-node triangles)"}}};
   return e;
 }
 
@@ -56,6 +66,15 @@ inline const Element& element_with_nodes(std::size_t nodes)
     if (e.nodes_per_triangle == nodes)
       return e;
   throw std::invalid_argument("no element with " + std::to_string(nodes) + " nodes per triangle");
+}
+
+/// The flat three-node triangles that draw the triangles @p tri of @p order: @p tri
+/// itself for P1, the four flat sub-triangles of each six-node triangle for P2.
+inline std::vector<std::int32_t> flat_triangles(std::span<const std::int32_t> tri, int order)
+{
+  if (element(order).flat_sub_triangles == 1)
+    return {tri.begin(), tri.end()};
+  return flat_refinement(tri);
 }
 
 } // namespace capsule::mesh

@@ -1,6 +1,8 @@
 // A triangulated closed surface: node positions and triangles, no DOLFINx types.
 #pragma once
 
+#include "mesh/element.h"
+
 #include <cstdint>
 #include <map>
 #include <stdexcept>
@@ -27,8 +29,8 @@ struct SurfaceMesh
   std::size_t num_nodes() const { return x.size() / 3; }
   /// Number of triangles.
   std::size_t num_triangles() const { return triangles.size() / nodes_per_triangle(); }
-  /// Nodes per triangle: 3 or 6.
-  std::size_t nodes_per_triangle() const { return order == 2 ? 6 : 3; }
+  /// Nodes per triangle: 3 or 6 (the element descriptor's).
+  std::size_t nodes_per_triangle() const { return element(order).nodes_per_triangle; }
   /// Label used for node @p i in error messages.
   std::int64_t tag(std::int32_t i) const
   {
