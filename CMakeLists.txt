@@ -109,43 +109,16 @@ set_source_files_properties(${GENERATED_FORMS_C} PROPERTIES COMPILE_OPTIONS "-Wn
 
 # ---------------------------------------------------------------------------
 # Core: mesh, fluid, geometry, flows, time integrators, scene, output. No DOLFINx types here.
-add_library(capsule_core STATIC
-  src/mesh/surface_mesh.cpp
-  src/mesh/sphere_mesh.cpp
-  src/mesh/gmsh_mesh.cpp
-  src/mesh/mesh_source.cpp
-  src/fluid/stokeslet.cpp
-  src/fluid/stokeslet_p2.cpp
-  src/fluid/single_layer.cpp
-  src/fluid/point_sum.cpp
-  src/numerics/quadrature.cpp
-  src/geometry/inertia_ellipsoid.cpp
-  src/geometry/plane_section.cpp
-  src/geometry/node_normals.cpp
-  src/geometry/mesh_roughness.cpp
-  src/flow/simple_shear.cpp
-  src/flow/planar_extension.cpp
-  src/flow/linear_flow.cpp
-  src/flow/flow_factory.cpp
-  src/time/explicit_euler.cpp
-  src/time/heun.cpp
-  src/time/rkc.cpp
-  src/time/spectral_radius.cpp
-  src/time/time_step.cpp
-  src/time/integrator_factory.cpp
-  src/io/key_table.cpp
-  src/io/scene.cpp
-  src/io/toml_reader.cpp
-  src/io/output.cpp
-  src/io/xdmf_writer.cpp
-  src/io/progress.cpp
-  src/io/output_monitor.cpp
-  src/io/checkpoint.cpp
-  src/io/directory_lock.cpp
-  src/analysis/wrinkles.cpp
-  src/analysis/wrinkles_report.cpp
-  src/analysis/characterize.cpp
-  src/io/field_reader.cpp)
+# Every source of these folders (a new flow, integrator, kernel or output is a new file
+# here and one registry entry; CMake picks the file up when it reconfigures).
+file(GLOB CORE_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_SOURCE_DIR}/src/mesh/*.cpp ${CMAKE_SOURCE_DIR}/src/fluid/*.cpp
+  ${CMAKE_SOURCE_DIR}/src/numerics/*.cpp ${CMAKE_SOURCE_DIR}/src/geometry/*.cpp
+  ${CMAKE_SOURCE_DIR}/src/flow/*.cpp ${CMAKE_SOURCE_DIR}/src/time/*.cpp
+  ${CMAKE_SOURCE_DIR}/src/io/*.cpp ${CMAKE_SOURCE_DIR}/src/analysis/*.cpp)
+# The analysis commands' argument parsing is the command line's (main and the cli fuzz target).
+list(REMOVE_ITEM CORE_SOURCES ${CMAKE_SOURCE_DIR}/src/analysis/analysis_commands.cpp)
+add_library(capsule_core STATIC ${CORE_SOURCES})
 target_include_directories(capsule_core PUBLIC ${CMAKE_SOURCE_DIR}/src ${GMSH_INCLUDE_DIR} ${HDF5_INCLUDE_DIRS})
 target_link_libraries(capsule_core PUBLIC OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus
   nlohmann_json::nlohmann_json fmt::fmt Eigen3::Eigen ${GMSH_LIBRARY} ${HDF5_C_LIBRARIES} MPI::MPI_C)
@@ -159,27 +132,16 @@ set_source_files_properties(
   PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 
 # Wall models: DOLFINx assembly of the UFL laws.
+file(GLOB WALL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/wall/*.cpp)
 add_library(capsule_wall STATIC
-  src/wall/membrane_wall.cpp
-  src/wall/membrane_law_lookup.cpp
-  src/wall/dolfinx_surface.cpp
-  src/wall/shell_static.cpp
-  src/wall/nodal_frames.cpp
-  src/wall/shell_wall.cpp
-  src/wall/tying_condensation.cpp
-  src/wall/nodal_load.cpp
-  src/wall/wall_factory.cpp
+  ${WALL_SOURCES}
   ${FORMS_OUT}/membrane_law_registry.cpp
   ${GENERATED_FORMS_C})
 target_include_directories(capsule_wall PUBLIC ${CMAKE_SOURCE_DIR}/src ${FORMS_OUT})
 target_link_libraries(capsule_wall PUBLIC capsule_core dolfinx)
 
-add_library(capsule_driver STATIC src/driver/capsule_run.cpp src/driver/static_run.cpp src/driver/static_scene.cpp
-            src/driver/capsule_velocity.cpp src/driver/run_setup.cpp src/driver/run_identity.cpp
-            src/driver/run_state.cpp src/driver/run_checks.cpp src/driver/time_loop.cpp
-            src/driver/run_report.cpp
-            src/driver/model_choice.cpp
-            src/driver/plan.cpp)
+file(GLOB DRIVER_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/driver/*.cpp)
+add_library(capsule_driver STATIC ${DRIVER_SOURCES})
 target_include_directories(capsule_driver PRIVATE ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(capsule_driver PUBLIC capsule_wall)
 # The build's version, recorded in checkpoints (with a hash of the executable itself).

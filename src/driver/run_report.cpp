@@ -3,7 +3,6 @@
 #include "driver/capsule_run.h"
 #include "mesh/element.h"
 #include "time/integrator_factory.h"
-#include "time/rkc.h"
 #include "time/time_step.h"
 
 #include <cmath>
@@ -210,15 +209,15 @@ int report_end(const RunSetup& s, const RunState& st, const LoopOutcome& o,
     if (!saddle_message.empty())
       err << "  Why: " << saddle_message << ".\n";
     else if (adaptive)
-      err << fmt::format("  RKC chose its steps for time.tolerance = {:.3g} and its stages for "
+      err << fmt::format("  {} chose its steps for time.tolerance = {:.3g} and its stages for "
                          "the spectral radius {:.4g}.\n  Try a smaller time.tolerance (e.g. "
                          "{:.3g}).\n",
-                         sc.tolerance, dynamic_cast<const time::Rkc&>(*integrator).spectral_radius(), sc.tolerance / 10);
+                         time::integrator_kind(sc.scheme).title, sc.tolerance, integrator->spectral_radius(), sc.tolerance / 10);
     else if (rkc)
-      err << fmt::format("  RKC took the fixed time.dt = {:.4g} with stages for the spectral "
+      err << fmt::format("  {} took the fixed time.dt = {:.4g} with stages for the spectral "
                          "radius {:.4g}.\n  Try time.dt = {:.3g} (or leave time.dt unset "
                          "for error control).\n",
-                         dt, dynamic_cast<const time::Rkc&>(*integrator).spectral_radius(), dt / 4);
+                         time::integrator_kind(sc.scheme).title, dt, integrator->spectral_radius(), dt / 4);
     else
     {
       err << fmt::format(

@@ -51,6 +51,10 @@ public:
   /// True if step() chooses its own step size (embedded error control).
   virtual bool adaptive() const { return false; }
 
+  /// The spectral radius of the velocity Jacobian the last step was sized for (with
+  /// any safety factor), for messages; 0 for schemes that do not estimate it.
+  virtual double spectral_radius() const { return 0; }
+
   /// Advance the state @p x (with @p v0 = f(x)) by a step of at most @p h: x_new is the
   /// state at t + result.h. Fixed-step methods take exactly h. Throws EvaluationFailure
   /// when f does and the method cannot recover.

@@ -74,7 +74,7 @@ public:
                                   const VelocityFunction& f);
 
   /// Last spectral radius estimate (with the safety factor), 0 before the first.
-  double spectral_radius() const { return _rho; }
+  double spectral_radius() const override { return _rho; }
 
 private:
   /// One RKC step of size h with s stages from (x, v0) into x_new.

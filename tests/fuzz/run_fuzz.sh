@@ -23,7 +23,10 @@ fi
 flags=(-std=c++20 -O1 -g -DNDEBUG -fsanitize=fuzzer,address,undefined
        -fno-sanitize-recover=undefined -I"$src/src" -I/usr/include/gmsh)
 case $target in
-  scene) sources=("$here/fuzz_scene.cpp" "$src/src/io/scene.cpp" "$src/src/io/toml_reader.cpp")
+  scene) # the scene's key table reads the flow and scheme names from their registries
+         sources=("$here/fuzz_scene.cpp" "$src/src/io/scene.cpp" "$src/src/io/key_table.cpp"
+                  "$src/src/io/toml_reader.cpp" "$src"/src/flow/*.cpp "$src"/src/time/*.cpp)
+         flags+=(-I/usr/include/eigen3)
          libs=(-ltomlplusplus -lfmt) ;;
   mesh)  sources=("$here/fuzz_mesh.cpp" "$src/src/mesh/surface_mesh.cpp" "$src/src/mesh/sphere_mesh.cpp"
                   "$src/src/mesh/gmsh_mesh.cpp" "$src/src/mesh/mesh_source.cpp")
@@ -51,7 +54,7 @@ bin=$out/fuzz_$target
 stale=1
 if [ -x "$bin" ]; then
   stale=0
-  for f in "${sources[@]}" "$src"/src/io/*.h "$src"/src/mesh/*.h "$src"/src/analysis/*.h; do
+  for f in "${sources[@]}" "$src"/src/{io,mesh,analysis,flow,time,numerics}/*.h; do
     [ "$f" -nt "$bin" ] && stale=1
   done
 fi
