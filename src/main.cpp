@@ -110,6 +110,88 @@ int mesh_info(const std::string& spec, double radius, const std::string& element
       capsule::mesh::enclosed_volume(m), el->flat_sub_triangles > 1 ? " (of the flat vertex triangles)" : "");
   return 0;
 }
+
+/// `capsule static SCENE`: one MPI rank only.
+int static_command(const std::string& path, const std::vector<std::string>& sets,
+                   const std::string& out)
+{
+  PetscSession petsc;
+  int size = 1;
+  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  if (size > 1)
+    throw std::runtime_error("'capsule static' runs on one MPI rank only; run it "
+                             "without mpirun");
+  return capsule::driver::run_static(path, sets, out, std::cout);
+}
+
+/// `capsule resume DIR`: the scene file and --set values are those recorded in the
+/// checkpoint; a planned run is finished as one.
+int resume_command(const std::string& dir, bool progress)
+{
+  PetscSession petsc;
+  const auto ck = capsule::io::read_checkpoint(dir);
+  const auto file = ck.meta.value("scene_file", std::string());
+  const auto ov = ck.meta.value("overrides", std::vector<std::string>());
+  capsule::io::Scene scene = capsule::io::load_scene(file, ov);
+  scene.planned = ck.meta.value("planned", false); // the run a plan chose
+  const int rc = capsule::driver::run_capsule(scene, dir, std::cout, progress, true);
+  if (scene.planned)
+    capsule::driver::finish_planned_run(dir, std::cout);
+  return rc;
+}
+
+/// `capsule plan SCENE`: the plan as a table (or JSON), and DIR/plan.json.
+int plan_command(const std::string& path, const std::vector<std::string>& sets,
+                 const std::string& out, bool json_out)
+{
+  capsule::io::Scene scene = capsule::io::load_scene(path, sets);
+  if (!scene.goal_given)
+    throw capsule::io::SceneError(
+        (path.empty() ? std::string("scene") : path)
+        + ": capsule plan needs a [goal] table (goal.quantity, goal.tolerance, goal.at)");
+  PetscSession petsc;
+  const std::string dir = out.empty() ? scene.out_dir : out;
+  std::ostringstream quiet_log;
+  const auto p = capsule::driver::make_plan(scene, dir + "/plan", json_out ? quiet_log : std::cout);
+  const auto j = capsule::driver::plan_json(p);
+  int rank = 0;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  if (rank == 0)
+    capsule::io::write_json_atomically(dir + "/plan.json", j);
+  if (rank != 0)
+    return 0;
+  if (json_out)
+    std::cout << j.dump(2) << "\n";
+  else
+  {
+    capsule::driver::print_plan(p, std::cout);
+    std::cout << "wrote " << dir << "/plan.json\n";
+  }
+  return 0;
+}
+
+/// `capsule run SCENE`: a scene with a [goal] is planned first (unless goal.plan = false).
+int run_command(const std::string& path, const std::vector<std::string>& sets,
+                const std::string& out, bool progress, bool resume)
+{
+  capsule::io::Scene scene = capsule::io::load_scene(path, sets);
+  PetscSession petsc;
+  const std::string dir = out.empty() ? scene.out_dir : out;
+  if (scene.goal_given && scene.goal_plan)
+    return capsule::driver::run_with_plan(scene, dir, std::cout, progress, resume);
+  return capsule::driver::run_capsule(scene, dir, std::cout, progress, resume);
+}
+
+/// Report an exception of a command on rank 0 (under mpirun every rank fails alike) and
+/// return its exit code: 4 for an output error (a full disk before the run started, as
+/// during a run), else 1 (bad input).
+int report_failure(const std::exception& e, bool output_error)
+{
+  const char* r = std::getenv("OMPI_COMM_WORLD_RANK");
+  if (!r || std::string(r) == "0")
+    std::cerr << (output_error ? "capsule: output error: " : "capsule: error: ") << e.what() << "\n";
+  return output_error ? capsule::driver::ExitCode::output_error : capsule::driver::ExitCode::bad_input;
+}
 } // namespace
 
 int main(int argc, char** argv)
@@ -255,78 +337,19 @@ int main(int argc, char** argv)
     if (minfo->parsed())
       return mesh_info(spec, radius, m_element);
     if (stat->parsed())
-    {
-      PetscSession petsc;
-      int size = 1;
-      MPI_Comm_size(MPI_COMM_WORLD, &size);
-      if (size > 1)
-        throw std::runtime_error("'capsule static' runs on one MPI rank only; run it "
-                                 "without mpirun");
-      return capsule::driver::run_static(static_path, static_sets, static_out, std::cout);
-    }
+      return static_command(static_path, static_sets, static_out);
     if (res->parsed())
-    {
-      // The scene file and --set values are those recorded in the checkpoint.
-      PetscSession petsc;
-      const auto ck = capsule::io::read_checkpoint(resume_dir);
-      const auto file = ck.meta.value("scene_file", std::string());
-      const auto ov = ck.meta.value("overrides", std::vector<std::string>());
-      capsule::io::Scene scene = capsule::io::load_scene(file, ov);
-      scene.planned = ck.meta.value("planned", false); // the run a plan chose
-      const int rc = capsule::driver::run_capsule(scene, resume_dir, std::cout, !resume_quiet, true);
-      if (scene.planned)
-        capsule::driver::finish_planned_run(resume_dir, std::cout);
-      return rc;
-    }
+      return resume_command(resume_dir, !resume_quiet);
     if (plan->parsed())
-    {
-      capsule::io::Scene scene = capsule::io::load_scene(plan_path, plan_sets);
-      if (!scene.goal_given)
-        throw capsule::io::SceneError(
-            (plan_path.empty() ? std::string("scene") : plan_path)
-            + ": capsule plan needs a [goal] table (goal.quantity, goal.tolerance, goal.at)");
-      PetscSession petsc;
-      const std::string dir = plan_out.empty() ? scene.out_dir : plan_out;
-      std::ostringstream quiet_log;
-      const auto p = capsule::driver::make_plan(scene, dir + "/plan",
-                                                plan_json_out ? quiet_log : std::cout);
-      const auto j = capsule::driver::plan_json(p);
-      int rank = 0;
-      MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-      if (rank == 0)
-        capsule::io::write_json_atomically(dir + "/plan.json", j);
-      if (rank != 0)
-        return 0;
-      if (plan_json_out)
-        std::cout << j.dump(2) << "\n";
-      else
-      {
-        capsule::driver::print_plan(p, std::cout);
-        std::cout << "wrote " << dir << "/plan.json\n";
-      }
-      return 0;
-    }
-    capsule::io::Scene scene = capsule::io::load_scene(scene_path, sets);
-    PetscSession petsc;
-    const std::string dir = out_dir.empty() ? scene.out_dir : out_dir;
-    if (scene.goal_given && scene.goal_plan)
-      return capsule::driver::run_with_plan(scene, dir, std::cout, !quiet, resume);
-    return capsule::driver::run_capsule(scene, dir, std::cout, !quiet, resume);
+      return plan_command(plan_path, plan_sets, plan_out, plan_json_out);
+    return run_command(scene_path, sets, out_dir, !quiet, resume);
   }
   catch (const capsule::io::OutputError& e)
   {
-    // A write that failed before the run started (full disk): exit 4 as during a run.
-    const char* r = std::getenv("OMPI_COMM_WORLD_RANK");
-    if (!r || std::string(r) == "0")
-      std::cerr << "capsule: output error: " << e.what() << "\n";
-    return capsule::driver::ExitCode::output_error;
+    return report_failure(e, true);
   }
   catch (const std::exception& e)
   {
-    // Under mpirun every rank fails alike: rank 0 (or a run without MPI) reports.
-    const char* r = std::getenv("OMPI_COMM_WORLD_RANK");
-    if (!r || std::string(r) == "0")
-      std::cerr << "capsule: error: " << e.what() << "\n";
-    return capsule::driver::ExitCode::bad_input;
+    return report_failure(e, false);
   }
 }
