@@ -205,9 +205,6 @@ std::string to_string(FarRule rule)
   }
 }
 
-namespace
-{
-/// Barycentric points and weights (summing to 1) of the interior far rules.
 const TriangleRule& interior_rule(FarRule rule)
 {
   static const TriangleRule centroid{{{1.0 / 3, 1.0 / 3, 1.0 / 3}}, {1.0}};
@@ -223,6 +220,8 @@ const TriangleRule& interior_rule(FarRule rule)
   return dunavant7();
 }
 
+namespace
+{
 /// Far-rule contribution of one element to target xt (points at distance 0 skipped,
 /// as the global far loop skips them).
 void coarse_rule(const Vec3& xt, const Tri& t, FarRule rule, Vec3& acc)

@@ -2,6 +2,8 @@
 // Free of DOLFINx: node positions, triangles and nodal loads in, velocities out.
 #pragma once
 
+#include "numerics/quadrature.h"
+
 #include <cstdint>
 #include <span>
 #include <string>
@@ -25,6 +27,11 @@ FarRule far_rule_from_string(const std::string& name);
 
 /// Name of a far rule, as far_rule_from_string() reads it.
 std::string to_string(FarRule rule);
+
+/// Barycentric points and weights (summing to 1) of the interior far rules on a flat
+/// triangle (centroid, dunavant3, dunavant6, dunavant7; "vertex" gives dunavant7: the
+/// vertex rule is a nodal lumping, not an interior rule).
+const numerics::TriangleRule& interior_rule(FarRule rule);
 
 /// Quadrature settings of the single-layer integral.
 struct StokesletOptions
