@@ -18,7 +18,7 @@ target_link_libraries(test_shell PRIVATE capsule_wall GTest::gtest)
 gtest_discover_tests(test_shell DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 120 WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} PROPERTIES LABELS "unit")
 
 # capsule plan's error and cost model (driver, pure given its pilots).
-add_executable(test_plan test_plan.cpp petsc_test_main.cpp)
+add_executable(test_plan test_plan.cpp test_contrast.cpp petsc_test_main.cpp)
 target_link_libraries(test_plan PRIVATE capsule_driver GTest::gtest)
 gtest_discover_tests(test_plan DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 120 WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} PROPERTIES LABELS "unit")
 
@@ -30,7 +30,8 @@ foreach(check bad_input laws_listed unstable_run gmsh_scene volume_conservation 
               volume_drift static_bad_input signals resume characterize
               wrinkle_study_jobs steady_and_warnings p2_membrane auto_wall_and_goal plan
               lock_race resume_refusals hostile_environment mpi_resume_refusal second_signal
-              steady_t_max wrinkles_input octahedron_roughness build_discovery planned_resume)
+              steady_t_max wrinkles_input octahedron_roughness build_discovery planned_resume
+              viscosity_contrast)
   add_test(NAME cli.${check}
            COMMAND ${PYTHON_FORMS} ${CMAKE_SOURCE_DIR}/tests/cli_checks.py $<TARGET_FILE:capsule> ${check}
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})

@@ -1507,6 +1507,70 @@ def check_hostile_environment():
         expect(r.returncode == 0, "OMP_NUM_THREADS=2 runs")
 
 
+def check_viscosity_contrast():
+    """flow.viscosity_ratio (issue 21): values outside [0.05, 20] and P2 refused with the
+    reason; the initial deformation rate of a spherical capsule follows the drop factor
+    5/(3 + 2 lambda) of the strain (Taylor 1932; Rallison 1984, Annu. Rev. Fluid Mech. 16:
+    with no load at t = 0 the wall moves as a drop's surface, the rotation unchanged), so
+    D12 after the first step at lambda = 5 is 5/13 of lambda = 1's; a run killed and
+    resumed gives the same files byte for byte (the GMRES warm start is in the
+    checkpoint); mpirun -n 2 gives the serial history."""
+    import signal
+    for value, words in (("30", "working range"), ("0.01", "working range")):
+        r = run("--out", tempfile.mkdtemp(), *sets(flow__viscosity_ratio=value))
+        expect(r.returncode == 1 and "flow.viscosity_ratio" in r.stderr and words in r.stderr,
+               f"viscosity_ratio = {value} refused with the reason: {r.stderr.strip()[:160]}")
+    r = run("--out", tempfile.mkdtemp(), *sets(flow__viscosity_ratio=2, capsule__element='"p2"'))
+    expect(r.returncode == 1 and "p1" in r.stderr, "P2 with a viscosity contrast refused (not done)")
+    # The first step: D12 ~ rate x dt with the strain rate scaled by 5/(3 + 2 lambda).
+    d12 = {}
+    for lam in (1, 5, 0.2):
+        with tempfile.TemporaryDirectory() as d:
+            r = run("--out", d, *sets(capsule__mesh='"icosphere:1280"', time__dt=1e-3,
+                                      time__t_end=2e-3, output__fields="false",
+                                      flow__viscosity_ratio=lam))
+            expect(r.returncode == 0, f"lambda = {lam}: two steps of 1e-3")
+            d12[lam] = float(history(d)[1]["D12"])
+    for lam in (5, 0.2):
+        ratio, want = d12[lam] / d12[1], 5 / (3 + 2 * lam)
+        expect(abs(ratio / want - 1) < 0.02,
+               f"lambda = {lam}: D12 after one step / lambda = 1's = {ratio:.4f}, drop factor "
+               f"5/(3 + 2 lambda) = {want:.4f} ({abs(ratio / want - 1):.1e} relative; the "
+               "mesh's own error at icosphere:1280 is ~2e-3, tests/test_contrast.cpp)")
+    args = sets(capsule__mesh='"icosphere:1280"', flow__viscosity_ratio=5, time__t_end=0.3,
+                output__fields_interval=0.05)
+    with tempfile.TemporaryDirectory() as td:
+        ref, cut, par = (os.path.join(td, k) for k in ("ref", "cut", "par"))
+        expect(run("--out", ref, *args).returncode == 0, "lambda = 5: reference run")
+        s = summary(ref)
+        print(f"lambda = 5: {s['contrast_krylov_iterations_mean']:.2f} GMRES iterations per "
+              f"evaluation (max {s['contrast_krylov_iterations_max']}), last residual "
+              f"{s['contrast_residual_last']:.1e}, {s['contrast_seconds']:.2f} s of "
+              f"{s['wall_seconds']:.2f} s")
+        expect(s["contrast_residual_last"] <= s["contrast_gmres_rtol"] * 1.0001,
+               "the last GMRES residual is within its tolerance")
+        ck = sets(output__checkpoint_interval=0.05)
+        p = subprocess.Popen([CAPSULE, "run", SCENE, "--no-progress", "--out", cut, *args, *ck],
+                             stdout=subprocess.DEVNULL)
+        wait_for_rows(p, os.path.join(cut, "history.csv"), 8, poll=0.002)
+        p.send_signal(signal.SIGKILL)
+        p.wait()
+        r = run("--out", cut, *args, *ck, "--resume")
+        expect(r.returncode == 0 and "resumed from the checkpoint" in r.stdout,
+               "lambda = 5: killed by SIGKILL and resumed")
+        same_outputs(cut, ref, "lambda = 5 resumed")
+        env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
+                   OMP_NUM_THREADS="1")
+        r = subprocess.run(["mpirun", "-n", "2", "--oversubscribe", CAPSULE, "run", SCENE,
+                            "--no-progress", "--out", par, *args], capture_output=True,
+                           text=True, env=env)
+        expect(r.returncode == 0, "lambda = 5 under mpirun -n 2")
+        worst = max(abs(float(a[k]) - float(b[k])) / max(abs(float(a[k])), 1e-3)
+                    for a, b in zip(history(ref), history(par)) for k in a)
+        expect(len(history(ref)) == len(history(par)) and worst < 1e-10,
+               f"lambda = 5: 2-rank history equals the serial one (max relative {worst:.1e})")
+
+
 def check_mpi_resume_refusal():
     """Under mpirun, a checkpoint part missing or corrupt on one rank is refused on every
     rank, with the message, instead of a silent hang (issue 20, item 5: rank 1 left for

@@ -45,6 +45,21 @@ void CapsuleVelocity::operator()(std::span<const double> pos, std::span<double> 
                   MPI_SUM, MPI_COMM_WORLD);
   t_fluid += seconds_since(t0);
   flow.add_velocity(pos, vel);
+  if (contrast)
+  {
+    // lambda != 1: the velocity above is the right-hand side of the double-layer equation.
+    const std::vector<double> b(vel.begin(), vel.end());
+    t0 = clock::now();
+    try
+    {
+      contrast->solve(pos, m.triangles, b, vel);
+    }
+    catch (const std::runtime_error& e)
+    {
+      throw time::EvaluationFailure(e.what());
+    }
+    t_fluid += seconds_since(t0);
+  }
   ++evaluations;
   bool finite = true;
   for (std::size_t i = 0; i < pos.size() / 3; ++i)

@@ -2,6 +2,7 @@
 // Stokeslet integral (Eq. 14) and the undisturbed flow.
 #pragma once
 
+#include "driver/contrast_solve.h"
 #include "flow/background_flow.h"
 #include "fluid/stokeslet.h"
 #include "mesh/surface_mesh.h"
@@ -25,6 +26,9 @@ struct CapsuleVelocity
   const fluid::StokesletOptions& fopt;
   int nranks = 1;
   double mu = 1;
+  /// The viscosity-contrast solve (flow.viscosity_ratio != 1), or none: at lambda = 1 the
+  /// velocity is Eq. 14 as it stands.
+  ContrastSolver* contrast = nullptr;
   std::vector<double> q;          ///< load of the last evaluation
   double vmax = 0, umax = 0;      ///< largest node / undisturbed speed since reset()
   double t_wall = 0, t_fluid = 0; ///< seconds in the wall and in the fluid

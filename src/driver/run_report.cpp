@@ -134,6 +134,17 @@ nlohmann::json run_summary(const RunSetup& s, const RunState& st, const LoopOutc
   j["seconds_per_evaluation"] = velocity.evaluations ? work / velocity.evaluations : 0.0;
   j["wall_model_seconds"] = velocity.t_wall;
   j["fluid_seconds"] = velocity.t_fluid;
+  if (s.contrast)
+  {
+    // The viscosity contrast's GMRES (driver/contrast_solve.h): per velocity evaluation.
+    const auto& c = *s.contrast;
+    j["viscosity_ratio"] = c.lambda();
+    j["contrast_gmres_rtol"] = c.rtol();
+    j["contrast_krylov_iterations_mean"] = c.solves ? double(c.iterations) / double(c.solves) : 0.0;
+    j["contrast_krylov_iterations_max"] = c.iterations_max;
+    j["contrast_residual_last"] = c.residual_last;
+    j["contrast_seconds"] = c.seconds;
+  }
   j["loop_seconds"] = t_loop; // the time loop: fluid + wall + the rest (shape, output)
   if (resumed_from_step >= 0)
   {

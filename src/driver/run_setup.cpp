@@ -49,6 +49,13 @@ RunSetup::RunSetup(const io::Scene& scene)
   in.tolerance = sc.tolerance, in.dt = sc.dt, in.spectral_refresh = sc.spectral_refresh;
   in.max_stages = sc.max_stages, in.stages = sc.stages, in.length_scale = sc.radius;
   integrator = time::make_integrator(sc.scheme, in);
+  if (sc.viscosity_ratio != 1)
+  {
+    const bool controlled = time::integrator_kind(sc.scheme).error_controlled && !sc.dt;
+    contrast = std::make_unique<ContrastSolver>(
+        sc.viscosity_ratio, contrast_rtol(controlled, sc.tolerance), fopt, nranks);
+    velocity.contrast = contrast.get();
+  }
   step = choose_time_step(*this);
 }
 
@@ -64,6 +71,13 @@ TimeStepChoice choose_time_step(const RunSetup& s)
   {
     auto probe_wall = wall::make_wall(probe_scene, m);
     CapsuleVelocity probe{m, *probe_wall, *s.flow, s.fopt, s.nranks, s.mu, {}};
+    std::unique_ptr<ContrastSolver> probe_contrast;
+    if (probe_scene.viscosity_ratio != 1)
+    {
+      probe_contrast = std::make_unique<ContrastSolver>(probe_scene.viscosity_ratio,
+                                                        s.contrast->rtol(), s.fopt, s.nranks);
+      probe.contrast = probe_contrast.get();
+    }
     time::SpectralRadiusEstimator estimator(s.ell);
     std::vector<double> v(3 * m.num_nodes());
     probe(m.x, v);
@@ -73,10 +87,13 @@ TimeStepChoice choose_time_step(const RunSetup& s)
   {
     c.dt = c.dt19;
     c.source = "Eq. 19 default";
-    if (!(sc.wall == "membrane" && sc.law == "hooke"))
+    if (!(sc.wall == "membrane" && sc.law == "hooke" && sc.viscosity_ratio == 1))
     {
+      // The Hooke membrane at lambda = 1 is what Eq. 19 was measured on; a stiffer law or a
+      // viscosity contrast that speeds the relaxation (lambda < 1) scales dt down.
       io::Scene hooke = sc;
       hooke.wall = "membrane", hooke.law = "hooke", hooke.law_parameters.clear();
+      hooke.viscosity_ratio = 1;
       hooke.Ca_s = s.wp.Ca_s, hooke.Ca_v.reset();
       c.rho_hooke = spectral_radius_at_rest(hooke);
       c.rho0 = spectral_radius_at_rest(sc);

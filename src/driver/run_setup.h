@@ -59,6 +59,8 @@ struct RunSetup
   int rank = 0, nranks = 1;
   std::unique_ptr<time::Integrator> integrator;
   TimeStepChoice step;
+  /// The double-layer solve of flow.viscosity_ratio != 1 (none at lambda = 1).
+  std::unique_ptr<ContrastSolver> contrast;
   CapsuleVelocity velocity;
 
   bool root() const { return rank == 0; }

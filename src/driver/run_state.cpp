@@ -46,6 +46,17 @@ io::CheckpointData make_checkpoint(const RunState& st, RunSetup& s, const nlohma
     d.arrays[k] = std::move(v);
   for (auto& [k, v] : s.wall->state())
     d.arrays[k] = std::move(v);
+  if (s.contrast)
+  {
+    // The GMRES warm start: with it a resumed run solves from the same first guess.
+    if (s.contrast->warm_start.size() == 3 * s.num_nodes())
+      d.arrays["contrast_warm_start"] = s.contrast->warm_start;
+    d.meta["contrast_solves"] = s.contrast->solves;
+    d.meta["contrast_iterations"] = s.contrast->iterations;
+    d.meta["contrast_iterations_max"] = s.contrast->iterations_max;
+    d.meta["contrast_residual_last"] = s.contrast->residual_last;
+    d.meta["contrast_seconds"] = s.contrast->seconds;
+  }
   return d;
 }
 
@@ -75,6 +86,16 @@ void restore_checkpoint(RunState& st, RunSetup& s, const io::CheckpointData& ck,
   st.seconds_before_run = md.value("seconds_run", 0.0);
   s.integrator->restore_state(ck.arrays);
   s.wall->restore_state(ck.arrays);
+  if (s.contrast)
+  {
+    if (auto it = ck.arrays.find("contrast_warm_start"); it != ck.arrays.end())
+      s.contrast->warm_start = arr("contrast_warm_start");
+    s.contrast->solves = md.value("contrast_solves", 0L);
+    s.contrast->iterations = md.value("contrast_iterations", 0L);
+    s.contrast->iterations_max = md.value("contrast_iterations_max", 0);
+    s.contrast->residual_last = md.value("contrast_residual_last", 0.0);
+    s.contrast->seconds = md.value("contrast_seconds", 0.0);
+  }
   st.recent.clear();
   if (auto it = ck.arrays.find("driver_recent"); it != ck.arrays.end())
     for (std::size_t k = 0; k + 2 < it->second.size(); k += 3)

@@ -379,6 +379,31 @@ std::vector<K> make_scene_keys()
                                               "Ca_s = Ca_v / alpha");
                       }));
 
+  keys.push_back(K{"flow.viscosity_ratio", "number", "[0.05, 20]", std::nullopt,
+                   "lambda = inner / outer viscosity; 1: Eq. 14 as it stands, otherwise the "
+                   "double-layer boundary integral solved by GMRES at every evaluation (flat "
+                   "P1 triangles; docs/viscosity_contrast.md)",
+                   [](TomlReader& r, Scene& s)
+                   {
+                     r.number("flow.viscosity_ratio", s.viscosity_ratio, 0, INFINITY, true);
+                     if (s.viscosity_ratio == 1)
+                       return;
+                     if (s.viscosity_ratio < 0.05 || s.viscosity_ratio > 20)
+                       r.fail("flow.viscosity_ratio",
+                              fmt::format("= {:g} is outside the working range [0.05, 20]: the "
+                                          "double-layer equation's condition number grows as "
+                                          "1/lambda and lambda beyond it (the volume and "
+                                          "rigid-body modes), and GMRES without their deflation "
+                                          "is not validated there",
+                                          s.viscosity_ratio));
+                     if (s.element == "p2")
+                       r.fail("flow.viscosity_ratio",
+                              fmt::format("= {:g} needs capsule.element = \"p1\": the double "
+                                          "layer on curved six-node triangles is not done",
+                                          s.viscosity_ratio));
+                   },
+                   [](const Scene& s, Settings& m)
+                   { m["flow.viscosity_ratio"] = num(s.viscosity_ratio); }});
   // [goal] (issue 11): the quantity and relative tolerance the run is for, and when.
   const std::vector<std::string> quantities{"D12", "theta_over_pi", "L1", "L2", "L3",
                                             "wrinkle_wavelength"};
@@ -581,6 +606,9 @@ std::vector<K> make_scene_keys()
       if (s.element == "p2")
         s.far_rule = "dunavant6";
       read(r, s);
+      if (s.viscosity_ratio != 1 && s.far_rule == "vertex")
+        r.fail("fluid.far_rule", "= \"vertex\" has no double-layer counterpart (flow.viscosity_ratio "
+                                 "!= 1): use centroid, dunavant3, dunavant6 or dunavant7");
       if (s.element == "p2" && s.far_rule == "vertex")
         r.fail("fluid.far_rule", "= \"vertex\" has no six-node counterpart (the P2 vertex "
                                  "weights int N_k dS vanish): use dunavant6 or dunavant7");

@@ -53,6 +53,9 @@ struct Scene
   double Ca_s = 0.6; ///< flow.Ca_s = mu rate ell / G_s (Eq. 17); unused if Ca_v is given
   /// flow.Ca_v = mu rate / G (Eq. 16), given instead of Ca_s: Ca_s = Ca_v / alpha.
   std::optional<double> Ca_v;
+  /// flow.viscosity_ratio lambda: inner over outer viscosity (1: Eq. 14 as it stands;
+  /// otherwise the double-layer equation, driver/contrast_solve.h).
+  double viscosity_ratio = 1;
 
   // [time]
   double t_end = 4.0;          ///< time.t_end in 1/gamma_dot

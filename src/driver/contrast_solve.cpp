@@ -1,0 +1,147 @@
+#include "driver/contrast_solve.h"
+
+#include "fluid/double_layer.h"
+#include "geometry/node_normals.h"
+#include "numerics/vec3.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fmt/format.h>
+#include <mpi.h>
+#include <stdexcept>
+
+namespace capsule::driver
+{
+
+double contrast_rtol(bool error_controlled, double time_tolerance)
+{
+  return error_controlled ? std::min(1e-6, 1e-3 * time_tolerance) : 1e-6;
+}
+
+ContrastSolver::ContrastSolver(double lambda, double rtol, const fluid::StokesletOptions& fopt,
+                               int nranks)
+    : _lambda(lambda), _kappa((1 - lambda) / (1 + lambda)), _rtol(rtol), _fopt(fopt),
+      _nranks(nranks)
+{
+}
+
+ContrastSolver::~ContrastSolver()
+{
+  if (_ksp)
+    KSPDestroy(&_ksp);
+  if (_A)
+    MatDestroy(&_A);
+}
+
+PetscErrorCode ContrastSolver::mult(Mat A, Vec in, Vec out)
+{
+  ContrastSolver* s = nullptr;
+  MatShellGetContext(A, &s);
+  const PetscScalar* u = nullptr;
+  PetscScalar* y = nullptr;
+  VecGetArrayRead(in, &u);
+  VecGetArray(out, &y);
+  const std::size_t n = static_cast<std::size_t>(s->_n);
+  std::span<const double> us(u, n);
+  s->_k.resize(n);
+  fluid::double_layer_velocity(s->_x, s->_tri, us, s->_k, s->_fopt);
+  if (s->_nranks > 1)
+    MPI_Allreduce(MPI_IN_PLACE, s->_k.data(), static_cast<int>(n), MPI_DOUBLE, MPI_SUM,
+                  MPI_COMM_WORLD);
+  const double c = s->_kappa / (4 * M_PI);
+  // The deflated normal mode: + kappa n <n . u>.
+  double flux = 0;
+  for (std::size_t i = 0; i < n / 3; ++i)
+    flux += s->_weight[i] * (s->_normal[3 * i] * u[3 * i] + s->_normal[3 * i + 1] * u[3 * i + 1]
+                             + s->_normal[3 * i + 2] * u[3 * i + 2]);
+  for (std::size_t i = 0; i < n; ++i)
+    y[i] = u[i] - c * s->_k[i] + s->_kappa * flux * s->_normal[i];
+  VecRestoreArray(out, &y);
+  VecRestoreArrayRead(in, &u);
+  return 0;
+}
+
+void ContrastSolver::solve(std::span<const double> x, std::span<const std::int32_t> tri,
+                           std::span<const double> b, std::span<double> u)
+{
+  const auto t0 = std::chrono::steady_clock::now();
+  const PetscInt n = static_cast<PetscInt>(b.size());
+  if (!_ksp || n != _n)
+  {
+    if (_ksp)
+      KSPDestroy(&_ksp), MatDestroy(&_A);
+    _n = n;
+    MatCreateShell(PETSC_COMM_SELF, n, n, n, n, this, &_A);
+    MatShellSetOperation(_A, MATOP_MULT, reinterpret_cast<void (*)(void)>(&ContrastSolver::mult));
+    KSPCreate(PETSC_COMM_SELF, &_ksp);
+    KSPSetOptionsPrefix(_ksp, "capsule_contrast_");
+    KSPSetOperators(_ksp, _A, _A);
+    KSPSetType(_ksp, KSPGMRES);
+    KSPGMRESSetRestart(_ksp, 100);
+    PC pc;
+    KSPGetPC(_ksp, &pc);
+    PCSetType(pc, PCNONE);
+    // |r| <= rtol |rhs| (no absolute floor); at most 500 iterations.
+    KSPSetTolerances(_ksp, _rtol, 0.0, PETSC_DEFAULT, 500);
+    KSPSetNormType(_ksp, KSP_NORM_UNPRECONDITIONED);
+    KSPSetInitialGuessNonzero(_ksp, PETSC_TRUE);
+  }
+  _x = x, _tri = tri;
+  // Nodal normals and weights (a third of the adjacent triangles' areas) of this shape.
+  _normal = geometry::node_normals(x, tri);
+  _weight.assign(x.size() / 3, 0.0);
+  double area = 0;
+  for (std::size_t e = 0; e < tri.size() / 3; ++e)
+  {
+    const double a = 0.5 * numerics::norm(numerics::triangle_normal(x, tri[3 * e], tri[3 * e + 1], tri[3 * e + 2]));
+    for (int k = 0; k < 3; ++k)
+      _weight[tri[3 * e + k]] += a / 3;
+    area += a;
+  }
+  for (double& w : _weight)
+    w /= area;
+  Vec rhs, sol;
+  VecCreateSeq(PETSC_COMM_SELF, n, &rhs);
+  VecDuplicate(rhs, &sol);
+  PetscScalar* r = nullptr;
+  PetscScalar* s = nullptr;
+  VecGetArray(rhs, &r);
+  VecGetArray(sol, &s);
+  const double scale = 2 / (1 + _lambda);
+  const bool warm = warm_start.size() == b.size();
+  for (PetscInt i = 0; i < n; ++i)
+  {
+    r[i] = scale * b[i];
+    s[i] = warm ? warm_start[i] : r[i]; // first solve: the right-hand side
+  }
+  VecRestoreArray(sol, &s);
+  VecRestoreArray(rhs, &r);
+  KSPSolve(_ksp, rhs, sol);
+  KSPConvergedReason reason;
+  KSPGetConvergedReason(_ksp, &reason);
+  PetscInt its = 0;
+  KSPGetIterationNumber(_ksp, &its);
+  PetscReal rn = 0, bn = 0;
+  KSPGetResidualNorm(_ksp, &rn);
+  VecNorm(rhs, NORM_2, &bn);
+  const PetscScalar* sv = nullptr;
+  VecGetArrayRead(sol, &sv);
+  std::copy(sv, sv + n, u.begin());
+  VecRestoreArrayRead(sol, &sv);
+  VecDestroy(&rhs);
+  VecDestroy(&sol);
+  ++solves;
+  iterations += its;
+  iterations_max = std::max(iterations_max, static_cast<int>(its));
+  residual_last = bn > 0 ? rn / bn : 0.0;
+  seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (reason < 0)
+    throw std::runtime_error(fmt::format("the viscosity-contrast GMRES did not converge ({} "
+                                         "iterations, residual {:.2e} of the right-hand side, "
+                                         "PETSc reason {})",
+                                         its, residual_last, static_cast<int>(reason)));
+  warm_start.assign(u.begin(), u.end());
+}
+
+} // namespace capsule::driver

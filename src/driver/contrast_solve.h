@@ -1,0 +1,77 @@
+// The wall velocity of a capsule whose inner liquid has lambda times the outer viscosity:
+// the boundary integral with the double layer (Pozrikidis 1992, Ch. 5),
+//   (1 + lambda)/2 u = u_inf + S[q] + (1 - lambda)/(8 pi) K[u],
+// S[q] the single layer of Eq. 14, K the double layer (fluid/double_layer.h), solved
+// matrix-free by PETSc GMRES at every velocity evaluation.
+#pragma once
+
+#include "fluid/stokeslet.h"
+
+#include <cstdint>
+#include <petscksp.h>
+#include <span>
+#include <vector>
+
+namespace capsule::driver
+{
+
+/// Solves (I - kappa/(4 pi) K) u = 2/(1 + lambda) b, kappa = (1 - lambda)/(1 + lambda), with
+/// b = u_inf + S[q] the velocity at lambda = 1. K's spectrum on a closed surface lies in
+/// [-4 pi, 4 pi] (sphere: rigid modes -4 pi, the normal mode 4 pi), so the operator's is in
+/// [1 - |kappa|, 1 + |kappa|]: well conditioned for lambda in [0.05, 20] (condition number
+/// up to ~21 at lambda = 20). The one mode near the singular end as lambda -> 0 is the
+/// normal field (eigenvalue 1 - kappa = 2 lambda/(1 + lambda)): a discretization error in
+/// the right-hand side's flux would be amplified by 1/lambda and change the volume. It is
+/// deflated (Wielandt; Pozrikidis 1992, Sec. 6.4): the operator applied is
+/// L u + kappa n <n . u>, <.> the area-weighted mean over the nodes, which maps n to n and
+/// leaves every field of zero flux as it was, so the incompressible solution is unchanged
+/// and its flux is that of the right-hand side, not amplified.
+/// GMRES (PETSc KSPGMRES, no preconditioner) is warm-started from the previous solution
+/// and stops at |r| <= rtol |rhs|.
+class ContrastSolver
+{
+public:
+  /// @p lambda viscosity ratio, @p rtol GMRES relative tolerance, @p fopt the quadrature
+  /// (and this rank's targets), @p nranks the ranks that share the targets.
+  ContrastSolver(double lambda, double rtol, const fluid::StokesletOptions& fopt, int nranks);
+  ~ContrastSolver();
+  ContrastSolver(const ContrastSolver&) = delete;
+  ContrastSolver& operator=(const ContrastSolver&) = delete;
+
+  /// @p u (3 per node) from @p b at node positions @p x of the triangles @p tri.
+  /// Throws std::runtime_error if GMRES does not converge.
+  void solve(std::span<const double> x, std::span<const std::int32_t> tri,
+             std::span<const double> b, std::span<double> u);
+
+  double lambda() const { return _lambda; }
+  double rtol() const { return _rtol; }
+  /// The previous solution (the warm start): part of a checkpoint.
+  std::vector<double> warm_start;
+
+  long solves = 0, iterations = 0; ///< GMRES solves and iterations so far
+  int iterations_max = 0;          ///< most iterations of one solve
+  double residual_last = 0;        ///< relative residual |r| / |rhs| of the last solve
+  double seconds = 0;              ///< in the solves (double-layer sums included)
+
+private:
+  static PetscErrorCode mult(Mat A, Vec in, Vec out);
+  double _lambda, _kappa, _rtol;
+  const fluid::StokesletOptions& _fopt;
+  int _nranks;
+  std::span<const double> _x;
+  std::span<const std::int32_t> _tri;
+  std::vector<double> _k;
+  std::vector<double> _normal, _weight; ///< nodal unit normals and area weights (sum 1)
+  Mat _A = nullptr;
+  KSP _ksp = nullptr;
+  PetscInt _n = 0;
+};
+
+/// The GMRES tolerance for a run: 1e-6 (velocity errors a thousand times below the
+/// discretization's at the meshes in use; D12 at icosphere:1280, lambda = 5, t = 1 is the
+/// same to 5 digits as with 1e-8, with 5.5 instead of 7.6 iterations), or 1e-3 x
+/// time.tolerance for an error-controlled scheme if smaller (the velocity error is then a
+/// thousandth of the position error RKC allows per unit time).
+double contrast_rtol(bool error_controlled, double time_tolerance);
+
+} // namespace capsule::driver

@@ -1,0 +1,81 @@
+// The viscosity-contrast solve (driver/contrast_solve.h) against the closed form for a
+// spherical capsule at rest in simple shear (no load): the rigid rotation passes through
+// unchanged and the strain part is slowed to 5/(3 + 2 lambda) E x, the surface velocity
+// of a spherical drop of viscosity ratio lambda with no traction jump (Taylor 1932;
+// Rallison 1984, Annu. Rev. Fluid Mech. 16, Sec. 3: the initial deformation rate of a
+// drop in a straining flow carries 5/(2 lambda + 3)). It follows from the double layer's
+// eigenvalues on the sphere (tests/test_double_layer.cpp): -4 pi for rigid fields,
+// -4 pi/5 for E x.
+#include "driver/contrast_solve.h"
+#include "mesh/sphere_mesh.h"
+
+#include <cmath>
+#include <gtest/gtest.h>
+#include <vector>
+
+using namespace capsule;
+
+namespace
+{
+/// Max |u - u_exact| / max |u_exact| for the shear u_inf = (y, 0, 0) on icosphere(level).
+double shear_error(int level, double lambda, double* flux_rel = nullptr, int* its = nullptr)
+{
+  auto m = mesh::icosphere(level, 1.0);
+  const std::size_t n = m.num_nodes();
+  std::vector<double> b(3 * n), u(3 * n), exact(3 * n);
+  const double c = 5 / (3 + 2 * lambda);
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    const double x = m.x[3 * i], y = m.x[3 * i + 1];
+    b[3 * i] = y; // rotation (y/2, -x/2, 0) + strain (y/2, x/2, 0)
+    exact[3 * i] = 0.5 * y + c * 0.5 * y;
+    exact[3 * i + 1] = -0.5 * x + c * 0.5 * x;
+  }
+  fluid::StokesletOptions fopt;
+  driver::ContrastSolver s(lambda, 1e-10, fopt, 1);
+  s.solve(m.x, m.triangles, b, u);
+  double err = 0, scale = 0, flux = 0;
+  for (std::size_t i = 0; i < 3 * n; ++i)
+  {
+    err = std::max(err, std::abs(u[i] - exact[i]));
+    scale = std::max(scale, std::abs(exact[i]));
+  }
+  for (std::size_t i = 0; i < n; ++i)
+    flux += u[3 * i] * m.x[3 * i] + u[3 * i + 1] * m.x[3 * i + 1] + u[3 * i + 2] * m.x[3 * i + 2];
+  if (flux_rel)
+    *flux_rel = std::abs(flux) / double(n);
+  if (its)
+    *its = s.iterations_max;
+  return err / scale;
+}
+} // namespace
+
+TEST(ContrastSolve, SphereInShearMatchesTheDropSolutionAtSecondOrder)
+{
+  for (double lambda : {0.05, 0.2, 5.0, 20.0})
+  {
+    int its = 0;
+    const double e1 = shear_error(2, lambda), e2 = shear_error(3, lambda, nullptr, &its);
+    std::printf("ContrastSolve: lambda = %g: error %.3e (320), %.3e (1280), order %.2f, "
+                "%d GMRES iterations\n", lambda, e1, e2, std::log(e1 / e2) / std::log(2.0), its);
+    EXPECT_LT(e2, 2e-2) << lambda;
+    EXPECT_GT(std::log(e1 / e2) / std::log(2.0), 1.7) << lambda;
+  }
+}
+
+TEST(ContrastSolve, LambdaOneIsTheRightHandSide)
+{
+  // kappa = 0: the operator is the identity and u = b.
+  EXPECT_LT(shear_error(2, 1.0), 1e-12); // the strain factor 5/5 = 1: u = u_inf
+}
+
+TEST(ContrastSolve, MeasuredErrorsAndIterations)
+{
+  // Measured (icosphere 320 -> 1280, rtol 1e-10): lambda 0.05: 1.4e-2 -> 3.4e-3 (order
+  // 2.04, 7 iterations); 0.2: 1.0e-2 -> 2.4e-3 (2.06, 6); 5: 5.7e-3 -> 1.3e-3 (2.14, 7);
+  // 20: 3.0e-3 -> 6.8e-4 (2.16, 8). Few iterations: the operator's spectrum on the
+  // undeformed sphere is a handful of clustered eigenvalues.
+  int its = 0;
+  shear_error(3, 20.0, nullptr, &its);
+  EXPECT_LE(its, 20);
+}
