@@ -45,7 +45,7 @@ PetscErrorCode ContrastSolver::mult(Mat A, Vec in, Vec out)
   const std::size_t n = static_cast<std::size_t>(s->_n);
   std::span<const double> us(u, n);
   s->_k.resize(n);
-  fluid::double_layer_velocity(s->_x, s->_tri, us, s->_k, s->_fopt);
+  s->_op->apply(us, s->_k);
   if (s->_nranks > 1)
     MPI_Allreduce(MPI_IN_PLACE, s->_k.data(), static_cast<int>(n), MPI_DOUBLE, MPI_SUM,
                   MPI_COMM_WORLD);
@@ -88,6 +88,7 @@ void ContrastSolver::solve(std::span<const double> x, std::span<const std::int32
     KSPSetInitialGuessNonzero(_ksp, PETSC_TRUE);
   }
   _x = x, _tri = tri;
+  _op = std::make_unique<fluid::DoubleLayerOperator>(x, tri, _fopt);
   // Nodal normals and weights (a third of the adjacent triangles' areas) of this shape.
   _normal = geometry::node_normals(x, tri);
   _weight.assign(x.size() / 3, 0.0);

@@ -5,9 +5,11 @@
 // matrix-free by PETSc GMRES at every velocity evaluation.
 #pragma once
 
+#include "fluid/double_layer.h"
 #include "fluid/stokeslet.h"
 
 #include <cstdint>
+#include <memory>
 #include <petscksp.h>
 #include <span>
 #include <vector>
@@ -61,6 +63,7 @@ private:
   std::span<const double> _x;
   std::span<const std::int32_t> _tri;
   std::vector<double> _k;
+  std::unique_ptr<fluid::DoubleLayerOperator> _op; ///< K on the shape of the current solve
   std::vector<double> _normal, _weight; ///< nodal unit normals and area weights (sum 1)
   Mat _A = nullptr;
   KSP _ksp = nullptr;

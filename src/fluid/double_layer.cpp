@@ -159,29 +159,142 @@ void double_layer_reference(std::span<const double> x, std::span<const std::int3
   }
 }
 
-void double_layer_velocity(std::span<const double> x, std::span<const std::int32_t> tri,
-                           std::span<const double> u, std::span<double> out,
-                           const StokesletOptions& opt)
+namespace
 {
-  check(x, tri, u, out, opt);
+/// The 3x3 block B = -6 w (r.n)/|r|^5 r r^T of one quadrature point (r = y - x0): the
+/// point adds B (u(y) - u0) to K[u](x0). Zero at r = 0.
+std::array<double, 9> point_block(const Vec3& r, const Vec3& n, double w)
+{
+  std::array<double, 9> b{};
+  const double r2 = dot(r, r);
+  if (!(r2 > 0))
+    return b;
+  const double ir2 = 1.0 / r2, c = -6 * w * dot(r, n) * ir2 * ir2 * std::sqrt(ir2);
+  for (int a = 0; a < 3; ++a)
+    for (int d = 0; d < 3; ++d)
+      b[3 * a + d] = c * r[a] * r[d];
+  return b;
+}
+
+/// Blocks of target i: node -> 3x3 block (accumulated), kept as a short list.
+struct TargetBlocks
+{
+  std::vector<std::int32_t> nodes;
+  std::vector<std::array<double, 9>> blocks;
+  void add(std::int32_t node, const std::array<double, 9>& b, double f)
+  {
+    std::size_t k = 0;
+    while (k < nodes.size() && nodes[k] != node)
+      ++k;
+    if (k == nodes.size())
+      nodes.push_back(node), blocks.push_back({});
+    for (int d = 0; d < 9; ++d)
+      blocks[k][d] += f * b[d];
+  }
+};
+
+/// The blocks of one element for one target: its three nodes' and the target's (-u0).
+using ElementBlocks = std::array<std::array<double, 9>, 4>;
+
+/// Rule @p rule on the piece with corners @p p (barycentric corners @p lp in the element)
+/// of an element with normal n and piece area @p area: adds f x the blocks of its points
+/// to @p eb (u(y) = sum_k l_k u_k on the element's nodes; -u0 on the target).
+void rule_blocks(const Vec3& x0, const std::array<Vec3, 3>& p,
+                 const std::array<std::array<double, 3>, 3>& lp, const Vec3& n, double area,
+                 const numerics::TriangleRule& rule, double f, ElementBlocks& eb)
+{
+  for (std::size_t q = 0; q < rule.weights.size(); ++q)
+  {
+    const auto& l = rule.points[q];
+    Vec3 y;
+    std::array<double, 3> le{};
+    for (int d = 0; d < 3; ++d)
+    {
+      y[d] = l[0] * p[0][d] + l[1] * p[1][d] + l[2] * p[2][d];
+      le[d] = l[0] * lp[0][d] + l[1] * lp[1][d] + l[2] * lp[2][d];
+    }
+    const auto b = point_block(sub(y, x0), n, rule.weights[q] * area);
+    for (int d = 0; d < 9; ++d)
+    {
+      for (int k = 0; k < 3; ++k)
+        eb[k][d] += f * le[k] * b[d];
+      eb[3][d] -= f * b[d];
+    }
+  }
+}
+
+/// The accurate rule's blocks (recursive split, 7 points per piece), as near_rule.
+void near_blocks(const Vec3& x0, const std::array<Vec3, 3>& p,
+                 const std::array<std::array<double, 3>, 3>& lp, const Vec3& n, double area,
+                 double near_factor, int levels, ElementBlocks& eb)
+{
+  const Vec3 c{(p[0][0] + p[1][0] + p[2][0]) / 3, (p[0][1] + p[1][1] + p[2][1]) / 3,
+               (p[0][2] + p[1][2] + p[2][2]) / 3};
+  const double diam = std::max({norm(sub(p[1], p[0])), norm(sub(p[2], p[1])), norm(sub(p[0], p[2]))});
+  if (levels == 0 || norm(sub(x0, c)) > near_factor * diam)
+  {
+    rule_blocks(x0, p, lp, n, area, numerics::dunavant7(), 1.0, eb);
+    return;
+  }
+  auto mid = [](const auto& a, const auto& b)
+  {
+    std::decay_t<decltype(a)> m;
+    for (int d = 0; d < 3; ++d)
+      m[d] = (a[d] + b[d]) / 2;
+    return m;
+  };
+  const std::array<Vec3, 3> pm{mid(p[0], p[1]), mid(p[1], p[2]), mid(p[2], p[0])};
+  const std::array<std::array<double, 3>, 3> lm{mid(lp[0], lp[1]), mid(lp[1], lp[2]), mid(lp[2], lp[0])};
+  const std::array<std::array<Vec3, 3>, 4> kp{{{p[0], pm[0], pm[2]}, {pm[0], p[1], pm[1]},
+                                               {pm[2], pm[1], p[2]}, {pm[0], pm[1], pm[2]}}};
+  const std::array<std::array<std::array<double, 3>, 3>, 4> kl{
+      {{lp[0], lm[0], lm[2]}, {lm[0], lp[1], lm[1]}, {lm[2], lm[1], lp[2]}, {lm[0], lm[1], lm[2]}}};
+  for (int k = 0; k < 4; ++k)
+    near_blocks(x0, kp[k], kl[k], n, area / 4, near_factor, levels - 1, eb);
+}
+} // namespace
+
+struct DoubleLayerOperator::Data
+{
+  std::size_t nn = 0, i0 = 0, i1 = 0, npe = 0;
+  std::vector<double> x;
+  std::vector<std::int32_t> tri;
+  const numerics::TriangleRule* qr = nullptr;
+  std::vector<double> yx, yy, yz, nx, ny, nz; ///< far-rule points and weighted normals
+  std::vector<std::int32_t> start, node;      ///< near blocks of each target (CSR)
+  std::vector<std::array<double, 9>> block;
+};
+
+DoubleLayerOperator::DoubleLayerOperator(std::span<const double> x,
+                                         std::span<const std::int32_t> tri,
+                                         const StokesletOptions& opt)
+    : _d(std::make_unique<Data>())
+{
+  std::vector<double> zero(x.size(), 0.0), out(x.size());
+  check(x, tri, zero, out, opt);
+  Data& D = *_d;
   const std::size_t nn = x.size() / 3, ne = tri.size() / 3;
-  const auto& qr = interior_rule(opt.far_rule);
-  const std::size_t npe = qr.weights.size(), np = ne * npe;
-  // Far-rule source points: position y, weighted normal w n, velocity u(y) (SoA).
-  std::vector<double> yx(np), yy(np), yz(np), nx(np), ny(np), nz(np), ux(np), uy(np), uz(np);
+  D.nn = nn;
+  D.x.assign(x.begin(), x.end());
+  D.tri.assign(tri.begin(), tri.end());
+  D.qr = &interior_rule(opt.far_rule);
+  D.npe = D.qr->weights.size();
+  const std::size_t np = ne * D.npe;
+  D.yx.resize(np), D.yy.resize(np), D.yz.resize(np), D.nx.resize(np), D.ny.resize(np), D.nz.resize(np);
   std::vector<double> cx(ne), cy(ne), cz(ne), diam(ne);
+  std::vector<Tri> tris(ne);
   double max_reach = 0;
   for (std::size_t e = 0; e < ne; ++e)
   {
-    const Tri t = gather(x, tri, u, e);
-    for (std::size_t k = 0; k < npe; ++k)
+    const Tri t = gather(x, tri, zero, e);
+    tris[e] = t;
+    for (std::size_t k = 0; k < D.npe; ++k)
     {
-      const std::size_t j = e * npe + k;
-      const Vec3 y = t.at(qr.points[k], t.p), v = t.at(qr.points[k], t.u);
-      const double w = qr.weights[k] * t.area;
-      yx[j] = y[0], yy[j] = y[1], yz[j] = y[2];
-      nx[j] = w * t.n[0], ny[j] = w * t.n[1], nz[j] = w * t.n[2];
-      ux[j] = v[0], uy[j] = v[1], uz[j] = v[2];
+      const std::size_t j = e * D.npe + k;
+      const Vec3 y = t.at(D.qr->points[k], t.p);
+      const double w = D.qr->weights[k] * t.area;
+      D.yx[j] = y[0], D.yy[j] = y[1], D.yz[j] = y[2];
+      D.nx[j] = w * t.n[0], D.ny[j] = w * t.n[1], D.nz[j] = w * t.n[2];
     }
     const Vec3 c = t.centroid();
     cx[e] = c[0], cy[e] = c[1], cz[e] = c[2];
@@ -189,56 +302,99 @@ void double_layer_velocity(std::span<const double> x, std::span<const std::int32
     max_reach = std::max(max_reach, opt.correction_factor * diam[e]);
   }
   const CellList cells(cx, cy, cz, max_reach);
-  const std::size_t i0 = std::min(opt.target_begin, nn), i1 = std::min(opt.target_end, nn);
-  std::fill(out.begin(), out.begin() + 3 * i0, 0.0);
-  std::fill(out.begin() + 3 * i1, out.end(), 0.0);
-
-#pragma omp parallel for schedule(static)
-  for (std::size_t i = i0; i < i1; ++i)
+  D.i0 = std::min(opt.target_begin, nn), D.i1 = std::min(opt.target_end, nn);
+  const std::array<std::array<double, 3>, 3> corners{{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}};
+  std::vector<TargetBlocks> tb(D.i1 - D.i0);
+#pragma omp parallel for schedule(dynamic, 16)
+  for (std::size_t i = D.i0; i < D.i1; ++i)
   {
-    const double x0 = x[3 * i], y0 = x[3 * i + 1], z0 = x[3 * i + 2];
-    const Vec3 u0{u[3 * i], u[3 * i + 1], u[3 * i + 2]};
-    // Far rule over every source point: V = sum (r.u_j)(r.wn_j) r/|r|^5 and the
-    // symmetric M = sum (r.wn_j) r r^T/|r|^5, so that the sum of (u_j - u0) is V - M u0.
-    double v0 = 0, v1 = 0, v2 = 0, m00 = 0, m01 = 0, m02 = 0, m11 = 0, m12 = 0, m22 = 0;
-#pragma omp simd reduction(+ : v0, v1, v2, m00, m01, m02, m11, m12, m22)
-    for (std::size_t j = 0; j < np; ++j)
-    {
-      const double rx = yx[j] - x0, ry = yy[j] - y0, rz = yz[j] - z0;
-      const double r2 = rx * rx + ry * ry + rz * rz;
-      const double ir2 = r2 > 0 ? 1.0 / r2 : 0.0;
-      const double ir5 = ir2 * ir2 * std::sqrt(ir2);
-      const double rn = (rx * nx[j] + ry * ny[j] + rz * nz[j]) * ir5;
-      const double ru = (rx * ux[j] + ry * uy[j] + rz * uz[j]) * rn;
-      v0 += ru * rx, v1 += ru * ry, v2 += ru * rz;
-      m00 += rn * rx * rx, m01 += rn * rx * ry, m02 += rn * rx * rz;
-      m11 += rn * ry * ry, m12 += rn * ry * rz, m22 += rn * rz * rz;
-    }
-    Vec3 acc{-6 * (v0 - (m00 * u0[0] + m01 * u0[1] + m02 * u0[2])),
-             -6 * (v1 - (m01 * u0[0] + m11 * u0[1] + m12 * u0[2])),
-             -6 * (v2 - (m02 * u0[0] + m12 * u0[1] + m22 * u0[2]))};
-    // Near elements: replace the far rule by the accurate one.
-    const Vec3 xt{x0, y0, z0};
+    const Vec3 x0{x[3 * i], x[3 * i + 1], x[3 * i + 2]};
     const auto ii = static_cast<std::int32_t>(i);
-    cells.around(x0, y0, z0,
+    TargetBlocks& b = tb[i - D.i0];
+    cells.around(x0[0], x0[1], x0[2],
                  [&](std::int32_t e)
                  {
-                   const double dx = x0 - cx[e], dy = y0 - cy[e], dz = z0 - cz[e];
+                   const double dx = x0[0] - cx[e], dy = x0[1] - cy[e], dz = x0[2] - cz[e];
                    const double reach = opt.correction_factor * diam[e];
                    const std::int32_t* nodes = &tri[3 * e];
                    const bool touches = nodes[0] == ii || nodes[1] == ii || nodes[2] == ii;
                    if (!touches && dx * dx + dy * dy + dz * dz > reach * reach)
                      return;
-                   const Tri t = gather(x, tri, u, e);
-                   Vec3 coarse{0, 0, 0};
-                   rule_on(xt, u0, t, qr, coarse);
-                   accurate(xt, u0, t, nodes, ii, opt, acc);
-                   for (int d = 0; d < 3; ++d)
-                     acc[d] -= coarse[d];
+                   const Tri& t = tris[e];
+                   // accurate (0 on a triangle holding the target) minus the far rule
+                   ElementBlocks eb{};
+                   rule_blocks(x0, t.p, corners, t.n, t.area, *D.qr, -1.0, eb);
+                   if (!touches)
+                     near_blocks(x0, t.p, corners, t.n, t.area, opt.near_factor,
+                                 opt.max_levels, eb);
+                   for (int k = 0; k < 3; ++k)
+                     b.add(nodes[k], eb[k], 1.0);
+                   b.add(ii, eb[3], 1.0);
                  });
+  }
+  D.start.assign(1, 0);
+  for (const auto& b : tb)
+  {
+    D.node.insert(D.node.end(), b.nodes.begin(), b.nodes.end());
+    D.block.insert(D.block.end(), b.blocks.begin(), b.blocks.end());
+    D.start.push_back(static_cast<std::int32_t>(D.node.size()));
+  }
+}
+
+DoubleLayerOperator::~DoubleLayerOperator() = default;
+
+void DoubleLayerOperator::apply(std::span<const double> u, std::span<double> out) const
+{
+  const Data& D = *_d;
+  if (u.size() != 3 * D.nn || out.size() != 3 * D.nn)
+    throw std::invalid_argument("DoubleLayerOperator::apply: array sizes do not match");
+  const std::size_t ne = D.tri.size() / 3, np = ne * D.npe;
+  // u at the far-rule points (linear on each triangle).
+  std::vector<double> ux(np), uy(np), uz(np);
+  for (std::size_t e = 0; e < ne; ++e)
+    for (std::size_t k = 0; k < D.npe; ++k)
+    {
+      const auto& l = D.qr->points[k];
+      const std::int32_t* v = &D.tri[3 * e];
+      const std::size_t j = e * D.npe + k;
+      ux[j] = l[0] * u[3 * v[0]] + l[1] * u[3 * v[1]] + l[2] * u[3 * v[2]];
+      uy[j] = l[0] * u[3 * v[0] + 1] + l[1] * u[3 * v[1] + 1] + l[2] * u[3 * v[2] + 1];
+      uz[j] = l[0] * u[3 * v[0] + 2] + l[1] * u[3 * v[1] + 2] + l[2] * u[3 * v[2] + 2];
+    }
+  std::fill(out.begin(), out.begin() + 3 * D.i0, 0.0);
+  std::fill(out.begin() + 3 * D.i1, out.end(), 0.0);
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = D.i0; i < D.i1; ++i)
+  {
+    const Vec3 u0{u[3 * i], u[3 * i + 1], u[3 * i + 2]};
+    double f[9];
+    far_stresslet_sum(D.x[3 * i], D.x[3 * i + 1], D.x[3 * i + 2], D.yx.data(), D.yy.data(),
+                      D.yz.data(), D.nx.data(), D.ny.data(), D.nz.data(), ux.data(), uy.data(),
+                      uz.data(), np, f);
+    // -6 (V - M u0) of the far rule over every point (its own zero-distance points skipped)
+    Vec3 acc{-6 * (f[0] - (f[3] * u0[0] + f[4] * u0[1] + f[5] * u0[2])),
+             -6 * (f[1] - (f[4] * u0[0] + f[6] * u0[1] + f[7] * u0[2])),
+             -6 * (f[2] - (f[5] * u0[0] + f[7] * u0[1] + f[8] * u0[2]))};
+    // the near corrections: sum over the blocks of this target
+    const std::size_t r = i - D.i0;
+    for (auto k = D.start[r]; k < D.start[r + 1]; ++k)
+    {
+      const auto& b = D.block[k];
+      const std::int32_t m = D.node[k];
+      for (int a = 0; a < 3; ++a)
+        acc[a] += b[3 * a] * u[3 * m] + b[3 * a + 1] * u[3 * m + 1] + b[3 * a + 2] * u[3 * m + 2];
+    }
     for (int d = 0; d < 3; ++d)
       out[3 * i + d] = acc[d] - 4 * M_PI * u0[d];
   }
+}
+
+void double_layer_velocity(std::span<const double> x, std::span<const std::int32_t> tri,
+                           std::span<const double> u, std::span<double> out,
+                           const StokesletOptions& opt)
+{
+  check(x, tri, u, out, opt);
+  DoubleLayerOperator(x, tri, opt).apply(u, out);
 }
 
 } // namespace capsule::fluid

@@ -6,6 +6,7 @@
 #include "fluid/stokeslet.h"
 
 #include <cstdint>
+#include <memory>
 #include <span>
 
 namespace capsule::fluid
@@ -29,6 +30,27 @@ namespace capsule::fluid
 void double_layer_velocity(std::span<const double> x, std::span<const std::int32_t> tri,
                            std::span<const double> u, std::span<double> out,
                            const StokesletOptions& opt = {});
+
+/// K as a linear operator on one shape, for iterative solves: the geometry of the far
+/// rule and the near corrections (3x3 blocks per target and node: the accurate rule minus
+/// the far rule on the elements within opt.correction_factor diameters) are computed once;
+/// each apply() is then the far sum over all source points plus a sparse product.
+/// double_layer_velocity builds one and applies it once.
+class DoubleLayerOperator
+{
+public:
+  /// The operator of the shape @p x (3 per node), @p tri (3 per triangle), for the targets
+  /// opt.target_begin..target_end. Throws std::invalid_argument on bad sizes or options.
+  DoubleLayerOperator(std::span<const double> x, std::span<const std::int32_t> tri,
+                      const StokesletOptions& opt = {});
+  ~DoubleLayerOperator();
+  /// out = K[u] at this operator's targets, 0 at the others.
+  void apply(std::span<const double> u, std::span<double> out) const;
+
+private:
+  struct Data;
+  std::unique_ptr<Data> _d;
+};
 
 /// The same integral with the accurate rule on every element (the oracle for tests).
 void double_layer_reference(std::span<const double> x, std::span<const std::int32_t> tri,

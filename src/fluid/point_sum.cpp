@@ -72,3 +72,88 @@ void far_sum(double xi, double yi, double zi, const double* px, const double* py
 }
 
 } // namespace capsule::fluid
+
+namespace capsule::fluid
+{
+
+void far_stresslet_sum(double xi, double yi, double zi, const double* px, const double* py,
+                       const double* pz, const double* nx, const double* ny, const double* nz,
+                       const double* ux, const double* uy, const double* uz, std::size_t np,
+                       double* out)
+{
+#if defined(__AVX512F__)
+  __m512d acc[9];
+  for (auto& a : acc)
+    a = _mm512_setzero_pd();
+  const __m512d X = _mm512_set1_pd(xi), Y = _mm512_set1_pd(yi), Z = _mm512_set1_pd(zi);
+  const __m512d half = _mm512_set1_pd(0.5), three_halves = _mm512_set1_pd(1.5);
+  for (std::size_t j = 0; j < np; j += 8)
+  {
+    const std::size_t left = np - j;
+    const __mmask8 lane = left >= 8 ? 0xFF : static_cast<__mmask8>((1u << left) - 1);
+    // r = y - x; masked-off lanes load y = 0, n = 0: they add nothing (n = 0).
+    const __m512d rx = _mm512_sub_pd(_mm512_maskz_loadu_pd(lane, px + j), X);
+    const __m512d ry = _mm512_sub_pd(_mm512_maskz_loadu_pd(lane, py + j), Y);
+    const __m512d rz = _mm512_sub_pd(_mm512_maskz_loadu_pd(lane, pz + j), Z);
+    const __m512d r2 = _mm512_fmadd_pd(rx, rx, _mm512_fmadd_pd(ry, ry, _mm512_mul_pd(rz, rz)));
+    const __mmask8 nonzero = _mm512_cmp_pd_mask(r2, _mm512_setzero_pd(), _CMP_GT_OQ);
+    __m512d ir = _mm512_maskz_rsqrt14_pd(nonzero, r2);
+    const __m512d h = _mm512_mul_pd(half, r2);
+    ir = _mm512_mul_pd(ir, _mm512_fnmadd_pd(h, _mm512_mul_pd(ir, ir), three_halves));
+    ir = _mm512_mul_pd(ir, _mm512_fnmadd_pd(h, _mm512_mul_pd(ir, ir), three_halves));
+    const __m512d ir2 = _mm512_mul_pd(ir, ir);
+    const __m512d ir5 = _mm512_mul_pd(_mm512_mul_pd(ir2, ir2), ir);
+    const __m512d rn = _mm512_mul_pd(
+        _mm512_fmadd_pd(rx, _mm512_maskz_loadu_pd(lane, nx + j),
+                        _mm512_fmadd_pd(ry, _mm512_maskz_loadu_pd(lane, ny + j),
+                                        _mm512_mul_pd(rz, _mm512_maskz_loadu_pd(lane, nz + j)))),
+        ir5);
+    const __m512d ru = _mm512_mul_pd(
+        _mm512_fmadd_pd(rx, _mm512_maskz_loadu_pd(lane, ux + j),
+                        _mm512_fmadd_pd(ry, _mm512_maskz_loadu_pd(lane, uy + j),
+                                        _mm512_mul_pd(rz, _mm512_maskz_loadu_pd(lane, uz + j)))),
+        rn);
+    acc[0] = _mm512_fmadd_pd(ru, rx, acc[0]);
+    acc[1] = _mm512_fmadd_pd(ru, ry, acc[1]);
+    acc[2] = _mm512_fmadd_pd(ru, rz, acc[2]);
+    const __m512d rnx = _mm512_mul_pd(rn, rx), rny = _mm512_mul_pd(rn, ry);
+    acc[3] = _mm512_fmadd_pd(rnx, rx, acc[3]);
+    acc[4] = _mm512_fmadd_pd(rnx, ry, acc[4]);
+    acc[5] = _mm512_fmadd_pd(rnx, rz, acc[5]);
+    acc[6] = _mm512_fmadd_pd(rny, ry, acc[6]);
+    acc[7] = _mm512_fmadd_pd(rny, rz, acc[7]);
+    acc[8] = _mm512_fmadd_pd(_mm512_mul_pd(rn, rz), rz, acc[8]);
+  }
+  alignas(64) double lanes[8];
+  for (int d = 0; d < 9; ++d)
+  {
+    _mm512_store_pd(lanes, acc[d]);
+    out[d] = 0;
+    for (int k = 0; k < 8; ++k)
+      out[d] += lanes[k];
+  }
+#else
+  double a[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+  double v0 = 0, v1 = 0, v2 = 0, m00 = 0, m01 = 0, m02 = 0, m11 = 0, m12 = 0, m22 = 0;
+#pragma omp simd reduction(+ : v0, v1, v2, m00, m01, m02, m11, m12, m22)
+  for (std::size_t j = 0; j < np; ++j)
+  {
+    const double rx = px[j] - xi, ry = py[j] - yi, rz = pz[j] - zi;
+    const double r2 = rx * rx + ry * ry + rz * rz;
+    const double m = r2 > 0 ? 1.0 : 0.0;
+    const double ir = m / std::sqrt(r2 + (1.0 - m));
+    const double ir5 = ir * ir * ir * ir * ir;
+    const double rn = (rx * nx[j] + ry * ny[j] + rz * nz[j]) * ir5;
+    const double ru = (rx * ux[j] + ry * uy[j] + rz * uz[j]) * rn;
+    v0 += ru * rx, v1 += ru * ry, v2 += ru * rz;
+    m00 += rn * rx * rx, m01 += rn * rx * ry, m02 += rn * rx * rz;
+    m11 += rn * ry * ry, m12 += rn * ry * rz, m22 += rn * rz * rz;
+  }
+  a[0] = v0, a[1] = v1, a[2] = v2, a[3] = m00, a[4] = m01, a[5] = m02, a[6] = m11, a[7] = m12,
+  a[8] = m22;
+  for (int d = 0; d < 9; ++d)
+    out[d] = a[d];
+#endif
+}
+
+} // namespace capsule::fluid

@@ -38,6 +38,15 @@ void far_sum(double xi, double yi, double zi, const double* px, const double* py
              const double* pz, const double* gx, const double* gy, const double* gz,
              std::size_t np, double* out);
 
+/// The double layer's far sum at x over the source points j (structure of arrays), with
+/// r = y_j - x, weighted normals w n_j and velocities u_j, skipping points at distance 0:
+/// out[0..2] = sum (r.u_j)(r.wn_j) r/|r|^5 and out[3..8] = the symmetric
+/// sum (r.wn_j) r r^T/|r|^5 as (xx, xy, xz, yy, yz, zz).
+void far_stresslet_sum(double xi, double yi, double zi, const double* px, const double* py,
+                       const double* pz, const double* nx, const double* ny, const double* nz,
+                       const double* ux, const double* uy, const double* uz, std::size_t np,
+                       double* out);
+
 /// Uniform grid of cell size >= h over points (px, py, pz): the items of the 27 cells
 /// around a point include every item closer than h.
 struct CellList
