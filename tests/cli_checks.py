@@ -1514,7 +1514,12 @@ def check_viscosity_contrast():
     with no load at t = 0 the wall moves as a drop's surface, the rotation unchanged), so
     D12 after the first step at lambda = 5 is 5/13 of lambda = 1's; a run killed and
     resumed gives the same files byte for byte (the GMRES warm start is in the
-    checkpoint); mpirun -n 2 gives the serial history."""
+    checkpoint); mpirun -n 2 gives the serial history. And the small-deformation theory
+    of Barthes-Biesel & Rallison 1981 (J. Fluid Mech. 113; recovered by Regazzi & Leonetti
+    2026, arXiv:2602.15626): the steady deformation of a capsule at leading order in
+    Ca_s does not depend on lambda (unlike a drop's), so at Ca_s = 0.01 D12 at lambda = 0.2
+    and 5 equals lambda = 1's on the same mesh (measured 0.1 % and 0.6 % apart on
+    icosphere:320; the inclination, which depends on lambda at O(Ca_s), is printed)."""
     import signal
     for value, words in (("30", "working range"), ("0.01", "working range")):
         r = run("--out", tempfile.mkdtemp(), *sets(flow__viscosity_ratio=value))
@@ -1537,7 +1542,27 @@ def check_viscosity_contrast():
                f"lambda = {lam}: D12 after one step / lambda = 1's = {ratio:.4f}, drop factor "
                f"5/(3 + 2 lambda) = {want:.4f} ({abs(ratio / want - 1):.1e} relative; the "
                "mesh's own error at icosphere:1280 is ~2e-3, tests/test_contrast.cpp)")
-    args = sets(capsule__mesh='"icosphere:1280"', flow__viscosity_ratio=5, time__t_end=0.3,
+    small = {}
+    for lam in (1, 5, 0.2):
+        with tempfile.TemporaryDirectory() as d:
+            r = run("--out", d, *sets(capsule__mesh='"icosphere:320"', flow__Ca_s=0.01,
+                                      time__t_end=1.0, output__fields="false",
+                                      time__scheme='"rkc"', time__tolerance=1e-5,
+                                      flow__viscosity_ratio=lam))
+            expect(r.returncode == 0, f"small deformation, lambda = {lam}")
+            s = summary(d)
+            h = history(d)
+            d08 = float(min(h, key=lambda x: abs(float(x["t"]) - 0.8))["D12"])
+            small[lam] = s["D12"]
+            print(f"lambda = {lam}: D12 = {s['D12']:.6f} (t = 0.8: {d08:.6f}), theta/pi = "
+                  f"{s['theta_over_pi']:.4f}, {s.get('contrast_krylov_iterations_mean', 0):.2f} "
+                  "GMRES iterations per evaluation")
+            expect(abs(d08 - s["D12"]) < 0.005 * s["D12"], f"lambda = {lam}: steady to 0.5 %")
+    for lam in (5, 0.2):
+        rel = abs(small[lam] / small[1] - 1)
+        expect(rel < 0.01, f"lambda = {lam}: steady D12 / lambda = 1's - 1 = {rel:.1e} < 1 % "
+                           "(independent of lambda at leading order)")
+    args = sets(capsule__mesh='"icosphere:320"', flow__viscosity_ratio=5, time__t_end=1.2,
                 output__fields_interval=0.05)
     with tempfile.TemporaryDirectory() as td:
         ref, cut, par = (os.path.join(td, k) for k in ("ref", "cut", "par"))
@@ -1552,7 +1577,7 @@ def check_viscosity_contrast():
         ck = sets(output__checkpoint_interval=0.05)
         p = subprocess.Popen([CAPSULE, "run", SCENE, "--no-progress", "--out", cut, *args, *ck],
                              stdout=subprocess.DEVNULL)
-        wait_for_rows(p, os.path.join(cut, "history.csv"), 8, poll=0.002)
+        wait_for_rows(p, os.path.join(cut, "history.csv"), 12, poll=0.002)
         p.send_signal(signal.SIGKILL)
         p.wait()
         r = run("--out", cut, *args, *ck, "--resume")
