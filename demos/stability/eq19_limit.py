@@ -9,7 +9,7 @@ CSV, the stability map that demos/stability/plot_maps.py draws.
 
 usage: demos/stability/eq19_limit.py [--law hooke] [--wall membrane|shell]
          [--thickness 0.01] [--scheme euler|heun|rkc] [--stages S]
-         [--out docs/eq19_limit.csv] [--map docs/stability_map.csv]
+         [--viscosity-ratio 1] [--out docs/eq19_limit.csv] [--map docs/stability_map.csv]
 With --scheme rkc the stage count is fixed (time.stages = S) and the step bisected, so
 that the limit can be compared with the RKC real stability interval 0.65 S^2.
 """
@@ -40,6 +40,8 @@ def run(mesh, ca, dt, law, t_end):
                 "output.fields": False, "time.scheme": OPTS.scheme, "capsule.wall": OPTS.wall}
         if OPTS.scheme == "rkc":
             sets["time.stages"] = OPTS.stages
+        if OPTS.viscosity_ratio != 1:
+            sets["flow.viscosity_ratio"] = OPTS.viscosity_ratio
         if OPTS.wall == "shell":
             sets["capsule.thickness"] = OPTS.thickness
         else:
@@ -55,6 +57,7 @@ def run(mesh, ca, dt, law, t_end):
         PROBES.append(dict(wall=OPTS.wall, thickness=OPTS.thickness if OPTS.wall == "shell"
                            else "", scheme=OPTS.scheme,
                            stages=OPTS.stages if OPTS.scheme == "rkc" else "", mesh=mesh, dx_over_ell=dx, Ca_s=ca,
+                           viscosity_ratio=OPTS.viscosity_ratio,
                            dt=dt, stable=int(stable), t_reached=s["t"],
                            t_end=t_end))
         return stable, dx
@@ -97,6 +100,8 @@ def main():
     ap.add_argument("--thickness", type=float, default=0.01, help="shell alpha = h/ell")
     ap.add_argument("--scheme", default="euler", choices=["euler", "heun", "rkc"])
     ap.add_argument("--stages", type=int, default=2, help="rkc: fixed stage count")
+    ap.add_argument("--viscosity-ratio", type=float, default=1.0,
+                    help="flow.viscosity_ratio lambda (inner / outer viscosity)")
     ap.add_argument("--out", default=os.path.join(ROOT, "docs", "eq19_limit.csv"))
     ap.add_argument("--map", default=None, help="append every probe run to this CSV")
     a = ap.parse_args()
@@ -107,7 +112,7 @@ def main():
         for ca in map(float, a.ca.split(",")):
             lo, hi, dx = limit(mesh, ca, a.law, a.t_end)
             c = lo / (dx * ca)
-            rows.append(dict(mesh=mesh, wall=a.wall,
+            rows.append(dict(mesh=mesh, wall=a.wall, viscosity_ratio=a.viscosity_ratio,
                              law=a.law if a.wall == "membrane" else f"shell alpha={a.thickness}",
                              scheme=a.scheme, stages=a.stages if a.scheme == "rkc" else "",
                              Ca_s=ca, dx_over_ell=dx, dt_stable=lo,
