@@ -1508,11 +1508,11 @@ def check_hostile_environment():
 
 
 def check_viscosity_contrast():
-    """flow.viscosity_ratio (issue 21): values outside [0.05, 20] and P2 refused with the
-    reason; the initial deformation rate of a spherical capsule follows the drop factor
+    """flow.viscosity_ratio (issue 21): values outside [0.05, 20] and the vertex far rule
+    refused with the reason; the initial deformation rate of a spherical capsule follows the drop factor
     5/(3 + 2 lambda) of the strain (Taylor 1932; Rallison 1984, Annu. Rev. Fluid Mech. 16:
     with no load at t = 0 the wall moves as a drop's surface, the rotation unchanged), so
-    D12 after the first step at lambda = 5 is 5/13 of lambda = 1's; a run killed and
+    D12 after the first step at lambda = 5 is 5/13 of lambda = 1's (P1 and curved P2); a run killed and
     resumed gives the same files byte for byte (the GMRES warm start is in the
     checkpoint); mpirun -n 2 gives the serial history. And the small-deformation theory
     of Barthes-Biesel & Rallison 1981 (J. Fluid Mech. 113; recovered by Regazzi & Leonetti
@@ -1525,8 +1525,9 @@ def check_viscosity_contrast():
         r = run("--out", tempfile.mkdtemp(), *sets(flow__viscosity_ratio=value))
         expect(r.returncode == 1 and "flow.viscosity_ratio" in r.stderr and words in r.stderr,
                f"viscosity_ratio = {value} refused with the reason: {r.stderr.strip()[:160]}")
-    r = run("--out", tempfile.mkdtemp(), *sets(flow__viscosity_ratio=2, capsule__element='"p2"'))
-    expect(r.returncode == 1 and "p1" in r.stderr, "P2 with a viscosity contrast refused (not done)")
+    r = run("--out", tempfile.mkdtemp(), *sets(flow__viscosity_ratio=2, fluid__far_rule='"vertex"'))
+    expect(r.returncode == 1 and "fluid.far_rule" in r.stderr,
+           "the vertex far rule with a viscosity contrast refused (no double-layer counterpart)")
     # The first step: D12 ~ rate x dt with the strain rate scaled by 5/(3 + 2 lambda).
     d12 = {}
     for lam in (1, 5, 0.2):
@@ -1536,6 +1537,17 @@ def check_viscosity_contrast():
                                       flow__viscosity_ratio=lam))
             expect(r.returncode == 0, f"lambda = {lam}: two steps of 1e-3")
             d12[lam] = float(history(d)[1]["D12"])
+    for lam in (1, 5):  # curved P2 triangles
+        with tempfile.TemporaryDirectory() as d:
+            r = run("--out", d, *sets(capsule__mesh='"icosphere:320"', capsule__element='"p2"',
+                                      time__dt=1e-3, time__t_end=2e-3, output__fields="false",
+                                      flow__viscosity_ratio=lam))
+            expect(r.returncode == 0, f"P2, lambda = {lam}: two steps of 1e-3")
+            d12[("p2", lam)] = float(history(d)[1]["D12"])
+    ratio = d12[("p2", 5)] / d12[("p2", 1)]
+    expect(abs(ratio / (5 / 13) - 1) < 0.005,
+           f"P2 icosphere:320, lambda = 5: first-step D12 ratio {ratio:.5f} vs 5/13 = "
+           f"{5 / 13:.5f} ({abs(ratio / (5 / 13) - 1):.1e} relative)")
     for lam in (5, 0.2):
         ratio, want = d12[lam] / d12[1], 5 / (3 + 2 * lam)
         expect(abs(ratio / want - 1) < 0.02,

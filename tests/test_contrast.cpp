@@ -7,6 +7,7 @@
 // eigenvalues on the sphere (tests/test_double_layer.cpp): -4 pi for rigid fields,
 // -4 pi/5 for E x.
 #include "driver/contrast_solve.h"
+#include "mesh/mesh_source.h"
 #include "mesh/sphere_mesh.h"
 
 #include <cmath>
@@ -18,9 +19,11 @@ using namespace capsule;
 namespace
 {
 /// Max |u - u_exact| / max |u_exact| for the shear u_inf = (y, 0, 0) on icosphere(level).
-double shear_error(int level, double lambda, double* flux_rel = nullptr, int* its = nullptr)
+double shear_error(int level, double lambda, double* flux_rel = nullptr, int* its = nullptr,
+                   int order = 1)
 {
-  auto m = mesh::icosphere(level, 1.0);
+  static const char* spec[] = {"icosphere:20", "icosphere:80", "icosphere:320", "icosphere:1280"};
+  auto m = order == 1 ? mesh::icosphere(level, 1.0) : mesh::load_surface_mesh(spec[level], 1.0, ".", 2);
   const std::size_t n = m.num_nodes();
   std::vector<double> b(3 * n), u(3 * n), exact(3 * n);
   const double c = 5 / (3 + 2 * lambda);
@@ -32,7 +35,9 @@ double shear_error(int level, double lambda, double* flux_rel = nullptr, int* it
     exact[3 * i + 1] = -0.5 * x + c * 0.5 * x;
   }
   fluid::StokesletOptions fopt;
-  driver::ContrastSolver s(lambda, 1e-10, fopt, 1);
+  if (order == 2)
+    fopt.far_rule = fluid::FarRule::dunavant6; // the P2 default (capsule run)
+  driver::ContrastSolver s(lambda, 1e-10, fopt, 1, m.nodes_per_triangle());
   s.solve(m.x, m.triangles, b, u);
   double err = 0, scale = 0, flux = 0;
   for (std::size_t i = 0; i < 3 * n; ++i)
@@ -78,4 +83,18 @@ TEST(ContrastSolve, MeasuredErrorsAndIterations)
   int its = 0;
   shear_error(3, 20.0, nullptr, &its);
   EXPECT_LE(its, 20);
+}
+
+TEST(ContrastSolve, CurvedP2SphereMatchesTheDropSolutionAtFourthOrder)
+{
+  for (double lambda : {0.2, 5.0})
+  {
+    const double e1 = shear_error(1, lambda, nullptr, nullptr, 2); // P2 icosphere:80
+    const double e2 = shear_error(2, lambda, nullptr, nullptr, 2); // P2 icosphere:320
+    const double p = std::log(e1 / e2) / std::log(0.5803 / 0.2983);
+    std::printf("ContrastSolve P2: lambda = %g: error %.3e (80), %.3e (320), order %.2f\n",
+                lambda, e1, e2, p);
+    EXPECT_LT(e2, 2e-3) << lambda;
+    EXPECT_GT(p, 3.3) << lambda;
+  }
 }

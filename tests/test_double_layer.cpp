@@ -15,6 +15,7 @@
 // 16, Eq. 3.5), an independent check of the eigenvalue. Pozrikidis 1992 (Boundary
 // Integral and Singularity Methods, Sec. 6.2) gives the spectrum of K on a sphere.
 #include "fluid/double_layer.h"
+#include "mesh/mesh_source.h"
 #include "mesh/sphere_mesh.h"
 
 #include <cmath>
@@ -137,4 +138,57 @@ TEST(DoubleLayer, TargetSplitSumsToTheWhole)
   fluid::double_layer_velocity(m.x, m.triangles, u, b, o);
   for (std::size_t i = 0; i < 3 * n; ++i)
     EXPECT_EQ(all[i], a[i] + b[i]);
+}
+
+namespace
+{
+/// eigen_error on curved six-node triangles (mid-edge nodes on the sphere).
+double eigen_error_p2(const mesh::SurfaceMesh& m, const Field& f, double lambda, bool reference = false)
+{
+  const std::size_t n = m.num_nodes();
+  std::vector<double> u(3 * n), k(3 * n);
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    const auto v = f(&m.x[3 * i]);
+    for (int d = 0; d < 3; ++d)
+      u[3 * i + d] = v[d];
+  }
+  if (reference)
+    fluid::double_layer_reference(m.x, m.triangles, u, k, {}, 6);
+  else
+    fluid::double_layer_velocity(m.x, m.triangles, u, k, {}, 6);
+  double err = 0, scale = 0;
+  for (std::size_t i = 0; i < 3 * n; ++i)
+  {
+    err = std::max(err, std::abs(k[i] - lambda * u[i]));
+    scale = std::max(scale, std::abs(lambda * u[i]));
+  }
+  return err / scale;
+}
+} // namespace
+
+TEST(DoubleLayer, CurvedP2TrianglesConvergeFaster)
+{
+  std::vector<double> h, en, es;
+  double er = 0;
+  for (const char* spec : {"icosphere:80", "icosphere:320", "icosphere:1280"})
+  {
+    auto m = mesh::load_surface_mesh(spec, 1.0, ".", 2);
+    h.push_back(mesh::table1_mesh_size(m));
+    en.push_back(eigen_error_p2(m, normal, 4 * M_PI));
+    es.push_back(eigen_error_p2(m, strain, -4 * M_PI / 5));
+    if (h.size() == 1)
+      er = eigen_error_p2(m, rigid, -4 * M_PI);
+  }
+  for (std::size_t k = 0; k < 3; ++k)
+    std::printf("DoubleLayer P2: dx = %.4f: K[n] error %.3e, K[E x] error %.3e\n", h[k], en[k], es[k]);
+  // Measured: K[n] 1.9e-3, 1.2e-4, 7.4e-6 on P2 icosphere 80/320/1280 (orders 4.15,
+  // 4.05); K[E x] 6.8e-3, 4.2e-4, 3.1e-5 (4.17, 3.80): fourth order, as the P2 single
+  // layer (docs/accuracy.md). Rigid fields stay exact.
+  EXPECT_LT(er, 1e-12);
+  EXPECT_GT(order(h, en, 0), 3.5);
+  EXPECT_GT(order(h, en, 1), 3.5);
+  EXPECT_GT(order(h, es, 0), 3.5);
+  EXPECT_GT(order(h, es, 1), 3.3);
+  EXPECT_LT(es[1], 0.2 * eigen_error(mesh::icosphere(3, 1.0), strain, -4 * M_PI / 5));
 }

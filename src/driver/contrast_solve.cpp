@@ -2,6 +2,7 @@
 
 #include "fluid/double_layer.h"
 #include "geometry/node_normals.h"
+#include "mesh/element.h"
 #include "numerics/vec3.h"
 
 #include <algorithm>
@@ -20,9 +21,9 @@ double contrast_rtol(bool error_controlled, double time_tolerance)
 }
 
 ContrastSolver::ContrastSolver(double lambda, double rtol, const fluid::StokesletOptions& fopt,
-                               int nranks)
-    : _lambda(lambda), _kappa((1 - lambda) / (1 + lambda)), _rtol(rtol), _fopt(fopt),
-      _nranks(nranks)
+                               int nranks, std::size_t nodes_per_triangle)
+    : _lambda(lambda), _kappa((1 - lambda) / (1 + lambda)), _rtol(rtol), _nodes(nodes_per_triangle),
+      _fopt(fopt), _nranks(nranks)
 {
 }
 
@@ -88,16 +89,18 @@ void ContrastSolver::solve(std::span<const double> x, std::span<const std::int32
     KSPSetInitialGuessNonzero(_ksp, PETSC_TRUE);
   }
   _x = x, _tri = tri;
-  _op = std::make_unique<fluid::DoubleLayerOperator>(x, tri, _fopt);
-  // Nodal normals and weights (a third of the adjacent triangles' areas) of this shape.
-  _normal = geometry::node_normals(x, tri);
+  _op = std::make_unique<fluid::DoubleLayerOperator>(x, tri, _fopt, _nodes);
+  // Nodal normals and weights (a third of the adjacent flat triangles' areas; six-node
+  // triangles through their four flat sub-triangles) of this shape.
+  const std::vector<std::int32_t> flat = mesh::flat_triangles(tri, mesh::element_with_nodes(_nodes).order);
+  _normal = geometry::node_normals(x, flat);
   _weight.assign(x.size() / 3, 0.0);
   double area = 0;
-  for (std::size_t e = 0; e < tri.size() / 3; ++e)
+  for (std::size_t e = 0; e < flat.size() / 3; ++e)
   {
-    const double a = 0.5 * numerics::norm(numerics::triangle_normal(x, tri[3 * e], tri[3 * e + 1], tri[3 * e + 2]));
+    const double a = 0.5 * numerics::norm(numerics::triangle_normal(x, flat[3 * e], flat[3 * e + 1], flat[3 * e + 2]));
     for (int k = 0; k < 3; ++k)
-      _weight[tri[3 * e + k]] += a / 3;
+      _weight[flat[3 * e + k]] += a / 3;
     area += a;
   }
   for (double& w : _weight)

@@ -34,8 +34,10 @@ class ContrastSolver
 {
 public:
   /// @p lambda viscosity ratio, @p rtol GMRES relative tolerance, @p fopt the quadrature
-  /// (and this rank's targets), @p nranks the ranks that share the targets.
-  ContrastSolver(double lambda, double rtol, const fluid::StokesletOptions& fopt, int nranks);
+  /// (and this rank's targets), @p nranks the ranks that share the targets, @p
+  /// nodes_per_triangle 3 (flat P1) or 6 (curved P2).
+  ContrastSolver(double lambda, double rtol, const fluid::StokesletOptions& fopt, int nranks,
+                 std::size_t nodes_per_triangle = 3);
   ~ContrastSolver();
   ContrastSolver(const ContrastSolver&) = delete;
   ContrastSolver& operator=(const ContrastSolver&) = delete;
@@ -58,6 +60,7 @@ public:
 private:
   static PetscErrorCode mult(Mat A, Vec in, Vec out);
   double _lambda, _kappa, _rtol;
+  std::size_t _nodes;
   const fluid::StokesletOptions& _fopt;
   int _nranks;
   std::span<const double> _x;

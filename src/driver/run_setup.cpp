@@ -53,7 +53,8 @@ RunSetup::RunSetup(const io::Scene& scene)
   {
     const bool controlled = time::integrator_kind(sc.scheme).error_controlled && !sc.dt;
     contrast = std::make_unique<ContrastSolver>(
-        sc.viscosity_ratio, contrast_rtol(controlled, sc.tolerance), fopt, nranks);
+        sc.viscosity_ratio, contrast_rtol(controlled, sc.tolerance), fopt, nranks,
+        mesh::element(m.order).nodes_per_triangle);
     velocity.contrast = contrast.get();
   }
   step = choose_time_step(*this);
@@ -74,8 +75,9 @@ TimeStepChoice choose_time_step(const RunSetup& s)
     std::unique_ptr<ContrastSolver> probe_contrast;
     if (probe_scene.viscosity_ratio != 1)
     {
-      probe_contrast = std::make_unique<ContrastSolver>(probe_scene.viscosity_ratio,
-                                                        s.contrast->rtol(), s.fopt, s.nranks);
+      probe_contrast = std::make_unique<ContrastSolver>(
+          probe_scene.viscosity_ratio, s.contrast->rtol(), s.fopt, s.nranks,
+          mesh::element(m.order).nodes_per_triangle);
       probe.contrast = probe_contrast.get();
     }
     time::SpectralRadiusEstimator estimator(s.ell);

@@ -1,6 +1,7 @@
 #include "fluid/double_layer.h"
 
 #include "fluid/point_sum.h"
+#include "mesh/quadratic_triangle.h"
 #include "numerics/quadrature.h"
 #include "numerics/vec3.h"
 
@@ -20,118 +21,11 @@ using numerics::norm;
 using numerics::sub;
 using numerics::Vec3;
 
-/// One flat triangle: corner positions p, corner velocities u, unit normal n, area.
-struct Tri
-{
-  std::array<Vec3, 3> p, u;
-  Vec3 n;
-  double area;
-  Vec3 at(const std::array<double, 3>& l, const std::array<Vec3, 3>& v) const
-  {
-    return {l[0] * v[0][0] + l[1] * v[1][0] + l[2] * v[2][0],
-            l[0] * v[0][1] + l[1] * v[1][1] + l[2] * v[2][1],
-            l[0] * v[0][2] + l[1] * v[1][2] + l[2] * v[2][2]};
-  }
-  Vec3 centroid() const
-  {
-    return {(p[0][0] + p[1][0] + p[2][0]) / 3, (p[0][1] + p[1][1] + p[2][1]) / 3,
-            (p[0][2] + p[1][2] + p[2][2]) / 3};
-  }
-  double diameter() const
-  {
-    return std::max({norm(sub(p[1], p[0])), norm(sub(p[2], p[1])), norm(sub(p[0], p[2]))});
-  }
-};
-
-/// Triangle with corners @p p and velocities @p u: its normal and area from p.
-Tri make_tri(const std::array<Vec3, 3>& p, const std::array<Vec3, 3>& u)
-{
-  Tri t{p, u, {}, 0};
-  const Vec3 c = cross(sub(p[1], p[0]), sub(p[2], p[0]));
-  const double l = norm(c);
-  t.area = 0.5 * l;
-  t.n = l > 0 ? Vec3{c[0] / l, c[1] / l, c[2] / l} : Vec3{0, 0, 0};
-  return t;
-}
-
-Tri gather(std::span<const double> x, std::span<const std::int32_t> tri,
-           std::span<const double> u, std::size_t e)
-{
-  std::array<Vec3, 3> p, v;
-  for (int k = 0; k < 3; ++k)
-  {
-    const auto i = tri[3 * e + k];
-    p[k] = {x[3 * i], x[3 * i + 1], x[3 * i + 2]};
-    v[k] = {u[3 * i], u[3 * i + 1], u[3 * i + 2]};
-  }
-  return make_tri(p, v);
-}
-
-/// acc += w (u - u0) . T(y - x0) . n = -6 w ((u - u0) . r)(r . n) r / |r|^5, r = y - x0
-/// (points at distance 0 skipped).
-inline void add_stresslet(const Vec3& r, const Vec3& du, const Vec3& n, double w, Vec3& acc)
-{
-  const double r2 = dot(r, r);
-  if (!(r2 > 0))
-    return;
-  const double ir2 = 1.0 / r2, ir5 = ir2 * ir2 * std::sqrt(ir2);
-  const double c = -6 * w * dot(du, r) * dot(r, n) * ir5;
-  for (int d = 0; d < 3; ++d)
-    acc[d] += c * r[d];
-}
-
-/// Rule @p rule on triangle @p t for target x0 with velocity u0.
-void rule_on(const Vec3& x0, const Vec3& u0, const Tri& t, const numerics::TriangleRule& rule,
-             Vec3& acc)
-{
-  for (std::size_t k = 0; k < rule.weights.size(); ++k)
-  {
-    const Vec3 y = t.at(rule.points[k], t.p), uy = t.at(rule.points[k], t.u);
-    add_stresslet(sub(y, x0), sub(uy, u0), t.n, rule.weights[k] * t.area, acc);
-  }
-}
-
-/// Recursive split until every piece is far from the target (7 points per piece).
-void near_rule(const Vec3& x0, const Vec3& u0, const Tri& t, double near_factor, int levels,
-               Vec3& acc)
-{
-  if (levels == 0 || norm(sub(x0, t.centroid())) > near_factor * t.diameter())
-  {
-    rule_on(x0, u0, t, numerics::dunavant7(), acc);
-    return;
-  }
-  auto mid = [](const Vec3& a, const Vec3& b)
-  { return Vec3{(a[0] + b[0]) / 2, (a[1] + b[1]) / 2, (a[2] + b[2]) / 2}; };
-  const auto& p = t.p;
-  const auto& u = t.u;
-  const std::array<Vec3, 3> pm{mid(p[0], p[1]), mid(p[1], p[2]), mid(p[2], p[0])};
-  const std::array<Vec3, 3> um{mid(u[0], u[1]), mid(u[1], u[2]), mid(u[2], u[0])};
-  const std::array<std::array<Vec3, 3>, 4> kp{{{p[0], pm[0], pm[2]}, {pm[0], p[1], pm[1]},
-                                               {pm[2], pm[1], p[2]}, {pm[0], pm[1], pm[2]}}};
-  const std::array<std::array<Vec3, 3>, 4> ku{{{u[0], um[0], um[2]}, {um[0], u[1], um[1]},
-                                               {um[2], um[1], u[2]}, {um[0], um[1], um[2]}}};
-  for (int k = 0; k < 4; ++k)
-  {
-    Tri c = t;
-    c.p = kp[k], c.u = ku[k], c.area = t.area / 4;
-    near_rule(x0, u0, c, near_factor, levels - 1, acc);
-  }
-}
-
-/// The accurate contribution of element e to target i: 0 on a triangle holding the
-/// target (flat: (y - x_i) . n = 0), the split rule otherwise.
-void accurate(const Vec3& x0, const Vec3& u0, const Tri& t, const std::int32_t* nodes,
-              std::int32_t i, const StokesletOptions& opt, Vec3& acc)
-{
-  if (nodes[0] == i || nodes[1] == i || nodes[2] == i)
-    return;
-  near_rule(x0, u0, t, opt.near_factor, opt.max_levels, acc);
-}
-
 void check(std::span<const double> x, std::span<const std::int32_t> tri,
            std::span<const double> u, std::span<double> out, const StokesletOptions& opt)
 {
-  if (x.size() % 3 || tri.size() % 3 || u.size() != x.size() || out.size() != x.size())
+  (void)tri;
+  if (x.size() % 3 || u.size() != x.size() || out.size() != x.size())
     throw std::invalid_argument("double_layer_velocity: array sizes do not match");
   if (opt.far_rule == FarRule::vertex)
     throw std::invalid_argument("double_layer_velocity: the vertex rule has no double-layer "
@@ -142,38 +36,172 @@ void check(std::span<const double> x, std::span<const std::int32_t> tri,
 }
 } // namespace
 
-void double_layer_reference(std::span<const double> x, std::span<const std::int32_t> tri,
-                            std::span<const double> u, std::span<double> out,
-                            const StokesletOptions& opt)
+namespace
 {
-  check(x, tri, u, out, opt);
-  const std::size_t nn = x.size() / 3, ne = tri.size() / 3;
-  for (std::size_t i = 0; i < nn; ++i)
+using Par = std::array<double, 2>; ///< parametric point (s, t) of the reference triangle
+
+/// One triangle of 3 (flat) or 6 (curved, gmsh order v0 v1 v2 m01 m12 m20) nodes.
+struct Element
+{
+  int nodes = 3;
+  std::array<Vec3, 6> p;
+  const std::int32_t* index = nullptr;
+  /// Position y, shape functions N (nodes values) and the area vector y_s x y_t at (s, t).
+  void eval(double s, double t, Vec3& y, double* N, Vec3& Jn) const
   {
-    const Vec3 x0{x[3 * i], x[3 * i + 1], x[3 * i + 2]}, u0{u[3 * i], u[3 * i + 1], u[3 * i + 2]};
-    Vec3 acc{0, 0, 0};
-    for (std::size_t e = 0; e < ne; ++e)
-      accurate(x0, u0, gather(x, tri, u, e), &tri[3 * e], static_cast<std::int32_t>(i), opt, acc);
+    Vec3 ys{0, 0, 0}, yt{0, 0, 0};
+    y = {0, 0, 0};
+    if (nodes == 3)
+    {
+      N[0] = 1 - s - t, N[1] = s, N[2] = t;
+      for (int d = 0; d < 3; ++d)
+      {
+        y[d] = N[0] * p[0][d] + N[1] * p[1][d] + N[2] * p[2][d];
+        ys[d] = p[1][d] - p[0][d], yt[d] = p[2][d] - p[0][d];
+      }
+    }
+    else
+    {
+      double Ns[6], Nt[6];
+      mesh::p2_shape(s, t, N, Ns, Nt);
+      for (int k = 0; k < 6; ++k)
+        for (int d = 0; d < 3; ++d)
+        {
+          y[d] += N[k] * p[k][d];
+          ys[d] += Ns[k] * p[k][d];
+          yt[d] += Nt[k] * p[k][d];
+        }
+    }
+    Jn = cross(ys, yt);
+  }
+  Vec3 position(const Par& a) const
+  {
+    Vec3 y, Jn;
+    double N[6];
+    eval(a[0], a[1], y, N, Jn);
+    return y;
+  }
+};
+
+Element gather(std::span<const double> x, std::span<const std::int32_t> tri, int nodes,
+               std::size_t e)
+{
+  Element el;
+  el.nodes = nodes;
+  el.index = &tri[nodes * e];
+  for (int k = 0; k < nodes; ++k)
+    el.p[k] = {x[3 * el.index[k]], x[3 * el.index[k] + 1], x[3 * el.index[k] + 2]};
+  return el;
+}
+
+/// Parametric points of the nodes (v0, v1, v2, m01, m12, m20).
+constexpr Par node_par[6] = {{0, 0}, {1, 0}, {0, 1}, {0.5, 0}, {0.5, 0.5}, {0, 0.5}};
+
+/// The blocks of one element for one target: its nodes' and (last) the target's (-u0).
+using ElementBlocks = std::array<std::array<double, 9>, 7>;
+
+/// Add the quadrature point y (shape functions N, area vector times weight wJn) for target
+/// x0: the block B = -6 (r . wJn)/|r|^5 r r^T, r = y - x0, adds B (sum_k N_k u_k - u0).
+void add_point(const Vec3& x0, const Element& el, const Vec3& y, const double* N,
+               const Vec3& wJn, double f, ElementBlocks& eb)
+{
+  const Vec3 r = sub(y, x0);
+  const double r2 = dot(r, r);
+  if (!(r2 > 0))
+    return;
+  const double ir2 = 1.0 / r2, c = -6 * f * dot(r, wJn) * ir2 * ir2 * std::sqrt(ir2);
+  for (int a = 0; a < 3; ++a)
     for (int d = 0; d < 3; ++d)
-      out[3 * i + d] = acc[d] - 4 * M_PI * u0[d];
+    {
+      const double b = c * r[a] * r[d];
+      for (int k = 0; k < el.nodes; ++k)
+        eb[k][3 * a + d] += N[k] * b;
+      eb[6][3 * a + d] -= b;
+    }
+}
+
+/// Rule @p rule on the parametric piece (a, b, c) of @p el, times @p f.
+void piece_blocks(const Vec3& x0, const Element& el, const Par& a, const Par& b, const Par& c,
+                  const numerics::TriangleRule& rule, double f, ElementBlocks& eb)
+{
+  const double det = std::abs((b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1]));
+  for (std::size_t q = 0; q < rule.weights.size(); ++q)
+  {
+    const auto& l = rule.points[q];
+    const double s = l[0] * a[0] + l[1] * b[0] + l[2] * c[0];
+    const double t = l[0] * a[1] + l[1] * b[1] + l[2] * c[1];
+    Vec3 y, Jn;
+    double N[6];
+    el.eval(s, t, y, N, Jn);
+    const double w = 0.5 * det * rule.weights[q];
+    add_point(x0, el, y, N, {w * Jn[0], w * Jn[1], w * Jn[2]}, f, eb);
   }
 }
 
-namespace
+/// Recursive split of the parametric piece until it is far from the target (7 points).
+void near_blocks(const Vec3& x0, const Element& el, const Par& a, const Par& b, const Par& c,
+                 double near_factor, int levels, ElementBlocks& eb)
 {
-/// The 3x3 block B = -6 w (r.n)/|r|^5 r r^T of one quadrature point (r = y - x0): the
-/// point adds B (u(y) - u0) to K[u](x0). Zero at r = 0.
-std::array<double, 9> point_block(const Vec3& r, const Vec3& n, double w)
+  const Vec3 ya = el.position(a), yb = el.position(b), yc = el.position(c);
+  const Par m{(a[0] + b[0] + c[0]) / 3, (a[1] + b[1] + c[1]) / 3};
+  const double diam = std::max({norm(sub(ya, yb)), norm(sub(yb, yc)), norm(sub(yc, ya))});
+  if (levels == 0 || norm(sub(x0, el.position(m))) > near_factor * diam)
+  {
+    piece_blocks(x0, el, a, b, c, numerics::dunavant7(), 1.0, eb);
+    return;
+  }
+  auto mid = [](const Par& u, const Par& v) { return Par{(u[0] + v[0]) / 2, (u[1] + v[1]) / 2}; };
+  const Par ab = mid(a, b), bc = mid(b, c), ca = mid(c, a);
+  near_blocks(x0, el, a, ab, ca, near_factor, levels - 1, eb);
+  near_blocks(x0, el, ab, b, bc, near_factor, levels - 1, eb);
+  near_blocks(x0, el, ca, bc, c, near_factor, levels - 1, eb);
+  near_blocks(x0, el, ab, bc, ca, near_factor, levels - 1, eb);
+}
+
+/// Duffy rule on the parametric sub-triangle (P, Q1, Q2) with the target at P (the
+/// integrand is bounded; the map makes it smooth).
+void duffy_blocks(const Vec3& x0, const Element& el, const Par& P, const Par& Q1, const Par& Q2,
+                  const std::vector<double>& gx, const std::vector<double>& gw, ElementBlocks& eb)
 {
-  std::array<double, 9> b{};
-  const double r2 = dot(r, r);
-  if (!(r2 > 0))
-    return b;
-  const double ir2 = 1.0 / r2, c = -6 * w * dot(r, n) * ir2 * ir2 * std::sqrt(ir2);
-  for (int a = 0; a < 3; ++a)
-    for (int d = 0; d < 3; ++d)
-      b[3 * a + d] = c * r[a] * r[d];
-  return b;
+  const double det = std::abs((Q1[0] - P[0]) * (Q2[1] - P[1]) - (Q2[0] - P[0]) * (Q1[1] - P[1]));
+  for (std::size_t i = 0; i < gx.size(); ++i)
+    for (std::size_t j = 0; j < gx.size(); ++j)
+    {
+      const double sg = gx[i], tau = gx[j];
+      const double s = P[0] + sg * ((Q1[0] - P[0]) + tau * (Q2[0] - Q1[0]));
+      const double t = P[1] + sg * ((Q1[1] - P[1]) + tau * (Q2[1] - Q1[1]));
+      Vec3 y, Jn;
+      double N[6];
+      el.eval(s, t, y, N, Jn);
+      const double w = gw[i] * gw[j] * sg * det;
+      add_point(x0, el, y, N, {w * Jn[0], w * Jn[1], w * Jn[2]}, 1.0, eb);
+    }
+}
+
+/// The accurate blocks of element @p el for target node @p i at x0: a flat triangle
+/// holding the target gives 0 ((y - x0) . n = 0); a curved one the Duffy rule (one
+/// sub-triangle from a vertex, two from a mid-edge node); others the split rule.
+void accurate_blocks(const Vec3& x0, const Element& el, std::int32_t i,
+                     const StokesletOptions& opt, const std::vector<double>& gx,
+                     const std::vector<double>& gw, ElementBlocks& eb)
+{
+  for (int k = 0; k < el.nodes; ++k)
+    if (el.index[k] == i)
+    {
+      if (el.nodes == 3)
+        return;
+      const Par& P = node_par[k];
+      if (k < 3)
+        duffy_blocks(x0, el, P, node_par[(k + 1) % 3], node_par[(k + 2) % 3], gx, gw, eb);
+      else
+      {
+        const int A = k - 3, B = (k - 2) % 3, C = (k - 1) % 3;
+        duffy_blocks(x0, el, P, node_par[B], node_par[C], gx, gw, eb);
+        duffy_blocks(x0, el, P, node_par[C], node_par[A], gx, gw, eb);
+      }
+      return;
+    }
+  near_blocks(x0, el, node_par[0], node_par[1], node_par[2], opt.near_factor, opt.max_levels, eb);
 }
 
 /// Blocks of target i: node -> 3x3 block (accumulated), kept as a short list.
@@ -181,7 +209,7 @@ struct TargetBlocks
 {
   std::vector<std::int32_t> nodes;
   std::vector<std::array<double, 9>> blocks;
-  void add(std::int32_t node, const std::array<double, 9>& b, double f)
+  void add(std::int32_t node, const std::array<double, 9>& b)
   {
     std::size_t k = 0;
     while (k < nodes.size() && nodes[k] != node)
@@ -189,121 +217,89 @@ struct TargetBlocks
     if (k == nodes.size())
       nodes.push_back(node), blocks.push_back({});
     for (int d = 0; d < 9; ++d)
-      blocks[k][d] += f * b[d];
+      blocks[k][d] += b[d];
+  }
+  void add(const Element& el, std::int32_t i, const ElementBlocks& eb)
+  {
+    for (int k = 0; k < el.nodes; ++k)
+      add(el.index[k], eb[k]);
+    add(i, eb[6]);
   }
 };
 
-/// The blocks of one element for one target: its three nodes' and the target's (-u0).
-using ElementBlocks = std::array<std::array<double, 9>, 4>;
+/// The far rule for @p nodes-node triangles (P2 refuses the vertex rule: see check()).
+const numerics::TriangleRule& far_rule_for(FarRule rule) { return interior_rule(rule); }
 
-/// Rule @p rule on the piece with corners @p p (barycentric corners @p lp in the element)
-/// of an element with normal n and piece area @p area: adds f x the blocks of its points
-/// to @p eb (u(y) = sum_k l_k u_k on the element's nodes; -u0 on the target).
-void rule_blocks(const Vec3& x0, const std::array<Vec3, 3>& p,
-                 const std::array<std::array<double, 3>, 3>& lp, const Vec3& n, double area,
-                 const numerics::TriangleRule& rule, double f, ElementBlocks& eb)
+int nodes_of(std::span<const double> x, std::span<const std::int32_t> tri, std::size_t nodes)
 {
-  for (std::size_t q = 0; q < rule.weights.size(); ++q)
-  {
-    const auto& l = rule.points[q];
-    Vec3 y;
-    std::array<double, 3> le{};
-    for (int d = 0; d < 3; ++d)
-    {
-      y[d] = l[0] * p[0][d] + l[1] * p[1][d] + l[2] * p[2][d];
-      le[d] = l[0] * lp[0][d] + l[1] * lp[1][d] + l[2] * lp[2][d];
-    }
-    const auto b = point_block(sub(y, x0), n, rule.weights[q] * area);
-    for (int d = 0; d < 9; ++d)
-    {
-      for (int k = 0; k < 3; ++k)
-        eb[k][d] += f * le[k] * b[d];
-      eb[3][d] -= f * b[d];
-    }
-  }
-}
-
-/// The accurate rule's blocks (recursive split, 7 points per piece), as near_rule.
-void near_blocks(const Vec3& x0, const std::array<Vec3, 3>& p,
-                 const std::array<std::array<double, 3>, 3>& lp, const Vec3& n, double area,
-                 double near_factor, int levels, ElementBlocks& eb)
-{
-  const Vec3 c{(p[0][0] + p[1][0] + p[2][0]) / 3, (p[0][1] + p[1][1] + p[2][1]) / 3,
-               (p[0][2] + p[1][2] + p[2][2]) / 3};
-  const double diam = std::max({norm(sub(p[1], p[0])), norm(sub(p[2], p[1])), norm(sub(p[0], p[2]))});
-  if (levels == 0 || norm(sub(x0, c)) > near_factor * diam)
-  {
-    rule_blocks(x0, p, lp, n, area, numerics::dunavant7(), 1.0, eb);
-    return;
-  }
-  auto mid = [](const auto& a, const auto& b)
-  {
-    std::decay_t<decltype(a)> m;
-    for (int d = 0; d < 3; ++d)
-      m[d] = (a[d] + b[d]) / 2;
-    return m;
-  };
-  const std::array<Vec3, 3> pm{mid(p[0], p[1]), mid(p[1], p[2]), mid(p[2], p[0])};
-  const std::array<std::array<double, 3>, 3> lm{mid(lp[0], lp[1]), mid(lp[1], lp[2]), mid(lp[2], lp[0])};
-  const std::array<std::array<Vec3, 3>, 4> kp{{{p[0], pm[0], pm[2]}, {pm[0], p[1], pm[1]},
-                                               {pm[2], pm[1], p[2]}, {pm[0], pm[1], pm[2]}}};
-  const std::array<std::array<std::array<double, 3>, 3>, 4> kl{
-      {{lp[0], lm[0], lm[2]}, {lm[0], lp[1], lm[1]}, {lm[2], lm[1], lp[2]}, {lm[0], lm[1], lm[2]}}};
-  for (int k = 0; k < 4; ++k)
-    near_blocks(x0, kp[k], kl[k], n, area / 4, near_factor, levels - 1, eb);
+  if (nodes != 3 && nodes != 6)
+    throw std::invalid_argument("double layer: 3 or 6 nodes per triangle");
+  if (x.size() % 3 || tri.size() % nodes)
+    throw std::invalid_argument("double layer: array sizes do not match");
+  return static_cast<int>(nodes);
 }
 } // namespace
 
 struct DoubleLayerOperator::Data
 {
   std::size_t nn = 0, i0 = 0, i1 = 0, npe = 0;
+  int nodes = 3;
   std::vector<double> x;
   std::vector<std::int32_t> tri;
-  const numerics::TriangleRule* qr = nullptr;
-  std::vector<double> yx, yy, yz, nx, ny, nz; ///< far-rule points and weighted normals
+  std::vector<double> shape;                  ///< far points' shape functions (npe x nodes)
+  std::vector<double> yx, yy, yz, nx, ny, nz; ///< far-rule points, weighted area vectors
   std::vector<std::int32_t> start, node;      ///< near blocks of each target (CSR)
   std::vector<std::array<double, 9>> block;
 };
 
 DoubleLayerOperator::DoubleLayerOperator(std::span<const double> x,
                                          std::span<const std::int32_t> tri,
-                                         const StokesletOptions& opt)
+                                         const StokesletOptions& opt, std::size_t nodes_per_triangle)
     : _d(std::make_unique<Data>())
 {
-  std::vector<double> zero(x.size(), 0.0), out(x.size());
-  check(x, tri, zero, out, opt);
   Data& D = *_d;
-  const std::size_t nn = x.size() / 3, ne = tri.size() / 3;
+  D.nodes = nodes_of(x, tri, nodes_per_triangle);
+  {
+    std::vector<double> zero(x.size(), 0.0), out(x.size());
+    check(x, std::span<const std::int32_t>(), zero, out, opt);
+  }
+  const std::size_t nn = x.size() / 3, ne = tri.size() / D.nodes;
   D.nn = nn;
   D.x.assign(x.begin(), x.end());
   D.tri.assign(tri.begin(), tri.end());
-  D.qr = &interior_rule(opt.far_rule);
-  D.npe = D.qr->weights.size();
+  const numerics::TriangleRule& qr = far_rule_for(opt.far_rule);
+  D.npe = qr.weights.size();
+  D.shape.resize(D.npe * D.nodes);
   const std::size_t np = ne * D.npe;
   D.yx.resize(np), D.yy.resize(np), D.yz.resize(np), D.nx.resize(np), D.ny.resize(np), D.nz.resize(np);
   std::vector<double> cx(ne), cy(ne), cz(ne), diam(ne);
-  std::vector<Tri> tris(ne);
   double max_reach = 0;
   for (std::size_t e = 0; e < ne; ++e)
   {
-    const Tri t = gather(x, tri, zero, e);
-    tris[e] = t;
+    const Element el = gather(x, tri, D.nodes, e);
     for (std::size_t k = 0; k < D.npe; ++k)
     {
+      const auto& l = qr.points[k];
+      Vec3 y, Jn;
+      double N[6];
+      el.eval(l[1], l[2], y, N, Jn);
+      const double w = 0.5 * qr.weights[k];
       const std::size_t j = e * D.npe + k;
-      const Vec3 y = t.at(D.qr->points[k], t.p);
-      const double w = D.qr->weights[k] * t.area;
       D.yx[j] = y[0], D.yy[j] = y[1], D.yz[j] = y[2];
-      D.nx[j] = w * t.n[0], D.ny[j] = w * t.n[1], D.nz[j] = w * t.n[2];
+      D.nx[j] = w * Jn[0], D.ny[j] = w * Jn[1], D.nz[j] = w * Jn[2];
+      if (e == 0)
+        for (int m = 0; m < D.nodes; ++m)
+          D.shape[k * D.nodes + m] = N[m];
     }
-    const Vec3 c = t.centroid();
+    const Vec3 c = el.position({1.0 / 3, 1.0 / 3});
     cx[e] = c[0], cy[e] = c[1], cz[e] = c[2];
-    diam[e] = t.diameter();
+    diam[e] = std::max({norm(sub(el.p[1], el.p[0])), norm(sub(el.p[2], el.p[1])),
+                        norm(sub(el.p[0], el.p[2]))});
     max_reach = std::max(max_reach, opt.correction_factor * diam[e]);
   }
+  const auto [gx, gw] = numerics::gauss_legendre01(opt.singular_points);
   const CellList cells(cx, cy, cz, max_reach);
   D.i0 = std::min(opt.target_begin, nn), D.i1 = std::min(opt.target_end, nn);
-  const std::array<std::array<double, 3>, 3> corners{{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}};
   std::vector<TargetBlocks> tb(D.i1 - D.i0);
 #pragma omp parallel for schedule(dynamic, 16)
   for (std::size_t i = D.i0; i < D.i1; ++i)
@@ -316,20 +312,17 @@ DoubleLayerOperator::DoubleLayerOperator(std::span<const double> x,
                  {
                    const double dx = x0[0] - cx[e], dy = x0[1] - cy[e], dz = x0[2] - cz[e];
                    const double reach = opt.correction_factor * diam[e];
-                   const std::int32_t* nodes = &tri[3 * e];
-                   const bool touches = nodes[0] == ii || nodes[1] == ii || nodes[2] == ii;
+                   const Element el = gather(x, tri, D.nodes, e);
+                   bool touches = false;
+                   for (int k = 0; k < D.nodes; ++k)
+                     touches = touches || el.index[k] == ii;
                    if (!touches && dx * dx + dy * dy + dz * dz > reach * reach)
                      return;
-                   const Tri& t = tris[e];
-                   // accurate (0 on a triangle holding the target) minus the far rule
+                   // accurate minus the far rule
                    ElementBlocks eb{};
-                   rule_blocks(x0, t.p, corners, t.n, t.area, *D.qr, -1.0, eb);
-                   if (!touches)
-                     near_blocks(x0, t.p, corners, t.n, t.area, opt.near_factor,
-                                 opt.max_levels, eb);
-                   for (int k = 0; k < 3; ++k)
-                     b.add(nodes[k], eb[k], 1.0);
-                   b.add(ii, eb[3], 1.0);
+                   piece_blocks(x0, el, node_par[0], node_par[1], node_par[2], qr, -1.0, eb);
+                   accurate_blocks(x0, el, ii, opt, gx, gw, eb);
+                   b.add(el, ii, eb);
                  });
   }
   D.start.assign(1, 0);
@@ -348,18 +341,19 @@ void DoubleLayerOperator::apply(std::span<const double> u, std::span<double> out
   const Data& D = *_d;
   if (u.size() != 3 * D.nn || out.size() != 3 * D.nn)
     throw std::invalid_argument("DoubleLayerOperator::apply: array sizes do not match");
-  const std::size_t ne = D.tri.size() / 3, np = ne * D.npe;
-  // u at the far-rule points (linear on each triangle).
-  std::vector<double> ux(np), uy(np), uz(np);
+  const std::size_t ne = D.tri.size() / D.nodes, np = ne * D.npe;
+  // u at the far-rule points (the element's interpolation).
+  std::vector<double> ux(np, 0.0), uy(np, 0.0), uz(np, 0.0);
   for (std::size_t e = 0; e < ne; ++e)
     for (std::size_t k = 0; k < D.npe; ++k)
     {
-      const auto& l = D.qr->points[k];
-      const std::int32_t* v = &D.tri[3 * e];
       const std::size_t j = e * D.npe + k;
-      ux[j] = l[0] * u[3 * v[0]] + l[1] * u[3 * v[1]] + l[2] * u[3 * v[2]];
-      uy[j] = l[0] * u[3 * v[0] + 1] + l[1] * u[3 * v[1] + 1] + l[2] * u[3 * v[2] + 1];
-      uz[j] = l[0] * u[3 * v[0] + 2] + l[1] * u[3 * v[1] + 2] + l[2] * u[3 * v[2] + 2];
+      for (int m = 0; m < D.nodes; ++m)
+      {
+        const double N = D.shape[k * D.nodes + m];
+        const std::int32_t v = D.tri[D.nodes * e + m];
+        ux[j] += N * u[3 * v], uy[j] += N * u[3 * v + 1], uz[j] += N * u[3 * v + 2];
+      }
     }
   std::fill(out.begin(), out.begin() + 3 * D.i0, 0.0);
   std::fill(out.begin() + 3 * D.i1, out.end(), 0.0);
@@ -371,11 +365,10 @@ void DoubleLayerOperator::apply(std::span<const double> u, std::span<double> out
     far_stresslet_sum(D.x[3 * i], D.x[3 * i + 1], D.x[3 * i + 2], D.yx.data(), D.yy.data(),
                       D.yz.data(), D.nx.data(), D.ny.data(), D.nz.data(), ux.data(), uy.data(),
                       uz.data(), np, f);
-    // -6 (V - M u0) of the far rule over every point (its own zero-distance points skipped)
+    // -6 (V - M u0) of the far rule over every point (zero-distance points skipped)
     Vec3 acc{-6 * (f[0] - (f[3] * u0[0] + f[4] * u0[1] + f[5] * u0[2])),
              -6 * (f[1] - (f[4] * u0[0] + f[6] * u0[1] + f[7] * u0[2])),
              -6 * (f[2] - (f[5] * u0[0] + f[7] * u0[1] + f[8] * u0[2]))};
-    // the near corrections: sum over the blocks of this target
     const std::size_t r = i - D.i0;
     for (auto k = D.start[r]; k < D.start[r + 1]; ++k)
     {
@@ -391,10 +384,41 @@ void DoubleLayerOperator::apply(std::span<const double> u, std::span<double> out
 
 void double_layer_velocity(std::span<const double> x, std::span<const std::int32_t> tri,
                            std::span<const double> u, std::span<double> out,
-                           const StokesletOptions& opt)
+                           const StokesletOptions& opt, std::size_t nodes_per_triangle)
 {
-  check(x, tri, u, out, opt);
-  DoubleLayerOperator(x, tri, opt).apply(u, out);
+  if (u.size() != x.size() || out.size() != x.size())
+    throw std::invalid_argument("double_layer_velocity: array sizes do not match");
+  DoubleLayerOperator(x, tri, opt, nodes_per_triangle).apply(u, out);
+}
+
+void double_layer_reference(std::span<const double> x, std::span<const std::int32_t> tri,
+                            std::span<const double> u, std::span<double> out,
+                            const StokesletOptions& opt, std::size_t nodes_per_triangle)
+{
+  const int nodes = nodes_of(x, tri, nodes_per_triangle);
+  check(x, std::span<const std::int32_t>(), u, out, opt);
+  const std::size_t nn = x.size() / 3, ne = tri.size() / nodes;
+  const auto [gx, gw] = numerics::gauss_legendre01(opt.singular_points);
+  for (std::size_t i = 0; i < nn; ++i)
+  {
+    const Vec3 x0{x[3 * i], x[3 * i + 1], x[3 * i + 2]}, u0{u[3 * i], u[3 * i + 1], u[3 * i + 2]};
+    Vec3 acc{0, 0, 0};
+    for (std::size_t e = 0; e < ne; ++e)
+    {
+      const Element el = gather(x, tri, nodes, e);
+      ElementBlocks eb{};
+      accurate_blocks(x0, el, static_cast<std::int32_t>(i), opt, gx, gw, eb);
+      for (int k = 0; k <= el.nodes; ++k)
+      {
+        const auto& b = k < el.nodes ? eb[k] : eb[6];
+        const std::int32_t m = k < el.nodes ? el.index[k] : static_cast<std::int32_t>(i);
+        for (int a = 0; a < 3; ++a)
+          acc[a] += b[3 * a] * u[3 * m] + b[3 * a + 1] * u[3 * m + 1] + b[3 * a + 2] * u[3 * m + 2];
+      }
+    }
+    for (int d = 0; d < 3; ++d)
+      out[3 * i + d] = acc[d] - 4 * M_PI * u0[d];
+  }
 }
 
 } // namespace capsule::fluid

@@ -381,8 +381,8 @@ std::vector<K> make_scene_keys()
 
   keys.push_back(K{"flow.viscosity_ratio", "number", "[0.05, 20]", std::nullopt,
                    "lambda = inner / outer viscosity; 1: Eq. 14 as it stands, otherwise the "
-                   "double-layer boundary integral solved by GMRES at every evaluation (flat "
-                   "P1 triangles; docs/viscosity_contrast.md)",
+                   "double-layer boundary integral solved by GMRES at every evaluation (P1 and "
+                   "P2; docs/viscosity_contrast.md)",
                    [](TomlReader& r, Scene& s)
                    {
                      r.number("flow.viscosity_ratio", s.viscosity_ratio, 0, INFINITY, true);
@@ -395,11 +395,6 @@ std::vector<K> make_scene_keys()
                                           "1/lambda and lambda beyond it (the volume and "
                                           "rigid-body modes), and GMRES without their deflation "
                                           "is not validated there",
-                                          s.viscosity_ratio));
-                     if (s.element == "p2")
-                       r.fail("flow.viscosity_ratio",
-                              fmt::format("= {:g} needs capsule.element = \"p1\": the double "
-                                          "layer on curved six-node triangles is not done",
                                           s.viscosity_ratio));
                    },
                    [](const Scene& s, Settings& m)
