@@ -29,9 +29,11 @@ namespace
 {
 using Field = std::function<std::array<double, 3>(const double*)>;
 
-/// Max over nodes of |K[u] - lambda u| / max |lambda u| for the field @p f.
+/// Max over nodes of |K[u] - lambda u| / max |lambda u| for the field @p f (on the
+/// mesh's own triangles: 3 or 6 nodes).
 double eigen_error(const mesh::SurfaceMesh& m, const Field& f, double lambda, bool reference = false)
 {
+  const std::size_t nodes = m.nodes_per_triangle();
   const std::size_t n = m.num_nodes();
   std::vector<double> u(3 * n), k(3 * n);
   for (std::size_t i = 0; i < n; ++i)
@@ -41,9 +43,9 @@ double eigen_error(const mesh::SurfaceMesh& m, const Field& f, double lambda, bo
       u[3 * i + d] = v[d];
   }
   if (reference)
-    fluid::double_layer_reference(m.x, m.triangles, u, k);
+    fluid::double_layer_reference(m.x, m.triangles, u, k, {}, nodes);
   else
-    fluid::double_layer_velocity(m.x, m.triangles, u, k);
+    fluid::double_layer_velocity(m.x, m.triangles, u, k, {}, nodes);
   double err = 0, scale = 0;
   for (std::size_t i = 0; i < 3 * n; ++i)
   {
@@ -140,32 +142,6 @@ TEST(DoubleLayer, TargetSplitSumsToTheWhole)
     EXPECT_EQ(all[i], a[i] + b[i]);
 }
 
-namespace
-{
-/// eigen_error on curved six-node triangles (mid-edge nodes on the sphere).
-double eigen_error_p2(const mesh::SurfaceMesh& m, const Field& f, double lambda, bool reference = false)
-{
-  const std::size_t n = m.num_nodes();
-  std::vector<double> u(3 * n), k(3 * n);
-  for (std::size_t i = 0; i < n; ++i)
-  {
-    const auto v = f(&m.x[3 * i]);
-    for (int d = 0; d < 3; ++d)
-      u[3 * i + d] = v[d];
-  }
-  if (reference)
-    fluid::double_layer_reference(m.x, m.triangles, u, k, {}, 6);
-  else
-    fluid::double_layer_velocity(m.x, m.triangles, u, k, {}, 6);
-  double err = 0, scale = 0;
-  for (std::size_t i = 0; i < 3 * n; ++i)
-  {
-    err = std::max(err, std::abs(k[i] - lambda * u[i]));
-    scale = std::max(scale, std::abs(lambda * u[i]));
-  }
-  return err / scale;
-}
-} // namespace
 
 TEST(DoubleLayer, CurvedP2TrianglesConvergeFaster)
 {
@@ -175,10 +151,10 @@ TEST(DoubleLayer, CurvedP2TrianglesConvergeFaster)
   {
     auto m = mesh::load_surface_mesh(spec, 1.0, ".", 2);
     h.push_back(mesh::table1_mesh_size(m));
-    en.push_back(eigen_error_p2(m, normal, 4 * M_PI));
-    es.push_back(eigen_error_p2(m, strain, -4 * M_PI / 5));
+    en.push_back(eigen_error(m, normal, 4 * M_PI));
+    es.push_back(eigen_error(m, strain, -4 * M_PI / 5));
     if (h.size() == 1)
-      er = eigen_error_p2(m, rigid, -4 * M_PI);
+      er = eigen_error(m, rigid, -4 * M_PI);
   }
   for (std::size_t k = 0; k < 3; ++k)
     std::printf("DoubleLayer P2: dx = %.4f: K[n] error %.3e, K[E x] error %.3e\n", h[k], en[k], es[k]);
