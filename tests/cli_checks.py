@@ -1518,7 +1518,7 @@ def check_viscosity_contrast():
     of Barthes-Biesel & Rallison 1981 (J. Fluid Mech. 113; recovered by Regazzi & Leonetti
     2026, arXiv:2602.15626): the steady deformation of a capsule at leading order in
     Ca_s does not depend on lambda (unlike a drop's), so at Ca_s = 0.01 D12 at lambda = 0.2
-    and 5 equals lambda = 1's on the same mesh (measured 0.1 % and 0.6 % apart on
+    and 5 equals lambda = 1's on the same mesh (measured 0.14 % and 0.7 % apart on
     icosphere:320; the inclination, which depends on lambda at O(Ca_s), is printed)."""
     import signal
     for value, words in (("30", "working range"), ("0.01", "working range")):

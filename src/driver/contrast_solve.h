@@ -29,7 +29,10 @@ namespace capsule::driver
 /// leaves every field of zero flux as it was, so the incompressible solution is unchanged
 /// and its flux is that of the right-hand side, not amplified.
 /// GMRES (PETSc KSPGMRES, no preconditioner) is warm-started from the previous solution
-/// and stops at |r| <= rtol |rhs|.
+/// and stops at |r| <= rtol |rhs|. The solution's discrete volume flux (exact for flat
+/// triangles) is then removed, a rank-one correction of the size of the discretization
+/// error: the inner liquid is incompressible, and without it lambda < 1 amplified the
+/// single layer's flux error (volume -2.9 % by t = 20 at lambda = 0.2, icosphere:1280).
 class ContrastSolver
 {
 public:
@@ -68,6 +71,7 @@ private:
   std::vector<double> _k;
   std::unique_ptr<fluid::DoubleLayerOperator> _op; ///< K on the shape of the current solve
   std::vector<double> _normal, _weight; ///< nodal unit normals and area weights (sum 1)
+  std::vector<double> _volume_normal;   ///< N_i: dV/dt = sum_i N_i . u_i (flat triangles)
   Mat _A = nullptr;
   KSP _ksp = nullptr;
   PetscInt _n = 0;
