@@ -9,6 +9,7 @@
 #include "driver/contrast_solve.h"
 #include "mesh/mesh_source.h"
 #include "mesh/sphere_mesh.h"
+#include "numerics/vec3.h"
 
 #include <cmath>
 #include <gtest/gtest.h>
@@ -97,4 +98,33 @@ TEST(ContrastSolve, CurvedP2SphereMatchesTheDropSolutionAtFourthOrder)
     EXPECT_LT(e2, 2e-3) << lambda;
     EXPECT_GT(p, 3.3) << lambda;
   }
+}
+
+TEST(ContrastSolve, TheSolutionKeepsTheVolume)
+{
+  // A right-hand side with a volume flux (a uniform expansion u = x, which an
+  // incompressible inner liquid cannot follow): the solution's discrete volume rate
+  // dV/dt = sum over flat triangles of A_e n_e . (u_a + u_b + u_c)/3 is zero, whatever
+  // the flux of the right-hand side (without the flux removal it would be 1/lambda of it).
+  auto m = mesh::icosphere(2, 1.0);
+  const std::size_t n = m.num_nodes();
+  std::vector<double> b(m.x.begin(), m.x.end()), u(3 * n);
+  fluid::StokesletOptions fopt;
+  driver::ContrastSolver s(0.2, 1e-10, fopt, 1);
+  s.solve(m.x, m.triangles, b, u);
+  auto rate = [&](const std::vector<double>& v)
+  {
+    double r = 0;
+    for (std::size_t e = 0; e < m.num_triangles(); ++e)
+    {
+      const auto* t = &m.triangles[3 * e];
+      const auto c = numerics::triangle_normal(m.x, t[0], t[1], t[2]); // 2 A n
+      for (int k = 0; k < 3; ++k)
+        for (int d = 0; d < 3; ++d)
+          r += c[d] / 6 * v[3 * t[k] + d];
+    }
+    return r;
+  };
+  EXPECT_GT(rate(b), 10.0); // 4 pi for the sphere
+  EXPECT_LT(std::abs(rate(u)), 1e-10 * rate(b));
 }
