@@ -21,12 +21,9 @@ using numerics::norm;
 using numerics::sub;
 using numerics::Vec3;
 
-void check(std::span<const double> x, std::span<const std::int32_t> tri,
-           std::span<const double> u, std::span<double> out, const StokesletOptions& opt)
+/// Throw std::invalid_argument for options the double layer cannot use.
+void check_options(const StokesletOptions& opt)
 {
-  (void)tri;
-  if (x.size() % 3 || u.size() != x.size() || out.size() != x.size())
-    throw std::invalid_argument("double_layer_velocity: array sizes do not match");
   if (opt.far_rule == FarRule::vertex)
     throw std::invalid_argument("double_layer_velocity: the vertex rule has no double-layer "
                                 "counterpart (it lumps loads, not a normal field); use "
@@ -227,9 +224,6 @@ struct TargetBlocks
   }
 };
 
-/// The far rule for @p nodes-node triangles (P2 refuses the vertex rule: see check()).
-const numerics::TriangleRule& far_rule_for(FarRule rule) { return interior_rule(rule); }
-
 int nodes_of(std::span<const double> x, std::span<const std::int32_t> tri, std::size_t nodes)
 {
   if (nodes != 3 && nodes != 6)
@@ -259,15 +253,12 @@ DoubleLayerOperator::DoubleLayerOperator(std::span<const double> x,
 {
   Data& D = *_d;
   D.nodes = nodes_of(x, tri, nodes_per_triangle);
-  {
-    std::vector<double> zero(x.size(), 0.0), out(x.size());
-    check(x, std::span<const std::int32_t>(), zero, out, opt);
-  }
+  check_options(opt);
   const std::size_t nn = x.size() / 3, ne = tri.size() / D.nodes;
   D.nn = nn;
   D.x.assign(x.begin(), x.end());
   D.tri.assign(tri.begin(), tri.end());
-  const numerics::TriangleRule& qr = far_rule_for(opt.far_rule);
+  const numerics::TriangleRule& qr = interior_rule(opt.far_rule);
   D.npe = qr.weights.size();
   D.shape.resize(D.npe * D.nodes);
   const std::size_t np = ne * D.npe;
@@ -396,7 +387,9 @@ void double_layer_reference(std::span<const double> x, std::span<const std::int3
                             const StokesletOptions& opt, std::size_t nodes_per_triangle)
 {
   const int nodes = nodes_of(x, tri, nodes_per_triangle);
-  check(x, std::span<const std::int32_t>(), u, out, opt);
+  check_options(opt);
+  if (u.size() != x.size() || out.size() != x.size())
+    throw std::invalid_argument("double_layer_reference: array sizes do not match");
   const std::size_t nn = x.size() / 3, ne = tri.size() / nodes;
   const auto [gx, gw] = numerics::gauss_legendre01(opt.singular_points);
   for (std::size_t i = 0; i < nn; ++i)

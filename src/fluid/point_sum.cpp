@@ -5,6 +5,23 @@
 
 namespace capsule::fluid
 {
+#if defined(__AVX512F__)
+namespace
+{
+/// 1/|r| from |r|^2 per lane (0 where |r|^2 = 0): rsqrt14 and two Newton steps, relative
+/// error ~1e-16, an order cheaper than sqrt and divide on this hardware.
+inline __m512d inverse_distance(__m512d r2)
+{
+  const __m512d half = _mm512_set1_pd(0.5), three_halves = _mm512_set1_pd(1.5);
+  const __mmask8 nonzero = _mm512_cmp_pd_mask(r2, _mm512_setzero_pd(), _CMP_GT_OQ);
+  __m512d ir = _mm512_maskz_rsqrt14_pd(nonzero, r2);
+  const __m512d h = _mm512_mul_pd(half, r2);
+  ir = _mm512_mul_pd(ir, _mm512_fnmadd_pd(h, _mm512_mul_pd(ir, ir), three_halves));
+  ir = _mm512_mul_pd(ir, _mm512_fnmadd_pd(h, _mm512_mul_pd(ir, ir), three_halves));
+  return ir;
+}
+} // namespace
+#endif
 
 /// sum_j G(x - y_j) . f_j over source points j (SoA), skipping points at distance 0.
 /// With AVX-512, 1/|r| comes from rsqrt14 and two Newton steps (relative error
@@ -17,7 +34,6 @@ void far_sum(double xi, double yi, double zi, const double* px, const double* py
 #if defined(__AVX512F__)
   __m512d vax = _mm512_setzero_pd(), vay = vax, vaz = vax;
   const __m512d X = _mm512_set1_pd(xi), Y = _mm512_set1_pd(yi), Z = _mm512_set1_pd(zi);
-  const __m512d half = _mm512_set1_pd(0.5), three_halves = _mm512_set1_pd(1.5);
   for (std::size_t j = 0; j < np; j += 8)
   {
     const std::size_t left = np - j;
@@ -30,11 +46,7 @@ void far_sum(double xi, double yi, double zi, const double* px, const double* py
     const __m512d fy = _mm512_maskz_loadu_pd(lane, gy + j);
     const __m512d fz = _mm512_maskz_loadu_pd(lane, gz + j);
     const __m512d r2 = _mm512_fmadd_pd(rx, rx, _mm512_fmadd_pd(ry, ry, _mm512_mul_pd(rz, rz)));
-    const __mmask8 nonzero = _mm512_cmp_pd_mask(r2, _mm512_setzero_pd(), _CMP_GT_OQ);
-    __m512d ir = _mm512_maskz_rsqrt14_pd(nonzero, r2);
-    const __m512d h = _mm512_mul_pd(half, r2);
-    ir = _mm512_mul_pd(ir, _mm512_fnmadd_pd(h, _mm512_mul_pd(ir, ir), three_halves));
-    ir = _mm512_mul_pd(ir, _mm512_fnmadd_pd(h, _mm512_mul_pd(ir, ir), three_halves));
+    const __m512d ir = inverse_distance(r2);
     const __m512d ir3 = _mm512_mul_pd(ir, _mm512_mul_pd(ir, ir));
     const __m512d rf = _mm512_mul_pd(
         _mm512_fmadd_pd(rx, fx, _mm512_fmadd_pd(ry, fy, _mm512_mul_pd(rz, fz))), ir3);
@@ -86,7 +98,6 @@ void far_stresslet_sum(double xi, double yi, double zi, const double* px, const 
   for (auto& a : acc)
     a = _mm512_setzero_pd();
   const __m512d X = _mm512_set1_pd(xi), Y = _mm512_set1_pd(yi), Z = _mm512_set1_pd(zi);
-  const __m512d half = _mm512_set1_pd(0.5), three_halves = _mm512_set1_pd(1.5);
   for (std::size_t j = 0; j < np; j += 8)
   {
     const std::size_t left = np - j;
@@ -96,11 +107,7 @@ void far_stresslet_sum(double xi, double yi, double zi, const double* px, const 
     const __m512d ry = _mm512_sub_pd(_mm512_maskz_loadu_pd(lane, py + j), Y);
     const __m512d rz = _mm512_sub_pd(_mm512_maskz_loadu_pd(lane, pz + j), Z);
     const __m512d r2 = _mm512_fmadd_pd(rx, rx, _mm512_fmadd_pd(ry, ry, _mm512_mul_pd(rz, rz)));
-    const __mmask8 nonzero = _mm512_cmp_pd_mask(r2, _mm512_setzero_pd(), _CMP_GT_OQ);
-    __m512d ir = _mm512_maskz_rsqrt14_pd(nonzero, r2);
-    const __m512d h = _mm512_mul_pd(half, r2);
-    ir = _mm512_mul_pd(ir, _mm512_fnmadd_pd(h, _mm512_mul_pd(ir, ir), three_halves));
-    ir = _mm512_mul_pd(ir, _mm512_fnmadd_pd(h, _mm512_mul_pd(ir, ir), three_halves));
+    const __m512d ir = inverse_distance(r2);
     const __m512d ir2 = _mm512_mul_pd(ir, ir);
     const __m512d ir5 = _mm512_mul_pd(_mm512_mul_pd(ir2, ir2), ir);
     const __m512d rn = _mm512_mul_pd(

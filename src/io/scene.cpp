@@ -137,34 +137,22 @@ K choice(const std::string& name, std::string Scene::*f, const std::vector<std::
           [=](const Scene& s, Settings& m) { m[name] = s.*f; }};
 }
 
-std::vector<std::string> flow_names()
+/// The names of a registry's kinds (flows, schemes), in its order.
+template <class Kinds>
+std::vector<std::string> names_of(const Kinds& kinds)
 {
   std::vector<std::string> n;
-  for (const auto& k : flow::flow_kinds())
+  for (const auto& k : kinds)
     n.push_back(k.name);
   return n;
 }
 
-std::string flow_help()
+/// "name: help | name: help" of a registry's kinds, for --help.
+template <class Kinds>
+std::string help_of(const Kinds& kinds)
 {
   std::string h;
-  for (const auto& k : flow::flow_kinds())
-    h += (h.empty() ? "" : " | ") + k.name + ": " + k.help;
-  return h;
-}
-
-std::vector<std::string> scheme_names()
-{
-  std::vector<std::string> n;
-  for (const auto& k : time::integrator_kinds())
-    n.push_back(k.name);
-  return n;
-}
-
-std::string scheme_help()
-{
-  std::string h;
-  for (const auto& k : time::integrator_kinds())
+  for (const auto& k : kinds)
     h += (h.empty() ? "" : " | ") + k.name + ": " + k.help;
   return h;
 }
@@ -307,7 +295,7 @@ std::vector<K> make_scene_keys()
                    }});
 
   // [flow]
-  keys.push_back(choice("flow.type", &Scene::flow_type, flow_names(), flow_help()));
+  keys.push_back(choice("flow.type", &Scene::flow_type, names_of(flow::flow_kinds()), help_of(flow::flow_kinds())));
   keys.push_back(K{"flow.gradient", "3x3 array of numbers", "traceless", "",
                    "L for flow.type = \"linear\", row major, in units of the rate, e.g. "
                    "[[0, 1, 0], [0, 0, 0], [0, 0, 0]] (= shear)",
@@ -535,7 +523,8 @@ std::vector<K> make_scene_keys()
                      s.dt = dt;
                    },
                    [](const Scene& s, Settings& m) { m["time.dt"] = opt(s.dt); }});
-  keys.push_back(choice("time.scheme", &Scene::scheme, scheme_names(), scheme_help()));
+  keys.push_back(choice("time.scheme", &Scene::scheme, names_of(time::integrator_kinds()),
+                        help_of(time::integrator_kinds())));
   keys.push_back(K{"time.tolerance", "number", range_text(1e-8, 1e6, false), std::nullopt,
                    "error-controlled schemes (rkc): allowed local error in any node position "
                    "per unit time (in ell; ~ global error at t = 1)",
