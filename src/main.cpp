@@ -274,6 +274,14 @@ int main(int argc, char** argv)
   capsule::analysis::WrinklesArgs wr_args;
   capsule::analysis::add_wrinkles_options(*wr, wr_args);
 
+  auto* mot = app.add_subcommand("motion", "Motion of a run's capsule in shear: the "
+                                           "inclination's and D12's oscillation (history.csv), "
+                                           "the tank-treading period of a marker node (field "
+                                           "frames), tank-treading / swinging / tumbling. "
+                                           "Writes DIR/motion.json");
+  capsule::analysis::MotionArgs mot_args;
+  capsule::analysis::add_motion_options(*mot, mot_args);
+
   auto* chz = app.add_subcommand(
       "characterize",
       "Wall properties of a real capsule from a shear experiment (Sec. V): Ca_s from the "
@@ -334,6 +342,8 @@ int main(int argc, char** argv)
       return capsule::analysis::run_characterize(chz_args, std::cout, std::cerr);
     if (wr->parsed())
       return capsule::analysis::run_wrinkles(wr_args, std::cout, std::cerr);
+    if (mot->parsed())
+      return capsule::analysis::run_motion(mot_args, std::cout, std::cerr);
     if (minfo->parsed())
       return mesh_info(spec, radius, m_element);
     if (stat->parsed())

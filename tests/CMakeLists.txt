@@ -3,7 +3,7 @@ include(GoogleTest)
 
 # Fast unit tests of the DOLFINx-free core.
 add_executable(test_core test_mesh.cpp test_stokeslet.cpp test_stokeslet_p2.cpp test_double_layer.cpp test_geometry.cpp test_scene.cpp test_time.cpp
-                         test_wrinkles.cpp)
+                         test_wrinkles.cpp test_motion.cpp)
 target_link_libraries(test_core PRIVATE capsule_core GTest::gtest GTest::gtest_main)
 gtest_discover_tests(test_core DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 120 WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} PROPERTIES LABELS "unit")
 
@@ -31,7 +31,7 @@ foreach(check bad_input laws_listed unstable_run gmsh_scene volume_conservation 
               wrinkle_study_jobs steady_and_warnings p2_membrane auto_wall_and_goal plan
               lock_race resume_refusals hostile_environment mpi_resume_refusal second_signal
               steady_t_max wrinkles_input octahedron_roughness build_discovery planned_resume
-              viscosity_contrast)
+              viscosity_contrast motion)
   add_test(NAME cli.${check}
            COMMAND ${PYTHON_FORMS} ${CMAKE_SOURCE_DIR}/tests/cli_checks.py $<TARGET_FILE:capsule> ${check}
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})

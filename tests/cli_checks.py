@@ -1815,6 +1815,45 @@ def check_planned_resume():
                f"capsule resume finishes it as a planned run (chosen {s.get('plan', {}).get('chosen')})")
 
 
+def check_motion():
+    """`capsule motion DIR` on a real run: a nearly spherical capsule (Hooke, Ca_s = 0.02,
+    D12 = 0.04) tank-treads, its wall turning at the rate of a rigid sphere in shear,
+    gamma_dot/2 (Jeffery 1922, Proc. R. Soc. A 102: period 2 pi (r + 1/r) / gamma_dot,
+    r = 1): a period of 4 pi within 1.5 %. Refusals name what is wrong: a window that
+    starts after the run's end, a run without field frames, a run in planar extension;
+    each writes no motion.json."""
+    with tempfile.TemporaryDirectory() as d:
+        r = run("--out", d, *sets(**SMALL, flow__Ca_s=0.02, time__scheme='"rkc"',
+                                  time__tolerance=1e-4, time__t_end=16,
+                                  output__fields_interval=0.1))
+        expect(r.returncode == 0, "a run to t = 16 with a frame every 0.1")
+        m = subprocess.run([CAPSULE, "motion", d, "--from", "2"], capture_output=True, text=True)
+        print(m.stdout, m.stderr)
+        j = json.load(open(os.path.join(d, "motion.json")))
+        T = j["tank_treading"]["period"]
+        expect(m.returncode == 0 and j["motion"] == "tank_treading" and j["tank_treading"]["cycles"] >= 1,
+               f"tank_treading ({j['reason']})")
+        expect(abs(T - 4 * math.pi) < 0.015 * 4 * math.pi,
+               f"tank-treading period {T:.4f} against 4 pi = {4 * math.pi:.4f} ({T / (4 * math.pi) - 1:+.2%})")
+        expect(abs(j["inclination"]["mean_over_pi"] - summary(d)["theta_over_pi"]) < 2e-3,
+               "the window's mean inclination is the run's")
+        os.remove(os.path.join(d, "motion.json"))
+        m = subprocess.run([CAPSULE, "motion", d, "--from", "30"], capture_output=True, text=True)
+        expect(m.returncode == 1 and "--from 30" in m.stderr and "t = 16" in m.stderr
+               and not os.path.exists(os.path.join(d, "motion.json")),
+               f"--from after the end: refused: {m.stderr.strip()}")
+    with tempfile.TemporaryDirectory() as d:
+        r = run("--out", d, *sets(**SMALL, time__t_end=0.2, output__fields="false"))
+        m = subprocess.run([CAPSULE, "motion", d], capture_output=True, text=True)
+        expect(r.returncode == 0 and m.returncode == 1 and "fields.xdmf" in m.stderr
+               and "output.fields" in m.stderr, f"no frames: refused: {m.stderr.strip()}")
+        r = run("--out", d, *sets(**SMALL, time__t_end=0.2, flow__type='"planar_extension"'))
+        m = subprocess.run([CAPSULE, "motion", d], capture_output=True, text=True)
+        expect(r.returncode == 0 and m.returncode == 1 and "simple shear" in m.stderr
+               and not os.path.exists(os.path.join(d, "motion.json")),
+               f"planar extension: refused: {m.stderr.strip()}")
+
+
 if __name__ == "__main__":
     CAPSULE = os.path.abspath(sys.argv[1])
     globals()["check_" + sys.argv[2]]()

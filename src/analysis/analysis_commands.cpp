@@ -1,6 +1,7 @@
 #include "analysis/analysis_commands.h"
 
 #include "analysis/characterize.h"
+#include "analysis/motion_report.h"
 #include "analysis/wrinkles_report.h"
 #include "io/field_reader.h"
 #include "io/output.h"
@@ -184,6 +185,34 @@ int run_wrinkles(const WrinklesArgs& a, std::ostream& out, std::ostream& err)
       io::write_file_atomically(path, o.str());
       out << "wrote " << path << "\n";
     }
+    return 0;
+  }
+  catch (const std::exception& e)
+  {
+    err << "capsule: error: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+void add_motion_options(CLI::App& sub, MotionArgs& a)
+{
+  sub.add_option("dir", a.dir, "Output directory of a run in shear (history.csv and field "
+                               "frames, several per turn: output.fields_interval ~0.1)")
+      ->required();
+  sub.add_option("--from", a.from, "Start of the analysed window in flow time (default: the "
+                                   "second half of the run)")
+      ->check(CLI::Range(0.0, 1e9));
+  sub.add_option("--tolerance", a.tolerance, "Theta/pi (and D12) count as steady when half "
+                                             "their range in the window is at most this")
+      ->capture_default_str()
+      ->check(CLI::Range(1e-9, 0.5));
+}
+
+int run_motion(const MotionArgs& a, std::ostream& out, std::ostream& err)
+{
+  try
+  {
+    report_motion(a.dir, a.from, a.tolerance, out);
     return 0;
   }
   catch (const std::exception& e)

@@ -50,4 +50,20 @@ std::vector<double> parse_times(const std::string& text);
 /// Returns 0, or 1 for bad input or an unreadable run directory. Throws nothing.
 int run_wrinkles(const WrinklesArgs& a, std::ostream& out, std::ostream& err);
 
+/// The arguments of `capsule motion`.
+struct MotionArgs
+{
+  std::string dir;
+  double from = -1;        ///< start of the window (negative: the second half of the run)
+  double tolerance = 2e-3; ///< Theta/pi (and D12) steady within this
+};
+
+/// Declare the options of `capsule motion` on @p sub, bound to @p a.
+void add_motion_options(CLI::App& sub, MotionArgs& a);
+
+/// Run `capsule motion` on @p a: the report to @p out (DIR/motion.json written), a
+/// refusal to @p err ("capsule: error: ..."). Returns 0, or 1 for bad input or an
+/// unreadable run directory. Throws nothing.
+int run_motion(const MotionArgs& a, std::ostream& out, std::ostream& err);
+
 } // namespace capsule::analysis

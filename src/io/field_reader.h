@@ -20,4 +20,8 @@ struct FieldFrame
 /// normal_load_over_Gs). Throws std::runtime_error naming the file if it cannot be read.
 FieldFrame read_field_frame(const std::string& dir, double t);
 
+/// Every frame of DIR/fields.xdmf in time order, node positions only (no node fields).
+/// Throws std::runtime_error naming the file if it cannot be read.
+std::vector<FieldFrame> read_field_positions(const std::string& dir);
+
 } // namespace capsule::io

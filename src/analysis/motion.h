@@ -1,0 +1,79 @@
+// Motion of a capsule in simple shear u = gamma_dot (y, 0, 0): the orientation of the
+// body (the inertia ellipsoid's inclination Theta, history.csv) and of a material marker
+// (a wall node, the field frames) against time; their periods and amplitudes, and the
+// motion they make (tank-treading, swinging, tumbling). Pure functions of the sampled
+// signals: no files, no DOLFINx (`capsule motion` in motion_report.h reads a run).
+#pragma once
+
+#include <cstddef>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace capsule::analysis
+{
+
+/// The periodicity of a sampled signal over a window of time.
+struct Periodicity
+{
+  int cycles = 0; ///< complete cycles in the window
+  double period = std::numeric_limits<double>::quiet_NaN();        ///< mean period
+  double period_spread = std::numeric_limits<double>::quiet_NaN(); ///< max - min period
+  double mean = std::numeric_limits<double>::quiet_NaN();          ///< over the cycles
+  /// half the peak-to-peak of the last complete cycle (of the window without cycles)
+  double amplitude = std::numeric_limits<double>::quiet_NaN();
+  /// last cycle's amplitude over the first's: < 1 damped, ~1 sustained, > 1 growing
+  double amplitude_ratio = std::numeric_limits<double>::quiet_NaN();
+};
+
+/// @p angle made continuous: a jump of more than @p period / 2 between two samples is
+/// taken as a wrap by a multiple of @p period (2 pi for a phase, pi for an axis).
+std::vector<double> unwrap(const std::vector<double>& angle, double period);
+
+/// The period of a phase that grows monotonically (a turning marker): the times, by
+/// linear interpolation, at which @p phase passes phase(t_from) + 2 pi k; a cycle is one
+/// whole turn. Samples before @p t_from are ignored. @p t increasing, same size.
+Periodicity phase_period(const std::vector<double>& t, const std::vector<double>& phase,
+                         double t_from);
+
+/// The oscillation of @p y after @p t_from: a cycle runs from one upward crossing of the
+/// window's mid-range to the next, with a hysteresis of a quarter of the range (noise of
+/// smaller size makes no crossing). No cycles when half the range is at most
+/// @p tolerance (the signal is steady to that tolerance); amplitude is then half the range.
+Periodicity oscillation(const std::vector<double>& t, const std::vector<double>& y,
+                        double t_from, double tolerance);
+
+/// The clockwise angle (the sense of the shear's vorticity, -e_z) of node @p node about
+/// the centroid of the nodes, in the shear plane, for each frame; unwrapped. @p positions
+/// holds one frame per entry, 3 numbers per node.
+std::vector<double> marker_phase(const std::vector<std::vector<double>>& positions,
+                                 std::size_t node);
+
+/// The node nearest the +x axis as seen from the centroid (the largest x / |x|) in
+/// @p position (3 numbers per node): a marker on the long axis at rest in shear.
+std::size_t marker_node(const std::vector<double>& position);
+
+/// The motions told apart in the shear plane.
+enum class MotionKind
+{
+  tank_treading, ///< the body's inclination steady, the wall turning about it
+  swinging,      ///< the inclination oscillating about a mean, the wall turning
+  tumbling,      ///< the body itself turning with the flow
+  undetermined   ///< the window is too short to tell (less than one turn or cycle)
+};
+
+/// The name of @p k as in motion.json: "tank_treading", "swinging", "tumbling",
+/// "undetermined".
+std::string motion_name(MotionKind k);
+
+/// The motion from the body's inclination (@p inclination: oscillation of Theta in
+/// radians; @p body_turn: the net change of the unwrapped Theta over the window, radians)
+/// and the marker's turning (@p marker). Tumbling: the axis turned by more than pi
+/// clockwise; swinging: at least one cycle of Theta; tank-treading: Theta steady and the
+/// marker made a whole turn. Theta counts as steady when half its range over the window is
+/// at most @p tolerance (radians); Theta neither steady nor cycling is undetermined (a
+/// transient). @p reason gets the sentence that says why.
+MotionKind classify_motion(const Periodicity& inclination, double body_turn,
+                           const Periodicity& marker, double tolerance, std::string& reason);
+
+} // namespace capsule::analysis
