@@ -128,3 +128,41 @@ TEST(ContrastSolve, TheSolutionKeepsTheVolume)
   EXPECT_GT(rate(b), 10.0); // 4 pi for the sphere
   EXPECT_LT(std::abs(rate(u)), 1e-10 * rate(b));
 }
+
+TEST(ContrastSolve, ARightHandSideInTheSpanOfThePreviousOnesNeedsNoIterations)
+{
+  // The first guess (Fischer 1998): the combination of the stored solutions that fits the
+  // right-hand side best. On an unchanged shape, a right-hand side that is a combination
+  // of earlier ones is then solved by the guess alone; a new direction still needs GMRES,
+  // and gives the same solution as a solve from scratch.
+  auto m = mesh::icosphere(2, 1.0);
+  const std::size_t n = m.num_nodes();
+  std::vector<double> b1(3 * n), b2(3 * n), b3(3 * n), b4(3 * n), u(3 * n), fresh(3 * n);
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    const double x = m.x[3 * i], y = m.x[3 * i + 1], z = m.x[3 * i + 2];
+    b1[3 * i] = y;                              // shear
+    b2[3 * i] = x, b2[3 * i + 1] = -y;          // planar extension
+    b3[3 * i] = 0.7 * y + 0.2 * x, b3[3 * i + 1] = -0.2 * y; // 0.7 b1 + 0.2 b2
+    b4[3 * i + 2] = x * y;                      // none of them
+    (void)z;
+  }
+  fluid::StokesletOptions fopt;
+  driver::ContrastSolver s(0.2, 1e-8, fopt, 1);
+  s.solve(m.x, m.triangles, b1, u);
+  const long after1 = s.iterations;
+  EXPECT_GT(after1, 2) << "the first solve starts from the right-hand side";
+  s.solve(m.x, m.triangles, b2, u);
+  const long after2 = s.iterations;
+  EXPECT_GT(after2 - after1, 2) << "a new direction needs iterations";
+  s.solve(m.x, m.triangles, b3, u);
+  EXPECT_LE(s.iterations - after2, 1) << "b3 = 0.7 b1 + 0.2 b2: the first guess solves it";
+  s.solve(m.x, m.triangles, b4, u);
+  driver::ContrastSolver f(0.2, 1e-8, fopt, 1);
+  f.solve(m.x, m.triangles, b4, fresh);
+  double diff = 0, scale = 0;
+  for (std::size_t i = 0; i < 3 * n; ++i)
+    diff = std::max(diff, std::abs(u[i] - fresh[i])), scale = std::max(scale, std::abs(fresh[i]));
+  EXPECT_LT(diff, 1e-6 * scale) << "the same solution as from scratch";
+  EXPECT_LE(s.previous_solutions.size(), driver::ContrastSolver::projection_depth);
+}

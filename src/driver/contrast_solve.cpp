@@ -10,6 +10,7 @@
 #include <cmath>
 #include <fmt/format.h>
 #include <mpi.h>
+#include <numeric>
 #include <stdexcept>
 
 namespace capsule::driver
@@ -121,12 +122,10 @@ void ContrastSolver::solve(std::span<const double> x, std::span<const std::int32
   VecGetArray(rhs, &r);
   VecGetArray(sol, &s);
   const double scale = 2 / (1 + _lambda);
-  const bool warm = warm_start.size() == b.size();
   for (PetscInt i = 0; i < n; ++i)
-  {
     r[i] = scale * b[i];
-    s[i] = warm ? warm_start[i] : r[i]; // first solve: the right-hand side
-  }
+  first_guess(std::span<const double>(r, static_cast<std::size_t>(n)),
+              std::span<double>(s, static_cast<std::size_t>(n)));
   VecRestoreArray(sol, &s);
   VecRestoreArray(rhs, &r);
   KSPSolve(_ksp, rhs, sol);
@@ -141,6 +140,20 @@ void ContrastSolver::solve(std::span<const double> x, std::span<const std::int32
   VecGetArrayRead(sol, &sv);
   std::copy(sv, sv + n, u.begin());
   VecRestoreArrayRead(sol, &sv);
+  if (reason > 0)
+  {
+    // this solve joins the basis of the next first guesses
+    const PetscScalar* rv = nullptr;
+    VecGetArrayRead(rhs, &rv);
+    previous_rhs.emplace_back(rv, rv + n);
+    VecRestoreArrayRead(rhs, &rv);
+    previous_solutions.emplace_back(u.begin(), u.end());
+    if (previous_rhs.size() > projection_depth)
+    {
+      previous_rhs.erase(previous_rhs.begin());
+      previous_solutions.erase(previous_solutions.begin());
+    }
+  }
   // The volume the capsule keeps: remove the discrete volume flux dV/dt = sum_i N_i . u_i
   // (N_i = sum over the flat triangles at node i of their area vector / 3, exact for
   // flat triangles with linear velocities) left by the discretization, u -= F N / |N|^2.
@@ -166,7 +179,51 @@ void ContrastSolver::solve(std::span<const double> x, std::span<const std::int32
                                          "iterations, residual {:.2e} of the right-hand side, "
                                          "PETSc reason {})",
                                          its, residual_last, static_cast<int>(reason)));
-  warm_start.assign(u.begin(), u.end());
+}
+
+void ContrastSolver::first_guess(std::span<const double> rhs, std::span<double> x0) const
+{
+  const std::size_t n = rhs.size(), m = previous_rhs.size();
+  if (m == 0 || previous_rhs.front().size() != n)
+  {
+    std::copy(rhs.begin(), rhs.end(), x0.begin()); // first solve: the right-hand side
+    return;
+  }
+  // Modified Gram-Schmidt on the stored right-hand sides R = [r_1 .. r_m], newest first;
+  // the same combinations of the solutions: Q = R T, V = U T, then x0 = V Q^T rhs, the
+  // solution of min |rhs - R c|. A direction whose part outside the span of the newer
+  // ones is below 1e-3 of its norm is dropped: dividing by that part amplifies the
+  // solutions' own errors (GMRES's tolerance, and the operator's change with the shape)
+  // by as much. Measured (RKC 1e-4, lambda = 0.05, icosphere:1280): 1.9 iterations per
+  // solve with a 1e-6 floor, 4.2 with 1e-3, 6.8 without the projection; but with the
+  // 1e-6 floor, mpirun -n 2 drifted from the serial history by 6e-8 (last-bit
+  // differences of the target split, amplified), with 1e-3 by 5e-12.
+  std::vector<std::vector<double>> q, v;
+  for (std::size_t k = m; k-- > 0;)
+  {
+    std::vector<double> a = previous_rhs[k], w = previous_solutions[k];
+    const double a0 = std::sqrt(std::inner_product(a.begin(), a.end(), a.begin(), 0.0));
+    for (std::size_t j = 0; j < q.size(); ++j)
+    {
+      const double c = std::inner_product(q[j].begin(), q[j].end(), a.begin(), 0.0);
+      for (std::size_t i = 0; i < n; ++i)
+        a[i] -= c * q[j][i], w[i] -= c * v[j][i];
+    }
+    const double an = std::sqrt(std::inner_product(a.begin(), a.end(), a.begin(), 0.0));
+    if (!(an > 1e-3 * a0))
+      continue;
+    for (std::size_t i = 0; i < n; ++i)
+      a[i] /= an, w[i] /= an;
+    q.push_back(std::move(a));
+    v.push_back(std::move(w));
+  }
+  std::fill(x0.begin(), x0.end(), 0.0);
+  for (std::size_t j = 0; j < q.size(); ++j)
+  {
+    const double c = std::inner_product(q[j].begin(), q[j].end(), rhs.begin(), 0.0);
+    for (std::size_t i = 0; i < n; ++i)
+      x0[i] += c * v[j][i];
+  }
 }
 
 } // namespace capsule::driver

@@ -28,8 +28,12 @@ namespace capsule::driver
 /// L u + kappa n <n . u>, <.> the area-weighted mean over the nodes, which maps n to n and
 /// leaves every field of zero flux as it was, so the incompressible solution is unchanged
 /// and its flux is that of the right-hand side, not amplified.
-/// GMRES (PETSc KSPGMRES, no preconditioner) is warm-started from the previous solution
-/// and stops at |r| <= rtol |rhs|. The solution's discrete volume flux (exact for flat
+/// GMRES (PETSc KSPGMRES, no preconditioner) starts from the combination of the last
+/// solutions whose stored right-hand sides fit this one best (least squares; Fischer 1998,
+/// Comput. Methods Appl. Mech. Engrg. 163, "Projection techniques for iterative solution of
+/// Ax = b with successive right-hand sides"): exact if the operator had not changed, and
+/// the shape changes little from one evaluation to the next. It stops at
+/// |r| <= rtol |rhs|. The solution's discrete volume flux (exact for flat
 /// triangles) is then removed, a rank-one correction of the size of the discretization
 /// error: the inner liquid is incompressible, and without it lambda < 1 amplified the
 /// single layer's flux error (volume -2.9 % by t = 20 at lambda = 0.2, icosphere:1280).
@@ -52,8 +56,12 @@ public:
 
   double lambda() const { return _lambda; }
   double rtol() const { return _rtol; }
-  /// The previous solution (the warm start): part of a checkpoint.
-  std::vector<double> warm_start;
+  /// The last solutions (GMRES's, before the flux removal) and their right-hand sides,
+  /// oldest first, at most projection_depth of each: the first guess of the next solve is
+  /// their combination that fits its right-hand side best. Part of a checkpoint.
+  std::vector<std::vector<double>> previous_solutions, previous_rhs;
+  /// How many solutions the first guess combines (RKC's stages of one step, mostly).
+  static constexpr std::size_t projection_depth = 8;
 
   long solves = 0, iterations = 0; ///< GMRES solves and iterations so far
   int iterations_max = 0;          ///< most iterations of one solve
@@ -62,6 +70,8 @@ public:
 
 private:
   static PetscErrorCode mult(Mat A, Vec in, Vec out);
+  /// The first guess @p x0 for @p rhs (the right-hand side itself on the first solve).
+  void first_guess(std::span<const double> rhs, std::span<double> x0) const;
   double _lambda, _kappa, _rtol;
   std::size_t _nodes;
   const fluid::StokesletOptions& _fopt;

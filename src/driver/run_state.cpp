@@ -1,6 +1,7 @@
 #include "driver/run_state.h"
 
 #include <filesystem>
+#include <fmt/format.h>
 
 namespace capsule::driver
 {
@@ -48,9 +49,13 @@ io::CheckpointData make_checkpoint(const RunState& st, RunSetup& s, const nlohma
     d.arrays[k] = std::move(v);
   if (s.contrast)
   {
-    // The GMRES warm start: with it a resumed run solves from the same first guess.
-    if (s.contrast->warm_start.size() == 3 * s.num_nodes())
-      d.arrays["contrast_warm_start"] = s.contrast->warm_start;
+    // The GMRES first guess's basis: with it a resumed run solves from the same guesses.
+    d.meta["contrast_previous"] = s.contrast->previous_solutions.size();
+    for (std::size_t k = 0; k < s.contrast->previous_solutions.size(); ++k)
+    {
+      d.arrays[fmt::format("contrast_previous_solution_{}", k)] = s.contrast->previous_solutions[k];
+      d.arrays[fmt::format("contrast_previous_rhs_{}", k)] = s.contrast->previous_rhs[k];
+    }
     d.meta["contrast_solves"] = s.contrast->solves;
     d.meta["contrast_iterations"] = s.contrast->iterations;
     d.meta["contrast_iterations_max"] = s.contrast->iterations_max;
@@ -88,8 +93,14 @@ void restore_checkpoint(RunState& st, RunSetup& s, const io::CheckpointData& ck,
   s.wall->restore_state(ck.arrays);
   if (s.contrast)
   {
-    if (auto it = ck.arrays.find("contrast_warm_start"); it != ck.arrays.end())
-      s.contrast->warm_start = arr("contrast_warm_start");
+    s.contrast->previous_solutions.clear();
+    s.contrast->previous_rhs.clear();
+    const std::size_t np = md.value("contrast_previous", std::size_t(0));
+    for (std::size_t k = 0; k < np; ++k)
+    {
+      s.contrast->previous_solutions.push_back(arr(fmt::format("contrast_previous_solution_{}", k)));
+      s.contrast->previous_rhs.push_back(arr(fmt::format("contrast_previous_rhs_{}", k)));
+    }
     s.contrast->solves = md.value("contrast_solves", 0L);
     s.contrast->iterations = md.value("contrast_iterations", 0L);
     s.contrast->iterations_max = md.value("contrast_iterations_max", 0);

@@ -94,11 +94,14 @@ Element gather(std::span<const double> x, std::span<const std::int32_t> tri, int
 /// Parametric points of the nodes (v0, v1, v2, m01, m12, m20).
 constexpr Par node_par[6] = {{0, 0}, {1, 0}, {0, 1}, {0.5, 0}, {0.5, 0.5}, {0, 0.5}};
 
-/// The blocks of one element for one target: its nodes' and (last) the target's (-u0).
-using ElementBlocks = std::array<std::array<double, 9>, 7>;
+/// The blocks of one element for one target, per node of the element: the block is the
+/// symmetric c r r^T summed over the points, kept as its 6 entries (xx, xy, xz, yy, yz,
+/// zz). The target's own block (the -u0 of the subtraction) is minus their sum, since the
+/// shape functions sum to 1 at every point (TargetBlocks::add forms it).
+using ElementBlocks = std::array<std::array<double, 6>, 6>;
 
 /// Add the quadrature point y (shape functions N, area vector times weight wJn) for target
-/// x0: the block B = -6 (r . wJn)/|r|^5 r r^T, r = y - x0, adds B (sum_k N_k u_k - u0).
+/// x0: the block B = -6 (r . wJn)/|r|^5 r r^T, r = y - x0, adds N_k B to node k's block.
 void add_point(const Vec3& x0, const Element& el, const Vec3& y, const double* N,
                const Vec3& wJn, double f, ElementBlocks& eb)
 {
@@ -107,14 +110,11 @@ void add_point(const Vec3& x0, const Element& el, const Vec3& y, const double* N
   if (!(r2 > 0))
     return;
   const double ir2 = 1.0 / r2, c = -6 * f * dot(r, wJn) * ir2 * ir2 * std::sqrt(ir2);
-  for (int a = 0; a < 3; ++a)
-    for (int d = 0; d < 3; ++d)
-    {
-      const double b = c * r[a] * r[d];
-      for (int k = 0; k < el.nodes; ++k)
-        eb[k][3 * a + d] += N[k] * b;
-      eb[6][3 * a + d] -= b;
-    }
+  const double cr0 = c * r[0], cr1 = c * r[1];
+  const double b[6] = {cr0 * r[0], cr0 * r[1], cr0 * r[2], cr1 * r[1], cr1 * r[2], c * r[2] * r[2]};
+  for (int k = 0; k < el.nodes; ++k)
+    for (int m = 0; m < 6; ++m)
+      eb[k][m] += N[k] * b[m];
 }
 
 /// Rule @p rule on the parametric piece (a, b, c) of @p el, times @p f.
@@ -218,9 +218,20 @@ struct TargetBlocks
   }
   void add(const Element& el, std::int32_t i, const ElementBlocks& eb)
   {
+    // symmetric entry of (row, column) in the 6 kept
+    static constexpr int sym[9] = {0, 1, 2, 1, 3, 4, 2, 4, 5};
+    std::array<double, 9> own{};
     for (int k = 0; k < el.nodes; ++k)
-      add(el.index[k], eb[k]);
-    add(i, eb[6]);
+    {
+      std::array<double, 9> full;
+      for (int d = 0; d < 9; ++d)
+      {
+        full[d] = eb[k][sym[d]];
+        own[d] -= full[d];
+      }
+      add(el.index[k], full);
+    }
+    add(i, own);
   }
 };
 
@@ -401,12 +412,15 @@ void double_layer_reference(std::span<const double> x, std::span<const std::int3
       const Element el = gather(x, tri, nodes, e);
       ElementBlocks eb{};
       accurate_blocks(x0, el, static_cast<std::int32_t>(i), opt, gx, gw, eb);
-      for (int k = 0; k <= el.nodes; ++k)
+      // node k's symmetric block (xx, xy, xz, yy, yz, zz) times u_k - u0
+      for (int k = 0; k < el.nodes; ++k)
       {
-        const auto& b = k < el.nodes ? eb[k] : eb[6];
-        const std::int32_t m = k < el.nodes ? el.index[k] : static_cast<std::int32_t>(i);
-        for (int a = 0; a < 3; ++a)
-          acc[a] += b[3 * a] * u[3 * m] + b[3 * a + 1] * u[3 * m + 1] + b[3 * a + 2] * u[3 * m + 2];
+        const auto& b = eb[k];
+        const std::int32_t m = el.index[k];
+        const double v0 = u[3 * m] - u0[0], v1 = u[3 * m + 1] - u0[1], v2 = u[3 * m + 2] - u0[2];
+        acc[0] += b[0] * v0 + b[1] * v1 + b[2] * v2;
+        acc[1] += b[1] * v0 + b[3] * v1 + b[4] * v2;
+        acc[2] += b[2] * v0 + b[4] * v1 + b[5] * v2;
       }
     }
     for (int d = 0; d < 3; ++d)
