@@ -1570,6 +1570,33 @@ def check_viscosity_contrast():
                   f"{s['theta_over_pi']:.4f}, {s.get('contrast_krylov_iterations_mean', 0):.2f} "
                   "GMRES iterations per evaluation")
             expect(abs(d08 - s["D12"]) < 0.005 * s["D12"], f"lambda = {lam}: steady to 0.5 %")
+            # The O(Ca) theory with lambda (docs/viscosity_contrast.md, "Small deformation";
+            # derived in docs/viscosity_contrast/small_deformation/, its drop limit is
+            # Rallison's 1984 drop equation): Theta = pi/4 - (209 lambda + 276) Ca / 240
+            # (nu_s = 1/2), and D12 relaxes from rest with the slow rate of the l = 2 mode,
+            # gamma tau = Ca (2 lambda + 3)(19 lambda + 16) / (95 lambda + 120
+            # - sqrt(5377 lambda^2 + 14256 lambda + 9792)).
+            ca = 0.01
+            dth = (209 * lam + 276) * ca / 240 / math.pi
+            got = 0.25 - s["theta_over_pi"]
+            expect(abs(got / dth - 1) < 0.1,
+                   f"lambda = {lam}: pi/4 - Theta = {got:.5f} pi against the O(Ca) theory's "
+                   f"{dth:.5f} pi ({got / dth - 1:+.1%})")
+            tau = ca * (2 * lam + 3) * (19 * lam + 16) / (
+                95 * lam + 120 - math.sqrt(5377 * lam ** 2 + 14256 * lam + 9792))
+            target = (1 - math.exp(-1)) * s["D12"]
+            t63 = None
+            for a, b in zip(h, h[1:]):
+                da, db = float(a["D12"]), float(b["D12"])
+                if da < target <= db:
+                    ta, tb = float(a["t"]), float(b["t"])
+                    t63 = ta + (target - da) / (db - da) * (tb - ta)
+                    break
+            expect(t63 is not None and abs(t63 / tau - 1) < 0.1,
+                   f"lambda = {lam}: D12 reaches 1 - 1/e of its steady value at t = "
+                   f"{'never' if t63 is None else f'{t63:.4f}'} "
+                   f"against the slow relaxation time {tau:.4f} of the O(Ca) theory "
+                   f"({(t63 or 0) / tau - 1:+.1%})")
     for lam in (5, 0.2):
         rel = abs(small[lam] / small[1] - 1)
         expect(rel < 0.01, f"lambda = {lam}: steady D12 / lambda = 1's - 1 = {rel:.1e} < 1 % "
