@@ -45,7 +45,7 @@ add_test(NAME cli.full_disk
 set_tests_properties(cli.full_disk PROPERTIES LABELS "short" TIMEOUT 600 SKIP_RETURN_CODE 77)
 
 # Long validations (make validate): ctest label "validation".
-foreach(check small_deformation_fine mesh_convergence shell_membrane_limit dl_saddle_warning)
+foreach(check small_deformation_fine mesh_convergence shell_membrane_limit dl_saddle_warning jeffery_orbit)
   add_test(NAME validation.${check}
            COMMAND ${PYTHON_FORMS} ${CMAKE_SOURCE_DIR}/tests/cli_checks.py $<TARGET_FILE:capsule> ${check}
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})

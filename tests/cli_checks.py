@@ -1881,6 +1881,32 @@ def check_motion():
                f"planar extension: refused: {m.stderr.strip()}")
 
 
+def check_jeffery_orbit():
+    """A stiff prolate capsule tumbles as a rigid spheroid does (issue 23's rigid limit):
+    meshes/prolate.geo's spheroid (semi-axes 1.5, 1, 1, the long axis along the flow) at
+    Ca_s = 0.01, meshed at h = 0.3 (N_E ~ 500), RKC 1e-4 to t = 15: `capsule motion`
+    finds tumbling with the period of Jeffery's orbit, 2 pi (r + 1/r) / gamma_dot = 13.61
+    for r = 1.5 (Jeffery 1922, Proc. R. Soc. A 102), within 3 % (measured +1.5 %; at
+    h = 0.15, 5 min on one thread, +2.0 %: the deformation at Ca_s = 0.01, not the mesh)."""
+    with tempfile.TemporaryDirectory() as d:
+        geo = os.path.join(d, "prolate.geo")
+        text = open(os.path.join(ROOT, "meshes", "prolate.geo")).read()
+        open(geo, "w").write(text.replace("= 0.15;", "= 0.3;"))
+        out = os.path.join(d, "run")
+        r = run("--out", out, *sets(capsule__mesh=f'"{geo}"', flow__Ca_s=0.01,
+                                    time__scheme='"rkc"', time__tolerance=1e-4, time__t_end=15,
+                                    output__fields_interval=0.2))
+        expect(r.returncode == 0, "a stiff prolate capsule in shear to t = 15")
+        m = subprocess.run([CAPSULE, "motion", out, "--from", "0"], capture_output=True, text=True)
+        print(m.stdout, m.stderr)
+        j = json.load(open(os.path.join(out, "motion.json")))
+        ref = 2 * math.pi * (1.5 + 1 / 1.5)
+        expect(j["motion"] == "tumbling", f"tumbling ({j['reason']})")
+        T = j["tumbling"]["period"]
+        expect(abs(T / ref - 1) < 0.03,
+               f"tumbling period {T:.3f} against Jeffery's {ref:.3f} ({T / ref - 1:+.1%})")
+
+
 if __name__ == "__main__":
     CAPSULE = os.path.abspath(sys.argv[1])
     globals()["check_" + sys.argv[2]]()
