@@ -172,6 +172,24 @@ foreach(pair "d12_curve.csv;SHIPPED_D12" "wrinkle_law.json;SHIPPED_LAW"
 endforeach()
 configure_file(src/analysis/shipped_data.h.in ${CMAKE_BINARY_DIR}/generated/shipped_data.h @ONLY)
 
+# capsule render: scripts/capsule_render.py (matplotlib, off-screen) run by the first of
+# /usr/bin/python3 and the python3 on PATH that imports numpy, h5py and matplotlib (the
+# command says what to install if none does).
+set(RENDER_PYTHON "")
+foreach(py ${CAPSULE_PYTHON} /usr/bin/python3 ${CAPSULE_PYTHON_ON_PATH})
+  if(EXISTS "${py}")
+    execute_process(COMMAND "${py}" -c "import numpy, h5py, matplotlib" RESULT_VARIABLE py_rc
+                    OUTPUT_QUIET ERROR_QUIET)
+    if(py_rc EQUAL 0)
+      set(RENDER_PYTHON "${py}")
+      break()
+    endif()
+  endif()
+endforeach()
+message(STATUS "capsule render runs ${RENDER_PYTHON} (empty: none found)")
+set(RENDER_SCRIPT ${CMAKE_SOURCE_DIR}/scripts/capsule_render.py)
+configure_file(src/analysis/render_tool.h.in ${CMAKE_BINARY_DIR}/generated/render_tool.h @ONLY)
+
 add_executable(capsule src/main.cpp src/analysis/analysis_commands.cpp)
 target_include_directories(capsule PRIVATE ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(capsule PRIVATE capsule_driver CLI11::CLI11)

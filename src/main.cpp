@@ -282,6 +282,13 @@ int main(int argc, char** argv)
   capsule::analysis::MotionArgs mot_args;
   capsule::analysis::add_motion_options(*mot, mot_args);
 
+  auto* ren = app.add_subcommand("render", "A shaded 3D picture of a run's capsule at a field "
+                                           "frame, coloured by a field, with a colour bar and "
+                                           "the flow direction (matplotlib, no display needed); "
+                                           "--movie for a GIF over the frames");
+  capsule::analysis::RenderArgs ren_args;
+  capsule::analysis::add_render_options(*ren, ren_args);
+
   auto* chz = app.add_subcommand(
       "characterize",
       "Wall properties of a real capsule from a shear experiment (Sec. V): Ca_s from the "
@@ -344,6 +351,8 @@ int main(int argc, char** argv)
       return capsule::analysis::run_wrinkles(wr_args, std::cout, std::cerr);
     if (mot->parsed())
       return capsule::analysis::run_motion(mot_args, std::cout, std::cerr);
+    if (ren->parsed())
+      return capsule::analysis::run_render(ren_args, std::cerr);
     if (minfo->parsed())
       return mesh_info(spec, radius, m_element);
     if (stat->parsed())

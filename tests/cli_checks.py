@@ -1907,6 +1907,77 @@ def check_jeffery_orbit():
                f"tumbling period {T:.3f} against Jeffery's {ref:.3f} ({T / ref - 1:+.1%})")
 
 
+def check_render():
+    """`capsule render` draws what the frame holds (issue 24): on a small run, the PNG is
+    not blank (the capsule's box is mostly coloured, the image corners are white), the
+    colour range is the field's range read from fields.h5 here (independently of the
+    renderer), the capsule's box in pixels has the aspect of its positions projected on
+    the shear plane; six-node triangles render; --movie writes a GIF with one image per
+    frame; bad --range, --time and an unknown field are refused and write no PNG."""
+    import h5py
+    import matplotlib.image as mpimg
+    import numpy as np
+    with tempfile.TemporaryDirectory() as d:
+        r = run("--out", d, *sets(**SMALL, flow__Ca_s=0.6, time__t_end=0.6,
+                                  output__fields_interval=0.2))
+        expect(r.returncode == 0, "a small run with frames")
+        png = os.path.join(d, "shear.png")
+        m = subprocess.run([CAPSULE, "render", d, "--view", "shear", "--field", "tension1_over_Gs",
+                            "--out", png], capture_output=True, text=True)
+        print(m.stdout, m.stderr)
+        expect(m.returncode == 0 and os.path.exists(png), "capsule render --view shear writes the PNG")
+        meta = json.load(open(os.path.join(d, "shear.json")))
+        h5 = h5py.File(os.path.join(d, "fields.h5"), "r")
+        last = max((k for k in h5.keys() if k.startswith("frame")), key=lambda k: int(k[5:]))
+        ten = np.asarray(h5[last]["tension1_over_Gs"]).ravel()
+        expect(abs(meta["field_min"] - ten.min()) < 1e-9 * max(1, abs(ten.min()))
+               and abs(meta["field_max"] - ten.max()) < 1e-9 * max(1, abs(ten.max()))
+               and meta["colour_min"] <= ten.min() and meta["colour_max"] >= ten.max(),
+               f"the colour range {meta['colour_min']:.4g}..{meta['colour_max']:.4g} covers "
+               f"the field's {ten.min():.4g}..{ten.max():.4g} (read from fields.h5)")
+        img = mpimg.imread(png)[:, :, :3]
+        x0, y0, x1, y1 = (int(round(v)) for v in meta["capsule_bbox_pixels"])
+        inner = img[y0 + (y1 - y0) // 4:y1 - (y1 - y0) // 4, x0 + (x1 - x0) // 4:x1 - (x1 - x0) // 4]
+        coloured = (np.abs(inner - 1.0).max(axis=2) > 0.05).mean()
+        corners = [img[2, 2], img[2, -3], img[-3, 2], img[-3, -3]]
+        expect(coloured > 0.95 and all(np.all(c > 0.98) for c in corners),
+               f"not blank: {coloured:.0%} of the capsule's inner box coloured, white corners")
+        pos = np.asarray(h5[last]["position"]).reshape(-1, 3)
+        want = np.ptp(pos[:, 0]) / np.ptp(pos[:, 1])
+        got = (x1 - x0) / (y1 - y0)
+        expect(abs(got / want - 1) < 0.02,
+               f"the capsule's box in pixels has the aspect of its positions: {got:.3f} vs {want:.3f}")
+        gif = os.path.join(d, "movie.gif")
+        m = subprocess.run([CAPSULE, "render", d, "--field", "offset", "--movie", gif, "--out",
+                            os.path.join(d, "o.png")], capture_output=True, text=True)
+        from PIL import Image
+        n = 0
+        if os.path.exists(gif):
+            im = Image.open(gif)
+            while True:
+                n += 1
+                try:
+                    im.seek(im.tell() + 1)
+                except EOFError:
+                    break
+        frames = len([k for k in h5.keys() if k.startswith("frame")])
+        expect(m.returncode == 0 and n == frames, f"--movie: a GIF of {n} images for {frames} frames")
+        for bad, word in ((["--range", "1:0"], "--range"), (["--time", "50"], "--time"),
+                          (["--field", "pressure"], "--field")):
+            out = os.path.join(d, "bad.png")
+            m = subprocess.run([CAPSULE, "render", d, "--out", out, *bad], capture_output=True, text=True)
+            expect(m.returncode == 1 and word in m.stderr and not os.path.exists(out),
+                   f"{' '.join(bad)}: refused, no PNG: {m.stderr.strip().splitlines()[0]}")
+    with tempfile.TemporaryDirectory() as d:
+        r = run("--out", d, *sets(capsule__mesh='"icosphere:80"', capsule__element='"p2"',
+                                  time__t_end=0.2, output__fields_interval=0.1))
+        png = os.path.join(d, "p2.png")
+        m = subprocess.run([CAPSULE, "render", d, "--out", png], capture_output=True, text=True)
+        print(m.stdout, m.stderr)
+        expect(r.returncode == 0 and m.returncode == 0 and os.path.exists(png),
+               "six-node triangles (P2 icosphere:80) render")
+
+
 if __name__ == "__main__":
     CAPSULE = os.path.abspath(sys.argv[1])
     globals()["check_" + sys.argv[2]]()

@@ -5,9 +5,14 @@
 #include "analysis/wrinkles_report.h"
 #include "io/field_reader.h"
 #include "io/output.h"
+#include "render_tool.h"
 #include "shipped_data.h"
 
 #include <cmath>
+#include <filesystem>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
 #include <cstdlib>
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -220,6 +225,71 @@ int run_motion(const MotionArgs& a, std::ostream& out, std::ostream& err)
     err << "capsule: error: " << e.what() << "\n";
     return 1;
   }
+}
+
+void add_render_options(CLI::App& sub, RenderArgs& a)
+{
+  sub.add_option("dir", a.dir, "Output directory of a run (with field frames)")->required();
+  sub.add_option("--time", a.time, "The frame nearest this flow time (default: the last)")
+      ->check(CLI::Range(0.0, 1e12));
+  sub.add_option("--field", a.field, "Colour by: tension1_over_Gs, tension2_over_Gs (principal "
+                                     "tensions / G_s), normal_load_over_Gs, displacement, load "
+                                     "(magnitudes), offset (from the inertia ellipsoid, the "
+                                     "wrinkles)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"tension1_over_Gs", "tension2_over_Gs", "normal_load_over_Gs",
+                             "displacement", "load", "offset"}));
+  sub.add_option("--view", a.view, "oblique (from above the shear plane), shear (the xy "
+                                   "plane, flow arrows), side (along the flow: the yz plane)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"oblique", "shear", "side"}));
+  sub.add_option("--out", a.out, "The PNG to write (default DIR/render_tT_FIELD_VIEW.png; a "
+                                 ".json beside it says what was drawn)");
+  sub.add_option("--movie", a.movie, "Also a GIF of every frame, one colour range (FILE.gif)");
+  sub.add_option("--range", a.range, "Colour range lo:hi (default: the field's; a signed "
+                                     "field spanning 0 is centred on 0)");
+  sub.add_option("--dpi", a.dpi, "Resolution")->capture_default_str()->check(CLI::Range(30, 1200));
+}
+
+int run_render(const RenderArgs& a, std::ostream& err)
+{
+  const std::string python = render_tool::python, script = render_tool::script;
+  if (python.empty())
+  {
+    err << "capsule render: error: no Python with numpy, h5py and matplotlib was found when "
+           "this build was configured; install python3-numpy python3-h5py python3-matplotlib "
+           "(scripts/install-deps.sh does) and reconfigure (cmake -S . -B build)\n";
+    return 1;
+  }
+  if (!std::filesystem::exists(script))
+  {
+    err << "capsule render: error: the renderer '" << script << "' of the source tree this "
+           "binary was built from is gone; rebuild from the source tree\n";
+    return 1;
+  }
+  std::vector<std::string> args{python, script, a.dir, "--field", a.field, "--view", a.view,
+                                "--dpi", std::to_string(a.dpi)};
+  if (a.time >= 0)
+    args.insert(args.end(), {"--time", fmt::format("{:.17g}", a.time)});
+  for (const auto& [flag, value] : {std::pair{"--out", a.out}, {"--movie", a.movie},
+                                    {"--range", a.range}})
+    if (!value.empty())
+      args.insert(args.end(), {flag, value});
+  std::vector<char*> argv;
+  for (auto& s : args)
+    argv.push_back(s.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+
+  if (posix_spawn(&pid, python.c_str(), nullptr, nullptr, argv.data(), environ) != 0)
+  {
+    err << "capsule render: error: cannot start '" << python << "'\n";
+    return 1;
+  }
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR)
+    ;
+  return WIFEXITED(status) && WEXITSTATUS(status) == 0 ? 0 : 1;
 }
 
 } // namespace capsule::analysis

@@ -66,4 +66,21 @@ void add_motion_options(CLI::App& sub, MotionArgs& a);
 /// unreadable run directory. Throws nothing.
 int run_motion(const MotionArgs& a, std::ostream& out, std::ostream& err);
 
+/// The arguments of `capsule render` (passed on to scripts/capsule_render.py).
+struct RenderArgs
+{
+  std::string dir, field = "tension1_over_Gs", view = "oblique", out, movie, range;
+  double time = -1; ///< the frame nearest this time (negative: the last frame)
+  int dpi = 150;
+};
+
+/// Declare the options of `capsule render` on @p sub, bound to @p a.
+void add_render_options(CLI::App& sub, RenderArgs& a);
+
+/// Run `capsule render` on @p a: the renderer (render_tool.h: the Python with numpy,
+/// h5py and matplotlib found at configure time, and scripts/capsule_render.py) as a
+/// child process; its exit code (0, or 1 with its message on stderr). A missing Python or
+/// script is reported on @p err (exit 1). Throws nothing.
+int run_render(const RenderArgs& a, std::ostream& err);
+
 } // namespace capsule::analysis
