@@ -2,8 +2,8 @@
 """capsule render: a shaded 3D picture of a run's capsule at a field frame.
 
 Reads DIR/fields.xdmf and fields.h5 (the frames `capsule run` writes), draws the surface
-in an orthographic view with matplotlib (no display needed): each flat triangle (six-node
-triangles as their four flat sub-triangles) coloured by a field and shaded by its angle
+in an orthographic view with matplotlib (no display needed): each flat triangle (a
+six-node triangle as 16 flat pieces of its quadratic map) coloured by a field and shaded by its angle
 to the light, back faces culled and the rest painted far to near. A closed capsule seen
 from outside has no face hidden behind another front face except in folds deeper than a
 triangle, so the painter's order is exact for it (a wrinkled 20480-triangle shell is
@@ -62,17 +62,40 @@ def read_frames(d):
     return frames
 
 
-def flat_triangles(tri, kind):
+def surface_triangles(x, tri, kind, k=4):
+    """Flat triangles to draw: (positions, triangles, parent cell of each, node map).
+
+    Three-node triangles as they are. Six-node ones (v0 v1 v2 m01 m12 m20) are curved:
+    each is cut into k^2 flat pieces at points of its quadratic map, so the picture shows
+    the curved surface; a node field is interpolated with the same shape functions
+    (the returned map holds, per new point, the 6 node indices and their weights)."""
     import numpy as np
     if kind == "Triangle":
-        return tri, np.arange(len(tri))
-    if kind == "Triangle_6":  # v0 v1 v2 m01 m12 m20: four flat sub-triangles each
-        v0, v1, v2, m01, m12, m20 = (tri[:, k] for k in range(6))
-        sub = np.concatenate([np.stack(s, axis=1) for s in
-                              ((v0, m01, m20), (m01, v1, m12), (m20, m12, v2), (m01, m12, m20))])
-        parent = np.concatenate([np.arange(len(tri))] * 4)
-        return sub, parent
-    die(f"topology '{kind}' is not a triangle mesh")
+        return x, tri, np.arange(len(tri)), None
+    if kind != "Triangle_6":
+        die(f"topology '{kind}' is not a triangle mesh")
+    pts = [(i / k, j / k) for j in range(k + 1) for i in range(k + 1 - j)]
+    index = {p: n for n, p in enumerate(pts)}
+    W = []
+    for s_, t_ in pts:
+        l0 = 1 - s_ - t_
+        W.append([l0 * (2 * l0 - 1), s_ * (2 * s_ - 1), t_ * (2 * t_ - 1), 4 * l0 * s_,
+                  4 * s_ * t_, 4 * t_ * l0])
+    W = np.array(W)                                     # (points, 6)
+    local = []
+    for j in range(k):
+        for i in range(k - j):
+            a, b, c = index[(i / k, j / k)], index[((i + 1) / k, j / k)], index[(i / k, (j + 1) / k)]
+            local.append((a, b, c))
+            if i + j < k - 1:
+                d = index[((i + 1) / k, (j + 1) / k)]
+                local.append((b, d, c))
+    local = np.array(local)
+    ne, npp = len(tri), len(pts)
+    xn = np.einsum("pk,ekd->epd", W, x[tri]).reshape(-1, 3)
+    trin = (local[None, :, :] + npp * np.arange(ne)[:, None, None]).reshape(-1, 3)
+    parent = np.repeat(np.arange(ne), len(local))
+    return xn, trin, parent, (tri, W)
 
 
 def ellipsoid_offset(x, tri):
@@ -123,9 +146,9 @@ def draw(ax, frame, h5, field, view, vrange, cmap):
     import numpy as np
     from matplotlib.collections import PolyCollection
     t, data, topo_path, kind = frame
-    x = np.asarray(h5[data["position"]], dtype=float).reshape(-1, 3)
+    x0 = np.asarray(h5[data["position"]], dtype=float).reshape(-1, 3)
     tri_all = np.asarray(h5[topo_path], dtype=np.int64)
-    tri, parent = flat_triangles(tri_all.reshape(len(tri_all), -1), kind)
+    x, tri, parent, p2map = surface_triangles(x0, tri_all.reshape(len(tri_all), -1), kind)
     if field == "offset":
         node_val = ellipsoid_offset(x, tri)
         val = node_val[tri].mean(1)
@@ -141,6 +164,9 @@ def draw(ax, frame, h5, field, view, vrange, cmap):
         v = np.asarray(h5[p], dtype=float)
         v = v.reshape(v.shape[0], -1)
         v = np.linalg.norm(v, axis=1) if v.shape[1] == 3 else v[:, 0]
+        if center == "Node" and p2map is not None:   # interpolated at the drawn points
+            t6, W = p2map
+            v = np.einsum("pk,ek->ep", W, v[t6]).reshape(-1)
         val = v[parent] if center == "Cell" else v[tri].mean(1)
     toward, right, up = view_basis(view)
     p0, p1, p2 = x[tri[:, 0]], x[tri[:, 1]], x[tri[:, 2]]
