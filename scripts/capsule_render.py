@@ -199,6 +199,18 @@ def draw(ax, frame, h5, field, view, vrange, cmap):
     return t, val, (lo, hi), xy
 
 
+def axis_note(ax, view, lim):
+    """Which way x, y, z point in the picture (bottom right)."""
+    import numpy as np
+    toward, right, up = view_basis(view)
+    def name(v):
+        k = int(np.argmax(np.abs(v)))
+        return ("-" if v[k] < 0 else "") + "xyz"[k] if abs(v[k]) > 0.99 else None
+    r, u = name(right), name(up)
+    text = (f"right: {r}, up: {u}" if r and u else "viewer at +x, -y, +z; z up")
+    ax.text(0.98 * lim, -0.98 * lim, text, fontsize=7, color="0.3", ha="right", va="bottom")
+
+
 def flow_arrows(ax, view, lim):
     """The shear's direction: u = (y, 0, 0), arrows above and below in the shear view."""
     kw = dict(arrowstyle="->", color="0.3", lw=1.2)
@@ -208,7 +220,7 @@ def flow_arrows(ax, view, lim):
                         arrowprops=kw)
         ax.text(0, 0.89 * lim, "flow u = γ̇ y e_x", ha="center", va="top", fontsize=8, color="0.3")
     else:
-        ax.text(-0.98 * lim, -0.98 * lim, "flow along x (shear in the xy plane)", fontsize=7,
+        ax.text(-0.98 * lim, -0.98 * lim, "flow u = γ̇ y e_x", fontsize=7,
                 color="0.3", va="bottom")
 
 
@@ -268,6 +280,7 @@ def main():
         t, val, (lo, hi), xy = draw(ax, fr, h5, a.field, a.view, vrange, cmap)
         lim = ax.get_xlim()[1]
         flow_arrows(ax, a.view, lim)
+        axis_note(ax, a.view, lim)
         sm = plt.cm.ScalarMappable(cmap=cmap, norm=plt.Normalize(lo, hi))
         fig.colorbar(sm, ax=ax, shrink=0.75, label=label)
         title = f"t = {t:.3g}"
