@@ -1978,6 +1978,24 @@ def check_render():
                "six-node triangles (P2 icosphere:80) render")
 
 
+def check_keys_reference():
+    """docs/scene_keys.md is what `capsule keys` prints from the key tables (issue 24: the
+    reference cannot go stale): fails when a key, its range, default or help changes
+    without the docs being regenerated (build/capsule keys > docs/scene_keys.md). And
+    every key of `capsule run --help` is in it."""
+    r = subprocess.run([CAPSULE, "keys"], capture_output=True, text=True)
+    doc = open(os.path.join(ROOT, "docs", "scene_keys.md")).read()
+    expect(r.returncode == 0 and r.stdout == doc,
+           "docs/scene_keys.md equals `capsule keys` (regenerate: build/capsule keys > "
+           "docs/scene_keys.md)")
+    h = subprocess.run([CAPSULE, "run", "--help"], capture_output=True, text=True).stdout
+    names = [ln.split()[0] for ln in h.split("Scene keys", 1)[1].splitlines()[1:]
+             if ln.startswith("  ") and not ln.startswith("   ") and "." in ln.split()[0]]
+    missing = [n for n in names if f"| `{n}` |" not in doc]
+    expect(len(names) > 30 and not missing,
+           f"the {len(names)} keys of capsule run --help are in the reference (missing: {missing})")
+
+
 if __name__ == "__main__":
     CAPSULE = os.path.abspath(sys.argv[1])
     globals()["check_" + sys.argv[2]]()

@@ -263,4 +263,6 @@ std::string static_scene_help()
   return io::keys_help(static_keys(), "Static scene keys:");
 }
 
+std::string static_scene_markdown() { return io::keys_markdown(static_keys()); }
+
 } // namespace capsule::driver

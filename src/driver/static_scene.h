@@ -65,4 +65,7 @@ StaticScene load_static_scene(const std::string& path, const std::vector<std::st
 /// Keys of a static scene, for --help (generated from the key table).
 std::string static_scene_help();
 
+/// The static scene keys as a Markdown table (`capsule keys`).
+std::string static_scene_markdown();
+
 } // namespace capsule::driver

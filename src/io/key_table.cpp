@@ -83,4 +83,19 @@ std::string key_help_entry(const std::string& name, const std::string& help,
   return out;
 }
 
+std::string markdown_cell(const std::string& text)
+{
+  std::string out;
+  for (char c : text)
+  {
+    if (c == '|')
+      out += "\\|";
+    else if (c == '\n')
+      out += ' ';
+    else
+      out += c;
+  }
+  return out;
+}
+
 } // namespace capsule::io

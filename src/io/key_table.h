@@ -79,6 +79,25 @@ std::string keys_help(const std::vector<Key<S>>& keys, const std::string& title)
   return out;
 }
 
+/// @p text for a Markdown table cell: '|' escaped, line breaks as spaces.
+std::string markdown_cell(const std::string& text);
+
+/// Every key of @p keys as a Markdown table (key, type, values, default, meaning): the
+/// same entries as keys_help, for the docs' generated reference (`capsule keys`).
+template <class S>
+std::string keys_markdown(const std::vector<Key<S>>& keys)
+{
+  std::string out = "| key | type | values | default | meaning |\n|---|---|---|---|---|\n";
+  for (const auto& k : keys)
+  {
+    const std::string d = key_default(k);
+    out += "| `" + k.name + "` | " + markdown_cell(k.type) + " | " + markdown_cell(k.range)
+           + " | " + (d.empty() ? std::string() : "`" + markdown_cell(d) + "`") + " | "
+           + markdown_cell(k.help) + " |\n";
+  }
+  return out;
+}
+
 /// Read every key of @p keys in table order, then refuse keys of the file that no entry
 /// read (naming @p help, where the keys are listed).
 template <class S>

@@ -743,4 +743,6 @@ std::string scene_keys_help()
   return keys_help(scene_keys(), "Scene keys (TOML; --set section.key=value overrides any of them):");
 }
 
+std::string scene_keys_markdown() { return keys_markdown(scene_keys()); }
+
 } // namespace capsule::io

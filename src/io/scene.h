@@ -143,4 +143,8 @@ std::map<std::string, std::string> scene_settings(const Scene& scene);
 /// (generated from scene_keys()).
 std::string scene_keys_help();
 
+/// The scene keys as a Markdown table (key, type, values, default, meaning), the same
+/// entries as scene_keys_help: docs/scene_keys.md is `capsule keys`.
+std::string scene_keys_markdown();
+
 } // namespace capsule::io
