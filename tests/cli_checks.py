@@ -1882,30 +1882,43 @@ def check_motion():
 
 
 def check_jeffery_orbit():
-    """A stiff prolate capsule tumbles as a rigid spheroid does (issue 23's rigid limit):
-    meshes/prolate.geo's spheroid (semi-axes 1.5, 1, 1, the long axis along the flow) at
-    Ca_s = 0.01, meshed at h = 0.3 (N_E ~ 500), RKC 1e-4 to t = 15: `capsule motion`
-    finds tumbling with the period of Jeffery's orbit, 2 pi (r + 1/r) / gamma_dot = 13.61
-    for r = 1.5 (Jeffery 1922, Proc. R. Soc. A 102), within 3 % (measured +1.5 %; at
-    h = 0.15, 5 min on one thread, +2.0 %: the deformation at Ca_s = 0.01, not the mesh)."""
+    """A stiff prolate capsule tumbles as a rigid spheroid does (issue 23's rigid limit),
+    and the periodic stop ends the run: meshes/prolate.geo's spheroid (semi-axes 1.5, 1, 1,
+    the long axis along the flow) at Ca_s = 0.01, meshed at h = 0.3 (N_E ~ 500), RKC 1e-4,
+    time.t_end = "steady" with stop.periodic_tolerance = 0.02 (window 20, t_max 40). The
+    run stops as periodic, tumbling, with Jeffery's period 2 pi (r + 1/r) / gamma_dot =
+    13.61 for r = 1.5 (Jeffery 1922, Proc. R. Soc. A 102) within 3 % (measured +1.2 %),
+    and `capsule motion` finds tumbling with the same period within 3 % (+1.4 %: from
+    the frames, startup included). About 1 min on one thread. The periodic keys' input
+    checks are refused with the reason."""
+    for extra, word in (({"stop__periodic_tolerance": 0.02}, "time.t_end = \"steady\""),
+                        ({"stop__periodic_tolerance": 0.02, "time__t_end": '"steady"',
+                          "time__t_max": 15}, "time.t_max")):
+        r = run("--out", "/nonexistent/never", *sets(**SMALL, **extra))
+        expect(r.returncode == 1 and word in r.stderr, f"refused: {r.stderr.strip()[:160]}")
     with tempfile.TemporaryDirectory() as d:
         geo = os.path.join(d, "prolate.geo")
         text = open(os.path.join(ROOT, "meshes", "prolate.geo")).read()
         open(geo, "w").write(text.replace("= 0.15;", "= 0.3;"))
         out = os.path.join(d, "run")
         r = run("--out", out, *sets(capsule__mesh=f'"{geo}"', flow__Ca_s=0.01,
-                                    time__scheme='"rkc"', time__tolerance=1e-4, time__t_end=15,
-                                    output__fields_interval=0.2))
-        expect(r.returncode == 0, "a stiff prolate capsule in shear to t = 15")
+                                    time__scheme='"rkc"', time__tolerance=1e-4,
+                                    time__t_end='"steady"', time__t_max=40,
+                                    stop__periodic_tolerance=0.02, output__fields_interval=0.2))
+        s = summary(out)
+        ref = 2 * math.pi * (1.5 + 1 / 1.5)
+        expect(r.returncode == 0 and s["status"] == "ok" and s.get("periodic_motion") == "tumbling"
+               and s["t"] < 40, f"stopped as periodic, tumbling, at t = {s['t']:.2f}: {s.get('stopped')}")
+        T = s["periodic_theta_period"]
+        expect(abs(T / ref - 1) < 0.03,
+               f"the periodic stop's tumbling period {T:.3f} against Jeffery's {ref:.3f} ({T / ref - 1:+.1%})")
         m = subprocess.run([CAPSULE, "motion", out, "--from", "0"], capture_output=True, text=True)
         print(m.stdout, m.stderr)
         j = json.load(open(os.path.join(out, "motion.json")))
-        ref = 2 * math.pi * (1.5 + 1 / 1.5)
-        expect(j["motion"] == "tumbling", f"tumbling ({j['reason']})")
+        expect(j["motion"] == "tumbling", f"capsule motion: tumbling ({j['reason']})")
         T = j["tumbling"]["period"]
         expect(abs(T / ref - 1) < 0.03,
-               f"tumbling period {T:.3f} against Jeffery's {ref:.3f} ({T / ref - 1:+.1%})")
-
+               f"capsule motion's tumbling period {T:.3f} against Jeffery's {ref:.3f} ({T / ref - 1:+.1%})")
 
 def check_render():
     """`capsule render` draws what the frame holds (issue 24): on a small run, the PNG is

@@ -205,7 +205,30 @@ RunResult run_capsule_result(const io::Scene& scene, const std::string& out_dir,
   std::vector<std::string> warnings;
   const RunEnd end{s, st, shape, shape0, !o.verdict.failure.empty(), o.output_failed,
                    o.stopped_steady, unsettled};
-  if (o.stopped_steady)
+  if (o.stopped_periodic)
+  {
+    const PeriodicState p = test_periodic(st.recent, st.t, s.sc);
+    j["stopped"] =
+        p.tumbling
+            ? fmt::format("periodic: tumbling, the long axis turned by pi every {:.4g} "
+                          "(spread {:.2g}; {} half turns in the last {:g} of flow time), "
+                          "within stop.periodic_tolerance = {:g}", p.theta.period,
+                          p.theta.period_spread, p.theta.cycles, s.sc.periodic_window,
+                          *s.sc.periodic_tolerance)
+            : fmt::format("periodic: Theta oscillated with period {:.4g} (spread {:.2g}) and "
+                          "amplitude {:.3g} pi over {} cycles of the last {:g} of flow time, "
+                          "within stop.periodic_tolerance = {:g}", p.theta.period,
+                          p.theta.period_spread, p.theta.amplitude / M_PI, p.theta.cycles,
+                          s.sc.periodic_window, *s.sc.periodic_tolerance);
+    j["periodic_motion"] = p.tumbling ? "tumbling" : "oscillating";
+    j["periodic_theta_period"] = p.tumbling ? 2 * p.theta.period : p.theta.period;
+    j["periodic_theta_mean_over_pi"] = p.theta.mean / M_PI;
+    j["periodic_theta_amplitude_over_pi"] = p.theta.amplitude / M_PI;
+    j["periodic_cycles"] = p.theta.cycles;
+    j["periodic_D12_mean"] = p.d12.mean;
+    j["periodic_D12_amplitude"] = p.d12.amplitude;
+  }
+  else if (o.stopped_steady)
     j["stopped"] = fmt::format("steady: D12 and Theta settled to stop.steady_tolerance = {:g} "
                                "over the last {:g} of flow time", *s.sc.steady_tolerance,
                                s.sc.steady_window);

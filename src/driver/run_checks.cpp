@@ -1,5 +1,7 @@
 #include "driver/run_checks.h"
 
+#include <algorithm>
+
 #include "geometry/mesh_roughness.h"
 #include "numerics/vec3.h"
 
@@ -53,7 +55,8 @@ StepVerdict check_step(const geometry::ShapeMeasures& sn, const geometry::ShapeM
 bool record_and_test_steady(std::deque<std::array<double, 3>>& recent, double t,
                             const geometry::ShapeMeasures& shape, const io::Scene& sc)
 {
-  const double recent_span = std::max(1.0, sc.steady_window);
+  const double recent_span = std::max({1.0, sc.steady_window,
+                                       sc.periodic_tolerance ? sc.periodic_window : 0.0});
   recent.push_back({t, shape.D12, shape.theta});
   while (recent.size() > 2 && recent[1][0] <= t - recent_span)
     recent.pop_front();
@@ -68,6 +71,38 @@ bool record_and_test_steady(std::deque<std::array<double, 3>>& recent, double t,
            && thi - tlo <= *sc.steady_tolerance * M_PI;
   }
   return false;
+}
+
+PeriodicState test_periodic(const std::deque<std::array<double, 3>>& recent, double t,
+                            const io::Scene& sc)
+{
+  PeriodicState p;
+  if (!sc.periodic_tolerance || recent.empty() || recent.front()[0] > t - sc.periodic_window)
+    return p;
+  std::vector<double> ts, d12, theta;
+  for (const auto& r : recent)
+    ts.push_back(r[0]), d12.push_back(r[1]), theta.push_back(r[2]);
+  const double from = t - sc.periodic_window, tol = *sc.periodic_tolerance;
+  // Theta within the steady tolerance (or 1e-3 pi) is steady, not oscillating
+  const double still = sc.steady_tolerance.value_or(1e-3);
+  p.d12 = analysis::oscillation(ts, d12, from, still * std::abs(d12.back()));
+  theta = analysis::unwrap(theta, M_PI); // the long axis: a turn by pi is the same axis
+  const std::size_t i0 = std::size_t(std::lower_bound(ts.begin(), ts.end(), from) - ts.begin());
+  if (std::abs(theta.back() - theta[std::min(i0, theta.size() - 1)]) > 1.5 * M_PI)
+  {
+    // Tumbling: the axis turns on; its half turns (the shape repeats) must take equal times.
+    p.tumbling = true;
+    std::vector<double> twice(theta.size());
+    for (std::size_t i = 0; i < theta.size(); ++i)
+      twice[i] = 2 * theta[i];
+    p.theta = analysis::phase_period(ts, twice, from);
+    p.periodic = p.theta.cycles >= 2 && p.theta.period_spread <= tol * p.theta.period;
+    return p;
+  }
+  p.theta = analysis::oscillation(ts, theta, from, still * M_PI);
+  p.periodic = p.theta.cycles >= 2 && p.theta.period_spread <= tol * p.theta.period
+               && std::abs(p.theta.amplitude_ratio - 1) <= tol;
+  return p;
 }
 
 void check_steadiness(const RunEnd& r, nlohmann::json& j, std::vector<std::string>& warnings)
@@ -110,11 +145,18 @@ void check_steadiness(const RunEnd& r, nlohmann::json& j, std::vector<std::strin
       warnings.push_back(fmt::format(
           "not steady: time.t_max = {:g} was reached before D12 and Theta settled to "
           "stop.steady_tolerance = {:g} over stop.steady_window = {:g}{}; the values are not "
-          "the steady ones: raise time.t_max",
+          "the steady ones: raise time.t_max{}",
           sc.t_end, *sc.steady_tolerance, sc.steady_window,
           window_covered ? fmt::format(" (over the last window D12 ranged over {:.2g} of "
                                        "itself, Theta over {:.2g} pi)", dr, tr)
-                         : std::string()));
+                         : std::string(),
+          sc.periodic_tolerance
+              ? fmt::format(", and Theta was not periodic either (stop.periodic_tolerance = "
+                            "{:g}: {} whole cycles in the last {:g}; capsule motion DIR shows "
+                            "the motion)", *sc.periodic_tolerance,
+                            test_periodic(r.state.recent, t, sc).theta.cycles,
+                            sc.periodic_window)
+              : std::string(", or set stop.periodic_tolerance if the capsule oscillates")));
   }
 }
 

@@ -4,6 +4,8 @@
 // its summary keys into the summary and its warning, if any, into the list.
 #pragma once
 
+#include "analysis/motion.h"
+
 #include "driver/capsule_velocity.h"
 #include "driver/run_state.h"
 #include "flow/background_flow.h"
@@ -34,11 +36,29 @@ StepVerdict check_step(const geometry::ShapeMeasures& sn, const geometry::ShapeM
                        const flow::BackgroundFlow& flow, double ell, const io::Scene& sc);
 
 /// Record the accepted state (t, D12, Theta) in @p recent (the last max(1,
-/// stop.steady_window) of flow time kept) and say whether the run is steady: with
+/// stop.steady_window, stop.periodic_window if a periodic stop is asked) of flow time kept) and say whether the run is steady: with
 /// stop.steady_tolerance, D12 and Theta ranged over less than it (times D12 and pi) in
 /// the last stop.steady_window.
 bool record_and_test_steady(std::deque<std::array<double, 3>>& recent, double t,
                             const geometry::ShapeMeasures& shape, const io::Scene& sc);
+
+/// Theta's (and D12's) oscillation over the last stop.periodic_window of @p recent and
+/// whether it is periodic: at least two whole cycles whose periods and amplitudes agree
+/// within stop.periodic_tolerance (analysis/motion.h's oscillation of the unwrapped
+/// Theta). A capsule whose axis turned by more than 1.5 pi in the window tumbles: then
+/// theta holds the period of its half turns (the shape repeats; Jeffery's period is
+/// twice it), periodic when two or more took the same time within the tolerance.
+struct PeriodicState
+{
+  bool periodic = false;
+  bool tumbling = false;
+  analysis::Periodicity theta, d12;
+};
+
+/// The periodic test of @p recent at time @p t (never periodic without
+/// stop.periodic_tolerance, or before one stop.periodic_window has passed).
+PeriodicState test_periodic(const std::deque<std::array<double, 3>>& recent, double t,
+                            const io::Scene& sc);
 
 /// What the end-of-run checks need.
 struct RunEnd
@@ -49,7 +69,7 @@ struct RunEnd
   const geometry::ShapeMeasures& shape0; ///< at t = 0
   bool failed;         ///< the run stopped unstable or drifting
   bool output_failed;  ///< a write failed
-  bool stopped_steady; ///< the steady stop ended it
+  bool stopped_steady; ///< the steady (or the periodic) stop ended it
   bool unsettled;      ///< until steady, but time.t_max was reached unsettled
 };
 

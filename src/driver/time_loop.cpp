@@ -148,6 +148,8 @@ LoopOutcome run_time_loop(RunSetup& s, RunState& st, geometry::ShapeMeasures& sh
     }
     guarded([&] { monitor.history(st.t, shape); });
     o.stopped_steady = record_and_test_steady(st.recent, st.t, shape, sc);
+    if (!o.stopped_steady && sc.periodic_tolerance && test_periodic(st.recent, st.t, sc).periodic)
+      o.stopped_steady = o.stopped_periodic = true;
     bar.update(static_cast<std::size_t>(1000 * std::min(1.0, st.t / sc.t_end)),
                fmt::format("t={:.3f} D12={:.4f}", st.t, shape.D12));
     // A stop signal or a failed write ends the run after this step, on every rank at

@@ -43,6 +43,7 @@ struct LoopOutcome
   int stop_signal = 0;        ///< SIGINT/SIGTERM received (0: none)
   bool output_failed = false; ///< a write failed (every rank agrees)
   bool stopped_steady = false;
+  bool stopped_periodic = false; ///< the periodic stop ended it (stopped_steady is set too)
   long checkpoints_written = 0;
   double loop_seconds = 0;    ///< of this part of the run
 };

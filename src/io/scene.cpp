@@ -645,6 +645,34 @@ std::vector<K> make_scene_keys()
                                            "several windows (the default time.t_max is 30)",
                                            s.t_end, s.steady_window));
                       }));
+  keys.push_back(then(optional_number("stop.periodic_tolerance", &Scene::periodic_tolerance,
+                                      1e-6, 0.5, false,
+                                      "with time.t_end = \"steady\", also stop once Theta "
+                                      "oscillates periodically (swinging, tumbling, a "
+                                      "sustained oscillation): over the last "
+                                      "stop.periodic_window, two or more whole cycles whose "
+                                      "periods and amplitudes agree within this (relative); "
+                                      "capsule motion measures them"),
+                      [](TomlReader& r, Scene& s)
+                      {
+                        if (s.periodic_tolerance && !s.until_steady)
+                          r.fail("stop.periodic_tolerance",
+                                 "needs time.t_end = \"steady\" (the stop ends a run that "
+                                 "goes on until a steady or periodic state)");
+                      }));
+  keys.push_back(then(number("stop.periodic_window", &Scene::periodic_window, 0, 1e6, true,
+                             "flow time over which periodicity is judged (it must hold two "
+                             "cycles or more)"),
+                      [](TomlReader& r, Scene& s)
+                      {
+                        if (s.periodic_tolerance && s.t_end <= s.periodic_window)
+                          r.fail(present(r, "time.t_max") ? "time.t_max" : "stop.periodic_window",
+                                 fmt::format("= {:g}: a periodic stop judges the last "
+                                             "stop.periodic_window = {:g} of flow time, so "
+                                             "time.t_max = {:g} must be beyond it",
+                                             present(r, "time.t_max") ? s.t_end : s.periodic_window,
+                                             s.periodic_window, s.t_end));
+                      }));
   return keys;
 }
 

@@ -91,6 +91,11 @@ struct Scene
   /// Theta below this times pi (unset: run to t_end).
   std::optional<double> steady_tolerance;
   double steady_window = 2.0; ///< stop.steady_window
+  /// stop.periodic_tolerance: a run until steady also stops once Theta oscillates
+  /// periodically: over the last stop.periodic_window, at least two whole cycles whose
+  /// periods and amplitudes agree within this (relative); unset: no periodic stop.
+  std::optional<double> periodic_tolerance;
+  double periodic_window = 20.0; ///< stop.periodic_window
 
   // [goal] what the run is for (issue 11): used by capsule.wall = "auto" and the stop.
   std::string goal_quantity = "D12"; ///< goal.quantity: D12 | theta_over_pi | L1 | L2 | L3
