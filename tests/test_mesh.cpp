@@ -1,4 +1,5 @@
 // Sphere meshes (Table I of Dupont et al. 2015), gmsh meshes and the mesh checks.
+#include "geometry/inertia_ellipsoid.h"
 #include "mesh/gmsh_mesh.h"
 #include "mesh/mesh_source.h"
 #include "mesh/sphere_mesh.h"
@@ -228,4 +229,42 @@ TEST(QuadraticMesh, GmshGeoMadeSecondOrder)
   for (std::size_t i = 0; i < m.num_nodes(); ++i)
     EXPECT_NEAR(std::hypot(m.x[3 * i], m.x[3 * i + 1], m.x[3 * i + 2]), 1.0, 1e-6);
   EXPECT_EQ(m.num_nodes(), m.num_triangles() / 2 + 2 + 3 * m.num_triangles() / 2);
+}
+
+TEST(Spheroid, SemiAxesAndVolumeConvergeToTheSpheroidsAndOrientationTurnsIt)
+{
+  // spheroid:R:N_E has semi-axes R^(2/3), R^(-1/3), R^(-1/3) and the unit sphere's volume
+  // 4 pi / 3 (exact values of the spheroid; the inertia ellipsoid of an ellipsoid is
+  // itself). P2 (curved) converges faster than P1 to them.
+  for (double R : {2.0, 0.5})
+  {
+    double prev = 1;
+    for (const char* n : {"320", "1280", "5120"})
+    {
+      const auto m = capsule::mesh::load_surface_mesh(std::string("spheroid:") + (R == 2 ? "2" : "0.5") + ":" + n, 1.0);
+      const auto s = capsule::geometry::inertia_ellipsoid(m.x, m.triangles);
+      const double err = std::abs(s.volume / (4 * M_PI / 3) - 1);
+      EXPECT_LT(err, prev / 3) << "R = " << R << ", N_E = " << n << ": volume converges";
+      prev = err;
+      const double along = std::cbrt(R * R), across = 1 / std::cbrt(R);
+      EXPECT_NEAR(std::max(s.L1, s.L3), std::max(along, across), 0.02);
+    }
+    const auto p2 = capsule::mesh::load_surface_mesh(std::string("spheroid:") + (R == 2 ? "2" : "0.5") + ":1280", 1.0, ".", 2);
+    const auto s2 = capsule::geometry::inertia_ellipsoid(p2.x, p2.triangles, 2);
+    EXPECT_LT(std::abs(s2.volume / (4 * M_PI / 3) - 1), 1e-4) << "P2 spheroid volume";
+  }
+  // capsule.orientation = [0, 0, 1]: the prolate's long axis along z (L3), the shear-plane
+  // section round (D12 ~ 0)
+  auto m = capsule::mesh::oriented(capsule::mesh::load_surface_mesh("spheroid:2:1280", 1.0),
+                                   {0, 0, 1});
+  const auto s = capsule::geometry::inertia_ellipsoid(m.x, m.triangles);
+  EXPECT_NEAR(s.L3, std::cbrt(4.0), 0.02);
+  EXPECT_LT(s.D12, 0.01);
+  // [1, 1, 0]: the long axis at 45 degrees in the shear plane
+  auto m45 = capsule::mesh::oriented(capsule::mesh::load_surface_mesh("spheroid:2:1280", 1.0),
+                                     {1, 1, 0});
+  EXPECT_NEAR(capsule::geometry::inertia_ellipsoid(m45.x, m45.triangles).theta, M_PI / 4, 1e-6);
+  EXPECT_THROW(capsule::mesh::oriented(m, {0, 0, 0}), capsule::mesh::MeshError);
+  EXPECT_THROW(capsule::mesh::load_surface_mesh("spheroid:7:320", 1.0), capsule::mesh::MeshError);
+  EXPECT_THROW(capsule::mesh::load_surface_mesh("spheroid:2", 1.0), capsule::mesh::MeshError);
 }

@@ -29,7 +29,9 @@ fluid::StokesletOptions fluid_options(const io::Scene& sc)
 
 RunSetup::RunSetup(const io::Scene& scene)
     : requested(scene), sc(resolve_wall(scene, &choice)),
-      m(mesh::load_surface_mesh(sc.mesh, sc.radius, sc.base_dir, mesh::element_named(sc.element).order)),
+      m(mesh::oriented(mesh::load_surface_mesh(sc.mesh, sc.radius, sc.base_dir,
+                                               mesh::element_named(sc.element).order),
+                       sc.orientation)),
       ell(sc.radius), wp(wall::wall_parameters(sc)), flow(flow::make_flow(sc.flow_type, {sc.gradient})),
       g(flow::shear_equivalent_factor(*flow)), wall(wall::make_wall(sc, m)),
       dx(mesh::table1_mesh_size(m)),

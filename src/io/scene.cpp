@@ -174,8 +174,41 @@ std::vector<K> make_scene_keys()
   // [capsule]
   keys.push_back(string("capsule.mesh", &Scene::mesh,
                         "\"icosphere:N_E\" (N_E = 320, 1280, 5120, 20480, ...), "
-                        "\"octasphere:N_E\" (512, 2048, 8192, ...), or a gmsh .geo/.msh path "
-                        "relative to the scene"));
+                        "\"octasphere:N_E\" (512, 2048, 8192, ...), \"spheroid:R:N_E\" "
+                        "(icosphere:N_E made a spheroid of aspect ratio R in [0.2, 5], "
+                        "symmetry axis along x, the sphere's volume; R > 1 prolate), or a gmsh "
+                        ".geo/.msh path relative to the scene"));
+  keys.push_back(K{"capsule.orientation", "array of 3 numbers", "non-zero", "[1, 0, 0]",
+                   "the direction the mesh's x axis (a spheroid's symmetry axis) is turned "
+                   "to at t = 0, e.g. [0, 0, 1] along the vorticity, [1, 1, 0] at 45 degrees "
+                   "in the shear plane; the stress-free shape turns with it",
+                   [](TomlReader& r, Scene& s)
+                   {
+                     const toml::node* n = r.find("capsule.orientation");
+                     if (!n)
+                       return;
+                     const toml::array* a = n->as_array();
+                     const char* shape = "must be an array of 3 numbers, not all zero, e.g. "
+                                         "[0, 0, 1]";
+                     if (!a || a->size() != 3)
+                       r.fail("capsule.orientation", shape);
+                     double nn = 0;
+                     for (std::size_t i = 0; i < 3; ++i)
+                     {
+                       auto v = (*a)[i].value<double>();
+                       if (!v || !std::isfinite(*v))
+                         r.fail("capsule.orientation", shape);
+                       s.orientation[i] = *v;
+                       nn += *v * *v;
+                     }
+                     if (!(nn > 0) || !std::isfinite(nn))
+                       r.fail("capsule.orientation", shape);
+                   },
+                   [](const Scene& s, Settings& m)
+                   {
+                     m["capsule.orientation"] = num(s.orientation[0]) + "," + num(s.orientation[1])
+                                                + "," + num(s.orientation[2]);
+                   }});
   // Lengths are in units of the radius; far from 1 the areas and moduli overflow.
   keys.push_back(number("capsule.radius", &Scene::radius, 1e-6, 1e6, false,
                         "radius ell of the sphere meshes (the length unit)"));

@@ -36,6 +36,8 @@ struct Scene
 
   // [capsule]
   std::string mesh = "icosphere:1280"; ///< capsule.mesh
+  /// capsule.orientation: where the mesh's x axis is turned (a spheroid's symmetry axis)
+  std::array<double, 3> orientation{1, 0, 0};
   double radius = 1.0;                 ///< capsule.radius (sphere meshes; length unit)
   std::string wall = "membrane";       ///< capsule.wall: membrane | shell | auto
   std::optional<double> thickness;     ///< capsule.thickness alpha (wall thickness / ell)
