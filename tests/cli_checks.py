@@ -1554,6 +1554,16 @@ def check_viscosity_contrast():
                f"lambda = {lam}: D12 after one step / lambda = 1's = {ratio:.4f}, drop factor "
                f"5/(3 + 2 lambda) = {want:.4f} ({abs(ratio / want - 1):.1e} relative; the "
                "mesh's own error at icosphere:1280 is ~2e-3, tests/test_contrast.cpp)")
+    # capsule.wall = "auto" with lambda: a more viscous inside compresses the membrane at
+    # Ca_s = 0.6, where the lambda = 1 capsule is in tension (measured: 58 % of the area at
+    # lambda = 5, docs/viscosity_contrast.md; Foessel et al. 2011): auto takes the shell
+    for lam, want in ((1, "-> membrane"), (5, "-> shell")):
+        with tempfile.TemporaryDirectory() as d:
+            r = run("--out", d, *sets(capsule__mesh='"icosphere:320"', capsule__wall='"auto"',
+                                      capsule__thickness=0.02, flow__viscosity_ratio=lam,
+                                      time__t_end=0.02, output__fields="false"))
+            expect(r.returncode == 0 and want in r.stdout and (lam == 1 or "viscosity_ratio" in r.stdout),
+                   f"auto at lambda = {lam}, Ca_s = 0.6, alpha = 0.02: {want}")
     small = {}
     for lam in (1, 5, 0.2):
         with tempfile.TemporaryDirectory() as d:

@@ -49,24 +49,45 @@ ModelChoice choose_wall(const io::Scene& sc)
     ca_l = 0.45; // Dupont et al. 2015, Sec. IV A: Ca_sL ~ 0.4-0.45, any law
     ca_l_source = "Dupont et al. 2015, Sec. IV A (not measured in this build)";
   }
+  // A more viscous inside compresses the membrane where the lambda = 1 capsule is in
+  // tension (Foessel et al. 2011): measured at Ca_s = 0.6 (P1 icosphere:1280, steady,
+  // docs/viscosity_contrast/sweep.csv), the compressed area is 0 % at lambda = 1, 2 % at
+  // 1.5, 15 % at 2, 38 % at 3, 58 % at 5 and 64 % at 10: from lambda = 1.5 on, the
+  // lambda = 1 limit does not hold, and Ca_s is taken as below the buckling limit.
+  const bool viscous_inside = sc.viscosity_ratio >= 1.5;
+  if (viscous_inside && Ca_s >= ca_l)
+  {
+    ca_l = INFINITY;
+    ca_l_source = fmt::format("flow.viscosity_ratio = {:g} >= 1.5: the membrane is compressed "
+                              "at every Ca_s measured up to 0.6, 2 % of its area at lambda "
+                              "1.5, 58 % at 5 (docs/viscosity_contrast.md; Foessel et al. "
+                              "2011); the lambda = 1 limit does not apply", sc.viscosity_ratio);
+  }
   if (Ca_s < ca_l)
   {
     if (sc.thickness)
     {
       c.wall = "shell";
-      c.reason = fmt::format("Ca_s = {:g} is below the Hooke membrane's buckling limit "
-                             "Ca_sL = {:g} ({}): a membrane has compressive tensions there "
-                             "and wrinkles at the mesh scale",
-                             Ca_s, ca_l, ca_l_source);
+      c.reason = std::isinf(ca_l)
+                     ? fmt::format("Ca_s = {:g} with {}: a membrane has compressive tensions "
+                                   "there and wrinkles at the mesh scale", Ca_s, ca_l_source)
+                     : fmt::format("Ca_s = {:g} is below the Hooke membrane's buckling limit "
+                                   "Ca_sL = {:g} ({}): a membrane has compressive tensions "
+                                   "there and wrinkles at the mesh scale",
+                                   Ca_s, ca_l, ca_l_source);
     }
     else
     {
       c.wall = "membrane";
-      c.reason = fmt::format("Ca_s = {:g} is below the Hooke membrane's buckling limit "
-                             "Ca_sL = {:g} ({}), where the shell is needed, but no "
-                             "capsule.thickness is given: the membrane (expect the "
-                             "compressive-tension warning)",
-                             Ca_s, ca_l, ca_l_source);
+      c.reason = std::isinf(ca_l)
+                     ? fmt::format("Ca_s = {:g} with {}, where the shell is needed, but no "
+                                   "capsule.thickness is given: the membrane (expect the "
+                                   "compressive-tension warning)", Ca_s, ca_l_source)
+                     : fmt::format("Ca_s = {:g} is below the Hooke membrane's buckling limit "
+                                   "Ca_sL = {:g} ({}), where the shell is needed, but no "
+                                   "capsule.thickness is given: the membrane (expect the "
+                                   "compressive-tension warning)",
+                                   Ca_s, ca_l, ca_l_source);
     }
     return c;
   }
