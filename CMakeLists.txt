@@ -27,17 +27,23 @@ find_path(GMSH_INCLUDE_DIR gmsh.h REQUIRED)
 # be another interpreter without them): CAPSULE_PYTHON if given, else the first of
 # /usr/bin/python3 and the python3 on PATH that imports both. FFCx runs as `python -m ffcx`.
 find_program(CAPSULE_PYTHON_ON_PATH python3)
-set(PYTHON_FORMS "")
-foreach(py ${CAPSULE_PYTHON} /usr/bin/python3 ${CAPSULE_PYTHON_ON_PATH})
-  if(EXISTS "${py}")
-    execute_process(COMMAND "${py}" -c "import ffcx, ufl" RESULT_VARIABLE py_rc
-                    OUTPUT_QUIET ERROR_QUIET)
-    if(py_rc EQUAL 0)
-      set(PYTHON_FORMS "${py}")
-      break()
+# The first of CAPSULE_PYTHON, /usr/bin/python3 and the python3 on PATH that runs
+# `import MODULES` ("" if none), into OUT.
+function(capsule_find_python out modules)
+  set(found "")
+  foreach(py ${CAPSULE_PYTHON} /usr/bin/python3 ${CAPSULE_PYTHON_ON_PATH})
+    if(EXISTS "${py}")
+      execute_process(COMMAND "${py}" -c "import ${modules}" RESULT_VARIABLE py_rc
+                      OUTPUT_QUIET ERROR_QUIET)
+      if(py_rc EQUAL 0)
+        set(found "${py}")
+        break()
+      endif()
     endif()
-  endif()
-endforeach()
+  endforeach()
+  set(${out} "${found}" PARENT_SCOPE)
+endfunction()
+capsule_find_python(PYTHON_FORMS "ffcx, ufl")
 if(NOT PYTHON_FORMS)
   message(FATAL_ERROR "No Python that imports ffcx and ufl was found (tried ${CAPSULE_PYTHON} "
           "/usr/bin/python3 ${CAPSULE_PYTHON_ON_PATH}). Install Debian's python3-ffcx "
@@ -175,17 +181,7 @@ configure_file(src/analysis/shipped_data.h.in ${CMAKE_BINARY_DIR}/generated/ship
 # capsule render: scripts/capsule_render.py (matplotlib, off-screen) run by the first of
 # /usr/bin/python3 and the python3 on PATH that imports numpy, h5py and matplotlib (the
 # command says what to install if none does).
-set(RENDER_PYTHON "")
-foreach(py ${CAPSULE_PYTHON} /usr/bin/python3 ${CAPSULE_PYTHON_ON_PATH})
-  if(EXISTS "${py}")
-    execute_process(COMMAND "${py}" -c "import numpy, h5py, matplotlib" RESULT_VARIABLE py_rc
-                    OUTPUT_QUIET ERROR_QUIET)
-    if(py_rc EQUAL 0)
-      set(RENDER_PYTHON "${py}")
-      break()
-    endif()
-  endif()
-endforeach()
+capsule_find_python(RENDER_PYTHON "numpy, h5py, matplotlib")
 message(STATUS "capsule render runs ${RENDER_PYTHON} (empty: none found)")
 set(RENDER_SCRIPT ${CMAKE_SOURCE_DIR}/scripts/capsule_render.py)
 configure_file(src/analysis/render_tool.h.in ${CMAKE_BINARY_DIR}/generated/render_tool.h @ONLY)
