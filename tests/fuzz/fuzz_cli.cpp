@@ -1,5 +1,5 @@
-// libFuzzer target: the command-line arguments of `capsule characterize` and `capsule
-// wrinkles` (issue 20), through the same functions as main() (analysis_commands.h). The
+// libFuzzer target: the command-line arguments of `capsule characterize`, `capsule
+// wrinkles` (issue 20) and `capsule motion`, through the same functions as main() (analysis_commands.h). The
 // input is one argument per line; the first line chooses the command. For `wrinkles` a
 // small finished run is in ./fixture_run (made by run_fuzz.sh). Every input must give exit
 // 0 or 1; exit 1 with a message on stderr; exit 0 with only finite numbers (characterize
@@ -59,15 +59,18 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (args.empty())
     return 0;
   const std::string command = args.front();
-  if (command != "characterize" && command != "wrinkles")
+  if (command != "characterize" && command != "wrinkles" && command != "motion")
     return 0;
   CLI::App app{"fuzz"};
   capsule::analysis::CharacterizeArgs ca;
   capsule::analysis::WrinklesArgs wa;
   auto* chz = app.add_subcommand("characterize");
   auto* wr = app.add_subcommand("wrinkles");
+  capsule::analysis::MotionArgs ma;
+  auto* mo = app.add_subcommand("motion");
   capsule::analysis::add_characterize_options(*chz, ca);
   capsule::analysis::add_wrinkles_options(*wr, wa);
+  capsule::analysis::add_motion_options(*mo, ma);
   std::vector<std::string> rev(args.rbegin(), args.rend()); // CLI11 takes them reversed
   try
   {
@@ -81,10 +84,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   int rc = 0;
   try
   {
-    if (wr->parsed() && wa.dir.rfind("fixture_run", 0) != 0)
+    if ((wr->parsed() && wa.dir.rfind("fixture_run", 0) != 0)
+        || (mo->parsed() && ma.dir.rfind("fixture_run", 0) != 0))
       return 0; // only the fixture is written to
-    rc = chz->parsed() ? capsule::analysis::run_characterize(ca, out, err)
-                       : capsule::analysis::run_wrinkles(wa, out, err);
+    rc = chz->parsed()  ? capsule::analysis::run_characterize(ca, out, err)
+         : wr->parsed() ? capsule::analysis::run_wrinkles(wa, out, err)
+                        : capsule::analysis::run_motion(ma, out, err);
   }
   catch (const std::exception& e)
   {

@@ -33,10 +33,12 @@ case $target in
          libs=(-lgmsh -lfmt) ;;
   mesh_check) sources=("$here/fuzz_mesh_check.cpp" "$src/src/mesh/surface_mesh.cpp")
          libs=(-lfmt) ;;
-  cli)   # capsule characterize / wrinkles arguments (issue 20), through analysis_commands
+  cli)   # capsule characterize / wrinkles / motion arguments (issue 20), through analysis_commands
          sources=("$here/fuzz_cli.cpp" "$src/src/analysis/analysis_commands.cpp"
                   "$src/src/analysis/characterize.cpp" "$src/src/analysis/wrinkles_report.cpp"
-                  "$src/src/analysis/wrinkles.cpp" "$src/src/io/field_reader.cpp" "$src/src/io/output.cpp"
+                  "$src/src/analysis/wrinkles.cpp" "$src/src/analysis/motion.cpp"
+                  "$src/src/analysis/motion_report.cpp" "$src/src/analysis/run_files.cpp"
+                  "$src/src/io/field_reader.cpp" "$src/src/io/output.cpp"
                   "$src/src/mesh/surface_mesh.cpp" "$src/src/mesh/sphere_mesh.cpp"
                   "$src/src/mesh/gmsh_mesh.cpp" "$src/src/mesh/mesh_source.cpp"
                   "$src/src/geometry/plane_section.cpp")
