@@ -1900,7 +1900,8 @@ def check_jeffery_orbit():
     13.61 for r = 1.5 (Jeffery 1922, Proc. R. Soc. A 102) within 3 % (measured +1.2 %),
     and `capsule motion` finds tumbling with the same period within 3 % (+1.4 %: from
     the frames, startup included). About 1 min on one thread. The periodic keys' input
-    checks are refused with the reason."""
+    checks are refused with the reason. And a prolate spheroid with its axis along the
+    vorticity rolls (15 s)."""
     for extra, word in (({"stop__periodic_tolerance": 0.02}, "time.t_end = \"steady\""),
                         ({"stop__periodic_tolerance": 0.02, "time__t_end": '"steady"',
                           "time__t_max": 15}, "time.t_max")):
@@ -1929,6 +1930,19 @@ def check_jeffery_orbit():
         T = j["tumbling"]["period"]
         expect(abs(T / ref - 1) < 0.03,
                f"capsule motion's tumbling period {T:.3f} against Jeffery's {ref:.3f} ({T / ref - 1:+.1%})")
+    # Its long axis along the vorticity (capsule.orientation = [0, 0, 1], spheroid:2:320): a
+    # rigid spheroid there spins about its axis and stays (Jeffery's orbit of orbit
+    # constant C = infinity): capsule motion says rolling, the axis within 20 degrees of e_z.
+    with tempfile.TemporaryDirectory() as d:
+        r = run("--out", d, *sets(capsule__mesh='"spheroid:2:320"', capsule__orientation="[0, 0, 1]",
+                                  flow__Ca_s=0.01, time__scheme='"rkc"', time__tolerance=1e-4,
+                                  time__t_end=8, output__fields_interval=0.2))
+        m = subprocess.run([CAPSULE, "motion", d, "--from", "0"], capture_output=True, text=True)
+        print(m.stdout, m.stderr)
+        j = json.load(open(os.path.join(d, "motion.json")))
+        expect(r.returncode == 0 and j["motion"] == "rolling"
+               and j["long_axis_vorticity_angle_deg"]["max"] < 20,
+               f"a prolate along the vorticity rolls ({j['reason']})")
 
 def check_render():
     """`capsule render` draws what the frame holds (issue 24): on a small run, the PNG is

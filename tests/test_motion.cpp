@@ -207,3 +207,30 @@ TEST(Motion, ClassifiesTankTreadingSwingingAndTransients)
             MotionKind::undetermined);
   EXPECT_EQ(motion_name(MotionKind::tank_treading), "tank_treading");
 }
+
+TEST(Motion, LongAxisAngleToTheVorticityOfATurnedEllipsoidCloud)
+{
+  // Points on an ellipsoid of semi-axes 2, 1, 1 whose long axis is turned to (sin a, 0,
+  // cos a): the angle to e_z is a (0: along the vorticity, rolling; pi/2: in the shear plane).
+  std::mt19937 g(11);
+  std::normal_distribution<double> n(0, 1);
+  for (double a : {0.0, 0.3, M_PI / 4, 1.2, M_PI / 2})
+  {
+    std::vector<double> p;
+    for (int i = 0; i < 2000; ++i)
+    {
+      double v[3] = {n(g), n(g), n(g)};
+      const double r = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+      const double x = 2 * v[0] / r, y = v[1] / r, z = v[2] / r; // long axis along x
+      // turn x towards z by pi/2 - a about e_y: x' = (sin a) x ..., the axis to (sin a, 0, cos a)
+      p.insert(p.end(), {std::sin(a) * x - std::cos(a) * z, y, std::cos(a) * x + std::sin(a) * z});
+    }
+    EXPECT_NEAR(long_axis_vorticity_angle(p), a, 0.03) << "a = " << a;
+  }
+  std::string why;
+  EXPECT_EQ(classify_off_plane(MotionKind::tank_treading, 0.05, 0.2, 0.0, why), MotionKind::rolling);
+  EXPECT_EQ(classify_off_plane(MotionKind::undetermined, 0.6, 1.0, 4.0, why), MotionKind::kayaking);
+  EXPECT_EQ(classify_off_plane(MotionKind::tumbling, 1.5, M_PI / 2, -7.0, why), MotionKind::tumbling);
+  EXPECT_EQ(classify_off_plane(MotionKind::undetermined, 0.6, 1.0, 0.5, why), MotionKind::undetermined)
+      << "an axis off the plane that does not turn is not kayaking";
+}

@@ -1,5 +1,6 @@
 #include "analysis/motion.h"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
@@ -226,6 +227,10 @@ std::string motion_name(MotionKind k)
     return "swinging";
   case MotionKind::tumbling:
     return "tumbling";
+  case MotionKind::rolling:
+    return "rolling";
+  case MotionKind::kayaking:
+    return "kayaking";
   case MotionKind::undetermined:
     break;
   }
@@ -261,6 +266,47 @@ MotionKind classify_motion(const Periodicity& inclination, double body_turn,
   }
   reason = "Theta steady, but the marker made no whole turn in the window (a longer run)";
   return MotionKind::undetermined;
+}
+
+double long_axis_vorticity_angle(const std::vector<double>& position)
+{
+  const std::size_t n = position.size() / 3;
+  if (n < 4)
+    throw std::invalid_argument("motion: a frame with fewer than 4 nodes");
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < n; ++i)
+    c += Eigen::Vector3d(position[3 * i], position[3 * i + 1], position[3 * i + 2]);
+  c /= double(n);
+  Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    const Eigen::Vector3d d = Eigen::Vector3d(position[3 * i], position[3 * i + 1],
+                                              position[3 * i + 2]) - c;
+    M += d * d.transpose();
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(M);
+  const Eigen::Vector3d axis = es.eigenvectors().col(2); // the largest eigenvalue's
+  return std::acos(std::min(1.0, std::abs(axis.z()) / axis.norm()));
+}
+
+MotionKind classify_off_plane(MotionKind in_plane, double min_angle, double max_angle,
+                              double body_turn, std::string& reason)
+{
+  const double deg = M_PI / 180;
+  if (max_angle <= 20 * deg)
+  {
+    reason = fmt::format("the long axis stayed within {:.1f} degrees of the vorticity axis",
+                         max_angle / deg);
+    return MotionKind::rolling;
+  }
+  if (min_angle >= 20 * deg && max_angle <= 70 * deg && std::abs(body_turn) > M_PI)
+  {
+    reason = fmt::format("the long axis stayed {:.1f} to {:.1f} degrees from the vorticity "
+                         "axis and turned about it by {:.2f} pi", min_angle / deg,
+                         max_angle / deg, std::abs(body_turn) / M_PI);
+    return MotionKind::kayaking;
+  }
+  return in_plane;
 }
 
 } // namespace capsule::analysis

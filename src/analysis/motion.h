@@ -53,17 +53,27 @@ std::vector<double> marker_phase(const std::vector<std::vector<double>>& positio
 /// @p position (3 numbers per node): a marker on the long axis at rest in shear.
 std::size_t marker_node(const std::vector<double>& position);
 
+/// The angle (radians, in [0, pi/2]) between the vorticity axis e_z and the long axis of
+/// the node cloud @p position (3 numbers per node): the eigenvector of the largest
+/// eigenvalue of the nodes' second-moment tensor about their centroid. For a spheroid
+/// meshed symmetrically it is the body's long axis; a prolate rolling about the vorticity
+/// keeps it near 0, one in the shear plane near pi/2.
+double long_axis_vorticity_angle(const std::vector<double>& position);
+
 /// The motions told apart in the shear plane.
 enum class MotionKind
 {
   tank_treading, ///< the body's inclination steady, the wall turning about it
   swinging,      ///< the inclination oscillating about a mean, the wall turning
   tumbling,      ///< the body itself turning with the flow
+  rolling,       ///< the long axis along the vorticity (within 20 degrees) all the window
+  kayaking,      ///< the long axis neither in the shear plane nor along the vorticity
+                 ///< (20 to 70 degrees from it) and turning with the flow
   undetermined   ///< the window is too short to tell (less than one turn or cycle)
 };
 
 /// The name of @p k as in motion.json: "tank_treading", "swinging", "tumbling",
-/// "undetermined".
+/// "rolling", "kayaking", "undetermined".
 std::string motion_name(MotionKind k);
 
 /// The motion from the body's inclination (@p inclination: oscillation of Theta in
@@ -75,5 +85,13 @@ std::string motion_name(MotionKind k);
 /// transient). @p reason gets the sentence that says why.
 MotionKind classify_motion(const Periodicity& inclination, double body_turn,
                            const Periodicity& marker, double tolerance, std::string& reason);
+
+/// The off-plane motions from the long axis's angle to the vorticity over the window
+/// (@p min_angle, @p max_angle, radians; long_axis_vorticity_angle per frame): rolling when
+/// it stays within 20 degrees, kayaking when it stays between 20 and 70 degrees and the
+/// axis turned (@p body_turn of the in-plane angle beyond pi); otherwise @p in_plane (the
+/// shear-plane classification). @p reason is updated for an off-plane motion.
+MotionKind classify_off_plane(MotionKind in_plane, double min_angle, double max_angle,
+                              double body_turn, std::string& reason);
 
 } // namespace capsule::analysis

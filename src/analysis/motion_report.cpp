@@ -85,7 +85,17 @@ nlohmann::json report_motion(const std::string& dir, double t_from, double toler
   const double frame_interval = (ft.back() - ft.front()) / double(ft.size() - 1);
 
   std::string reason;
-  const MotionKind kind = classify_motion(incl, body_turn, tt, tol, reason);
+  MotionKind kind = classify_motion(incl, body_turn, tt, tol, reason);
+  // Off the shear plane: the long axis's angle to the vorticity over the window's frames
+  double amin = M_PI, amax = 0, asum = 0;
+  std::size_t acount = 0;
+  for (std::size_t k = 0; k < ft.size(); ++k)
+    if (ft[k] >= t_from)
+    {
+      const double a = long_axis_vorticity_angle(positions[k]);
+      amin = std::min(amin, a), amax = std::max(amax, a), asum += a, ++acount;
+    }
+  kind = classify_off_plane(kind, amin, amax, body_turn, reason);
   std::vector<std::string> warnings;
   if (tt.cycles > 0 && frame_interval > tt.period / 8)
     warnings.push_back(fmt::format("{:.3g} frames per tank-treading turn: the marker's period "
@@ -106,6 +116,9 @@ nlohmann::json report_motion(const std::string& dir, double t_from, double toler
   rep["inclination"] = periodicity_json(incl, M_PI, "_over_pi");
   rep["D12"] = periodicity_json(d12_osc, 1.0, "");
   rep["body_turn_over_pi"] = body_turn / M_PI;
+  rep["long_axis_vorticity_angle_deg"] = {{"min", amin * 180 / M_PI},
+                                          {"max", amax * 180 / M_PI},
+                                          {"mean", asum / double(std::max<std::size_t>(acount, 1)) * 180 / M_PI}};
   rep["tank_treading"] = {{"period", tt.period},
                           {"period_spread", tt.period_spread},
                           {"cycles", tt.cycles},
@@ -136,6 +149,8 @@ nlohmann::json report_motion(const std::string& dir, double t_from, double toler
   out << fmt::format("  D12               mean {}, amplitude {}, period {} ({} cycles)\n",
                      number(d12_osc.mean), number(d12_osc.amplitude), number(d12_osc.period),
                      d12_osc.cycles);
+  out << fmt::format("  long axis         {:.1f} to {:.1f} degrees from the vorticity axis\n",
+                     amin * 180 / M_PI, amax * 180 / M_PI);
   out << fmt::format("  tank-treading     period {} (spread {}, {} turns of node {})\n",
                      number(tt.period), number(tt.period_spread), tt.cycles, node);
   if (rep.contains("tumbling"))
