@@ -42,7 +42,8 @@ case $target in
                   "$src/src/mesh/surface_mesh.cpp" "$src/src/mesh/sphere_mesh.cpp"
                   "$src/src/mesh/gmsh_mesh.cpp" "$src/src/mesh/mesh_source.cpp"
                   "$src/src/geometry/plane_section.cpp")
-         flags+=(-I"$build/generated" -I/usr/include/hdf5/openmpi -I/usr/lib/x86_64-linux-gnu/openmpi/include)
+         flags+=(-I"$build/generated" -I/usr/include/hdf5/openmpi -I/usr/lib/x86_64-linux-gnu/openmpi/include
+                 -I/usr/include/eigen3)
          libs=(-lgmsh -lfmt -L/usr/lib/x86_64-linux-gnu/hdf5/openmpi -lhdf5 -lmpi)
          if [ ! -f "$out/fixture_run/summary.json" ]; then
            # The finished run that `wrinkles` inputs read (written by the capsule binary).
