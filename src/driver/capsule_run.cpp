@@ -62,6 +62,10 @@ void print_run_header(const RunSetup& s, std::ostream& out)
                        dx / ell, wall.name(), wp.Ca_s, dt, nsteps, sc.t_end);
   if (s.requested.wall == "auto")
     out << fmt::format("capsule: capsule.wall = auto -> {}: {}\n", s.choice.wall, s.choice.reason);
+  if (s.fopt.far_field == fluid::FarField::treecode)
+    out << fmt::format("capsule: far field: {}; its error on this mesh (256 sampled targets, a "
+                       "smooth test load) {:.1e}\n",
+                       s.far_field.reason, s.far_field_error);
   if (sc.inflation != 1 || !mesh::is_reference_shape(sc.initial_shape))
   {
     const double v_ref = geometry::inertia_ellipsoid(m.x, m.triangles, m.order).volume;

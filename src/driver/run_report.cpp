@@ -120,6 +120,21 @@ nlohmann::json run_summary(const RunSetup& s, const RunState& st, const LoopOutc
   j["radius"] = ell;
   j["dx_over_ell"] = dx / ell;
   j["element"] = mesh::element(m.order).name;
+  {
+    // The far field's summation (fluid.far_field) and, for the treecode, its error
+    // measured on this mesh against the direct sum.
+    const auto& ff = s.far_field;
+    j["far_field"] = {{"method", fluid::to_string(ff.method)}, {"requested", s.sc.far_field},
+                      {"reason", ff.reason},
+                      {"estimated_discretization_error", ff.discretization_error}};
+    if (ff.method == fluid::FarField::treecode)
+    {
+      j["far_field"]["degree"] = ff.degree;
+      j["far_field"]["theta"] = ff.theta;
+      j["far_field"]["expected_error"] = ff.expected_error;
+      j["far_field"]["sampled_error"] = s.far_field_error;
+    }
+  }
   j["wall"] = sc.wall;
   if (s.requested.wall == "auto")
   {

@@ -17,9 +17,33 @@ namespace capsule::driver
 {
 namespace
 {
-fluid::StokesletOptions fluid_options(const io::Scene& sc)
+/// Far-rule source points per triangle (the vertex rule: one per node, about N_E / 2).
+double far_points_per_triangle(const std::string& rule)
+{
+  const auto r = fluid::far_rule_from_string(rule);
+  return r == fluid::FarRule::vertex ? 0.5 : double(fluid::interior_rule(r).weights.size());
+}
+
+fluid::FarFieldChoice far_field_choice(const io::Scene& sc, const mesh::SurfaceMesh& m)
+{
+  try
+  {
+    return fluid::choose_far_field(sc.far_field, sc.treecode_degree, sc.treecode_theta,
+                                   m.num_nodes(), m.num_triangles(), m.order,
+                                   far_points_per_triangle(sc.far_rule));
+  }
+  catch (const std::invalid_argument& e)
+  {
+    throw io::SceneError(std::string("fluid.far_field: ") + e.what());
+  }
+}
+
+fluid::StokesletOptions fluid_options(const io::Scene& sc, const fluid::FarFieldChoice& ff)
 {
   fluid::StokesletOptions fopt;
+  fopt.far_field = ff.method;
+  fopt.treecode.degree = ff.degree > 0 ? ff.degree : fopt.treecode.degree;
+  fopt.treecode.theta = ff.theta;
   fopt.near_factor = sc.near_factor;
   fopt.singular_points = sc.singular_points;
   fopt.far_rule = fluid::far_rule_from_string(sc.far_rule);
@@ -39,7 +63,7 @@ RunSetup::RunSetup(const io::Scene& scene)
       g(flow::shear_equivalent_factor(*flow)), wall(wall::make_wall(sc, m)),
       dx(mesh::table1_mesh_size(m)),
       fields_dt(sc.fields_interval ? *sc.fields_interval : sc.t_end / 40),
-      fopt(fluid_options(sc)), velocity{m, *wall, *flow, fopt, 1, mu, {}}
+      far_field(far_field_choice(sc, m)), fopt(fluid_options(sc, far_field)), velocity{m, *wall, *flow, fopt, 1, mu, {}}
 {
   // MPI: every rank holds the whole surface and time loop; the wall is assembled on
   // the distributed DOLFINx mesh, the Stokeslet targets are split into contiguous
@@ -50,6 +74,9 @@ RunSetup::RunSetup(const io::Scene& scene)
   fopt.target_begin = n * rank / nranks;
   fopt.target_end = n * (rank + 1) / nranks;
   velocity.nranks = nranks;
+  if (fopt.far_field == fluid::FarField::treecode)
+    far_field_error = fluid::sampled_far_field_error(mesh::element(m.order).nodes_per_triangle,
+                                                     m.x, m.triangles, fopt);
   time::IntegratorInput in;
   in.tolerance = sc.tolerance, in.dt = sc.dt, in.spectral_refresh = sc.spectral_refresh;
   in.max_stages = sc.max_stages, in.stages = sc.stages, in.length_scale = sc.radius;

@@ -6,6 +6,7 @@
 #include "driver/capsule_velocity.h"
 #include "driver/model_choice.h"
 #include "flow/background_flow.h"
+#include "fluid/far_field_choice.h"
 #include "fluid/stokeslet.h"
 #include "io/scene.h"
 #include "mesh/surface_mesh.h"
@@ -58,7 +59,12 @@ struct RunSetup
   std::unique_ptr<wall::WallModel> wall;
   const double dx;        ///< Table I mesh size
   const double fields_dt; ///< field frame interval
+  /// The far-field summation (fluid.far_field; "auto" resolved from the mesh).
+  const fluid::FarFieldChoice far_field;
   fluid::StokesletOptions fopt;
+  /// The treecode's error on this mesh (fluid::sampled_far_field_error), -1 for the
+  /// direct sum.
+  double far_field_error = -1;
   int rank = 0, nranks = 1;
   std::unique_ptr<time::Integrator> integrator;
   TimeStepChoice step;

@@ -7,6 +7,7 @@
 
 #include "fluid/point_sum.h"
 #include "fluid/stokeslet.h"
+#include "fluid/treecode.h"
 
 #include <cmath>
 #include <cstdint>
@@ -64,6 +65,15 @@ void boundary_sum(std::span<const double> x, std::span<const std::int32_t> tri, 
   const std::size_t i0 = std::min(opt.target_begin, nn), i1 = std::min(opt.target_end, nn);
   std::fill(v.begin(), v.begin() + 3 * i0, 0.0);
   std::fill(v.begin() + 3 * i1, v.end(), 0.0);
+  // The far rule over every source point: by the treecode for all targets at once, or
+  // per target below (the direct sum).
+  std::vector<double> far;
+  if (opt.far_field == FarField::treecode)
+  {
+    far.resize(3 * (i1 - i0));
+    treecode_stokeslet_sum(x, i0, i1, src.yx.data(), src.yy.data(), src.yz.data(),
+                           src.fx.data(), src.fy.data(), src.fz.data(), np, opt.treecode, far);
+  }
 
 #pragma omp parallel for schedule(static)
   for (std::size_t i = i0; i < i1; ++i)
@@ -71,8 +81,11 @@ void boundary_sum(std::span<const double> x, std::span<const std::int32_t> tri, 
     const double xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2];
     // Far rule over every source point (a point at distance 0 is skipped).
     double acc[3];
-    far_sum(xi, yi, zi, src.yx.data(), src.yy.data(), src.yz.data(), src.fx.data(),
-            src.fy.data(), src.fz.data(), np, acc);
+    if (far.empty())
+      far_sum(xi, yi, zi, src.yx.data(), src.yy.data(), src.yz.data(), src.fx.data(),
+              src.fy.data(), src.fz.data(), np, acc);
+    else
+      acc[0] = far[3 * (i - i0)], acc[1] = far[3 * (i - i0) + 1], acc[2] = far[3 * (i - i0) + 2];
     // Near elements: replace the far rule by the accurate one.
     Vec3 corr{0, 0, 0};
     const Vec3 xt{xi, yi, zi};

@@ -21,6 +21,23 @@ inline __m512d inverse_distance(__m512d r2)
   return ir;
 }
 } // namespace
+#elif defined(__AVX2__) && defined(__FMA__)
+namespace
+{
+/// 1/|r| from |r|^2 per lane (0 where |r|^2 = 0), for 1e-30 < |r|^2 < 1e30: the
+/// single-precision rsqrt (relative error < 3.7e-4) and three Newton steps in double
+/// (3.7e-4 -> 2e-7 -> 6e-14 -> rounding), cheaper than sqrt and divide on AVX2 hardware.
+inline __m256d inverse_distance(__m256d r2)
+{
+  const __m256d half = _mm256_set1_pd(0.5), three_halves = _mm256_set1_pd(1.5);
+  const __m256d nonzero = _mm256_cmp_pd(r2, _mm256_setzero_pd(), _CMP_GT_OQ);
+  __m256d ir = _mm256_and_pd(_mm256_cvtps_pd(_mm_rsqrt_ps(_mm256_cvtpd_ps(r2))), nonzero);
+  const __m256d h = _mm256_mul_pd(half, r2);
+  for (int k = 0; k < 3; ++k)
+    ir = _mm256_mul_pd(ir, _mm256_fnmadd_pd(h, _mm256_mul_pd(ir, ir), three_halves));
+  return ir;
+}
+} // namespace
 #endif
 
 /// sum_j G(x - y_j) . f_j over source points j (SoA), skipping points at distance 0.
@@ -64,6 +81,44 @@ void far_sum(double xi, double yi, double zi, const double* px, const double* py
     out[d] = 0;
     for (int k = 0; k < 8; ++k)
       out[d] += lanes[d][k];
+  }
+#elif defined(__AVX2__) && defined(__FMA__)
+  __m256d vax = _mm256_setzero_pd(), vay = vax, vaz = vax;
+  const __m256d X = _mm256_set1_pd(xi), Y = _mm256_set1_pd(yi), Z = _mm256_set1_pd(zi);
+  const std::size_t n4 = np & ~std::size_t(3);
+  for (std::size_t j = 0; j < n4; j += 4)
+  {
+    const __m256d rx = _mm256_sub_pd(X, _mm256_loadu_pd(px + j));
+    const __m256d ry = _mm256_sub_pd(Y, _mm256_loadu_pd(py + j));
+    const __m256d rz = _mm256_sub_pd(Z, _mm256_loadu_pd(pz + j));
+    const __m256d fx = _mm256_loadu_pd(gx + j), fy = _mm256_loadu_pd(gy + j),
+                  fz = _mm256_loadu_pd(gz + j);
+    const __m256d r2 = _mm256_fmadd_pd(rx, rx, _mm256_fmadd_pd(ry, ry, _mm256_mul_pd(rz, rz)));
+    const __m256d ir = inverse_distance(r2);
+    const __m256d ir3 = _mm256_mul_pd(ir, _mm256_mul_pd(ir, ir));
+    const __m256d rf = _mm256_mul_pd(
+        _mm256_fmadd_pd(rx, fx, _mm256_fmadd_pd(ry, fy, _mm256_mul_pd(rz, fz))), ir3);
+    vax = _mm256_fmadd_pd(fx, ir, _mm256_fmadd_pd(rx, rf, vax));
+    vay = _mm256_fmadd_pd(fy, ir, _mm256_fmadd_pd(ry, rf, vay));
+    vaz = _mm256_fmadd_pd(fz, ir, _mm256_fmadd_pd(rz, rf, vaz));
+  }
+  alignas(32) double lanes[3][4];
+  _mm256_store_pd(lanes[0], vax);
+  _mm256_store_pd(lanes[1], vay);
+  _mm256_store_pd(lanes[2], vaz);
+  for (int d = 0; d < 3; ++d)
+    out[d] = (lanes[d][0] + lanes[d][1]) + (lanes[d][2] + lanes[d][3]);
+  for (std::size_t j = n4; j < np; ++j)
+  {
+    const double rx = xi - px[j], ry = yi - py[j], rz = zi - pz[j];
+    const double r2 = rx * rx + ry * ry + rz * rz;
+    if (!(r2 > 0))
+      continue;
+    const double ir = 1.0 / std::sqrt(r2);
+    const double rf = (rx * gx[j] + ry * gy[j] + rz * gz[j]) * ir * ir * ir;
+    out[0] += gx[j] * ir + rx * rf;
+    out[1] += gy[j] * ir + ry * rf;
+    out[2] += gz[j] * ir + rz * rf;
   }
 #else
   double ax = 0, ay = 0, az = 0;

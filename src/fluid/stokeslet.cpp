@@ -205,6 +205,17 @@ std::string to_string(FarRule rule)
   }
 }
 
+FarField far_field_from_string(const std::string& name)
+{
+  if (name == "direct")
+    return FarField::direct;
+  if (name == "treecode")
+    return FarField::treecode;
+  throw std::invalid_argument("unknown far-field method '" + name + "' (direct, treecode)");
+}
+
+std::string to_string(FarField f) { return f == FarField::treecode ? "treecode" : "direct"; }
+
 const TriangleRule& interior_rule(FarRule rule)
 {
   static const TriangleRule centroid{{{1.0 / 3, 1.0 / 3, 1.0 / 3}}, {1.0}};

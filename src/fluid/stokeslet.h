@@ -2,6 +2,7 @@
 // Free of DOLFINx: node positions, triangles and nodal loads in, velocities out.
 #pragma once
 
+#include "fluid/treecode.h"
 #include "numerics/quadrature.h"
 
 #include <cstdint>
@@ -33,6 +34,19 @@ std::string to_string(FarRule rule);
 /// vertex rule is a nodal lumping, not an interior rule).
 const numerics::TriangleRule& interior_rule(FarRule rule);
 
+/// How the far rule is summed over all source points.
+enum class FarField
+{
+  direct,  ///< every (target, source point) pair: exact, O(N^2)
+  treecode ///< barycentric Lagrange treecode (treecode.h): O(N log N), error set by opt.treecode
+};
+
+/// Parse "direct" | "treecode"; throws std::invalid_argument.
+FarField far_field_from_string(const std::string& name);
+
+/// Name of a far-field method, as far_field_from_string() reads it.
+std::string to_string(FarField f);
+
 /// Quadrature settings of the single-layer integral.
 struct StokesletOptions
 {
@@ -53,6 +67,10 @@ struct StokesletOptions
   /// tests/test_stokeslet.cpp and bench/far_rule_error.
   FarRule far_rule = FarRule::dunavant3;
   double correction_factor = 2.0;
+  /// Production kernel only: how the far rule is summed over all source points, and the
+  /// treecode's settings. The near corrections do not change.
+  FarField far_field = FarField::direct;
+  TreecodeOptions treecode{};
   /// Production kernel only: compute the targets (nodes) in [target_begin, target_end)
   /// and set the others to 0, so that ranks can share the targets and sum.
   std::size_t target_begin = 0;

@@ -665,6 +665,32 @@ std::vector<K> make_scene_keys()
                          "on stretched meshes, whose single layer leaks volume; always on for "
                          "flow.viscosity_ratio != 1 and for starts away from the stress-free "
                          "shape"));
+  keys.push_back(choice("fluid.far_field", &Scene::far_field, {"auto", "direct", "treecode"},
+                        "how the far rule is summed over all source points: direct (every "
+                        "pair, O(N^2)) or the barycentric Lagrange treecode (O(N log N), "
+                        "docs/far_field.md); auto: the treecode from 1e8 target-source pairs "
+                        "(P1 icosphere:20480, P2 icosphere:5120 and finer)"));
+  keys.push_back(K{"fluid.treecode_degree", "integer", "[1, 12]", std::nullopt,
+                   "treecode interpolation degree per dimension ((n+1)^3 proxies a cluster); "
+                   "unset: the smallest degree whose measured error is at most a tenth of the "
+                   "mesh's estimated discretization error",
+                   [](TomlReader& r, Scene& s)
+                   {
+                     if (!present(r, "fluid.treecode_degree"))
+                       return;
+                     int v = 0;
+                     r.integer("fluid.treecode_degree", v, 1, 12);
+                     s.treecode_degree = v;
+                   },
+                   [](const Scene& s, Settings& m)
+                   {
+                     m["fluid.treecode_degree"] = s.treecode_degree
+                                                      ? std::to_string(*s.treecode_degree)
+                                                      : std::string("unset");
+                   }});
+  keys.push_back(number("fluid.treecode_theta", &Scene::treecode_theta, 0.2, 0.9, false,
+                        "treecode separation: a cluster acts through its proxies on a batch "
+                        "when (r_batch + r_cluster) < theta x their distance"));
 
   // [output]
   keys.push_back(no_setting(string("output.dir", &Scene::out_dir,

@@ -78,6 +78,9 @@ struct Scene
   std::string far_rule = "dunavant3"; ///< fluid.far_rule (see fluid::FarRule)
   double correction_factor = 2.0;     ///< fluid.correction_factor
   bool keep_volume = false;           ///< fluid.keep_volume: remove the discrete volume flux
+  std::string far_field = "auto";     ///< fluid.far_field: auto | direct | treecode
+  std::optional<int> treecode_degree; ///< fluid.treecode_degree (unset: from the mesh)
+  double treecode_theta = 0.6;        ///< fluid.treecode_theta
 
   // [output]
   std::string out_dir = "out";      ///< output.dir
