@@ -1,12 +1,15 @@
 // The far field's cost and error, direct sum against the treecode, on the icosphere
-// ladder: one single-layer evaluation (P1, far rule dunavant3, the production kernel
+// ladder (--levels: icosphere subdivisions, 3 = 1280 ... 7 = 327680 elements): one
+// single-layer evaluation (P1, far rule dunavant3, the production kernel
 // with its near corrections) of a smooth load, timed side by side in one run (the two
 // alternate, best of --repeat), and the treecode's error against the direct sum.
-//   build/bench/treecode_cost [--levels 3,4,5,6,7,8] [--degrees 4,6,8] [--theta 0.6]
-//                             [--leaf 0] [--batch 64] [--repeat 3] [--element p1|p2]
+// --degrees auto: the degree a run chooses for each mesh (fluid/far_field_choice.h).
+//   build/bench/treecode_cost [--levels 3,4,5,6,7] [--degrees 4,6,8|auto] [--theta 0.6]
+//                             [--leaf 256] [--batch 32] [--repeat 3] [--element p1|p2]
 //                             [--direct-max 327680]
 // Prints CSV: N_E, nodes, method, degree, theta, seconds, rel_l2, rel_max, proxy_pairs,
 // direct_pairs (errors: |v - v_direct| over max |v_direct|, and the l2 ratio).
+#include "fluid/far_field_choice.h"
 #include "fluid/single_layer.h"
 #include "mesh/sphere_mesh.h"
 
@@ -46,13 +49,15 @@ int main(int argc, char** argv)
 {
   std::vector<double> levels{3, 4, 5, 6, 7}, degrees{4, 6, 8};
   double theta = 0.6, direct_max = 1e9;
-  std::size_t leaf = 0, batch = 64;
+  std::size_t leaf = fluid::TreecodeOptions{}.leaf_size, batch = fluid::TreecodeOptions{}.batch_size;
   int repeat = 3;
   std::string element = "p1";
   for (int a = 1; a + 1 < argc; a += 2)
   {
     const std::string k = argv[a];
-    if (k == "--levels")
+    if (k == "--degrees" && std::string(argv[a + 1]) == "auto")
+      degrees = {0};
+    else if (k == "--levels")
       levels = list(argv[a + 1]);
     else if (k == "--degrees")
       degrees = list(argv[a + 1]);
@@ -97,7 +102,7 @@ int main(int argc, char** argv)
     const bool run_direct = double(ne) <= direct_max;
     double td = 1e300;
     std::vector<double> best(degrees.size(), 1e300);
-    std::vector<fluid::TreecodeStats> stats(degrees.size());
+    std::vector<int> used(degrees.size());
     std::vector<std::vector<double>> vts(degrees.size(), std::vector<double>(3 * n));
     for (int r = 0; r < repeat; ++r)
     {
@@ -108,6 +113,11 @@ int main(int argc, char** argv)
         fluid::StokesletOptions ot = od;
         ot.far_field = fluid::FarField::treecode;
         ot.treecode.degree = static_cast<int>(degrees[k]);
+        if (ot.treecode.degree == 0) // --degrees auto: the run's choice for this mesh
+          ot.treecode.degree = fluid::choose_far_field("treecode", std::nullopt, theta, n, ne,
+                                                       p2 ? 2 : 1, double(npt))
+                                   .degree;
+        used[k] = ot.treecode.degree;
         ot.treecode.theta = theta;
         ot.treecode.leaf_size = leaf;
         ot.treecode.batch_size = batch;
@@ -129,7 +139,7 @@ int main(int argc, char** argv)
         emax = std::max(emax, std::abs(d)), el2 += d * d;
       }
       std::printf("%zu,%zu,%s,treecode,%d,%g,%.6g,%.3e,%.3e,-,-\n", ne, n, element.c_str(),
-                  int(degrees[k]), theta, best[k], run_direct ? std::sqrt(el2 / vl2) : NAN,
+                  used[k], theta, best[k], run_direct ? std::sqrt(el2 / vl2) : NAN,
                   run_direct ? emax / vmax : NAN);
     }
     std::fflush(stdout);

@@ -2253,6 +2253,63 @@ def check_keys_reference():
            f"the {len(names)} keys of capsule run --help are in the reference (missing: {missing})")
 
 
+def check_far_field():
+    """Issue 22: the treecode far field in a run.
+    1. icosphere:5120 (auto: the direct sum, below the crossover) against the same run with
+       fluid.far_field = "treecode": the treecode's error sampled on this mesh is at most a
+       tenth of the mesh's estimated discretization error (summary.json), and D12, Theta at
+       t = 0.25 agree within 1e-4 of D12 (the direct sum is the oracle).
+    2. auto on icosphere:20480 takes the treecode at the degree the mesh needs (the printed
+       line and summary.json say so).
+    3. mpirun -n 2 with the treecode: the serial history to 1e-10 (the targets split; each
+       rank builds the tree over all sources).
+    4. Bad settings refused naming the key, nothing written."""
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    base = sets(capsule__mesh="icosphere:5120", time__t_end=0.25, output__fields="false")
+    with tempfile.TemporaryDirectory() as d1, tempfile.TemporaryDirectory() as d2, \
+            tempfile.TemporaryDirectory() as d3:
+        r1 = run("--out", d1, *base)
+        r2 = run("--out", d2, *base, *sets(fluid__far_field='"treecode"'))
+        expect(r1.returncode == 0 and r2.returncode == 0, "direct and treecode runs succeed")
+        s1, s2 = summary(d1), summary(d2)
+        f1, f2 = s1["far_field"], s2["far_field"]
+        expect(f1["method"] == "direct" and f1["requested"] == "auto",
+               f"auto on icosphere:5120 is the direct sum: {f1['reason']}")
+        expect(f2["method"] == "treecode" and 0 < f2["sampled_error"] <= 0.1 * f2["estimated_discretization_error"],
+               f"treecode degree {f2['degree']}: sampled error {f2['sampled_error']:.2e} <= a tenth of "
+               f"{f2['estimated_discretization_error']:.2e}")
+        dd, dt = abs(s1["D12"] - s2["D12"]), abs(s1["theta_over_pi"] - s2["theta_over_pi"])
+        expect(dd < 1e-4 * s1["D12"] and dt < 1e-4,
+               f"D12 {s1['D12']:.7f} vs {s2['D12']:.7f} ({dd:.1e}), theta/pi differs by {dt:.1e}")
+        cmd = ["mpirun", "-n", "2", "--oversubscribe", CAPSULE, "run", SCENE, "--no-progress",
+               "--out", d3, *base, *sets(fluid__far_field='"treecode"')]
+        r3 = subprocess.run(cmd, capture_output=True, text=True, env=env)
+        print("$", " ".join(cmd), "->", r3.returncode)
+        print(r3.stdout, r3.stderr, sep="")
+        expect(r3.returncode == 0, "2-rank treecode run succeeds")
+        h2, h3 = history(d2), history(d3)
+        worst = max(abs(float(a[k]) - float(b[k])) / (max(abs(float(a[k])), 1e-3) if k != "t" else 1.0)
+                    for a, b in zip(h2, h3) for k in a)
+        expect(len(h2) == len(h3) and worst < 1e-10,
+               f"2 ranks = serial with the treecode: {len(h2)} rows, max relative difference {worst:.1e}")
+    with tempfile.TemporaryDirectory() as d:
+        r = run("--out", d, *sets(capsule__mesh="icosphere:20480", time__dt=1e-4, time__t_end=1e-4,
+                                  output__fields="false"))
+        expect(r.returncode == 0, "icosphere:20480, one step")
+        f = summary(d)["far_field"]
+        expect(f["method"] == "treecode" and f["degree"] == 4 and "far field: treecode of degree 4" in r.stdout,
+               f"auto on icosphere:20480: {f['reason']}; sampled error {f['sampled_error']:.1e}")
+    with tempfile.TemporaryDirectory() as d:
+        for sets_, key in ((sets(fluid__far_field='"fmm"'), "fluid.far_field"),
+                           (sets(fluid__treecode_degree=0), "fluid.treecode_degree"),
+                           (sets(fluid__treecode_degree=2.5), "fluid.treecode_degree"),
+                           (sets(fluid__treecode_theta=1), "fluid.treecode_theta")):
+            out = os.path.join(d, "bad")
+            r = run("--out", out, *sets_)
+            expect(r.returncode == 1 and key in r.stderr and not os.path.exists(os.path.join(out, "history.csv")),
+                   f"refused with exit 1 naming {key}: {r.stderr.strip()[-140:]}")
+
+
 if __name__ == "__main__":
     CAPSULE = os.path.abspath(sys.argv[1])
     globals()["check_" + sys.argv[2]]()

@@ -14,13 +14,17 @@ using namespace capsule::mesh;
 
 TEST(SphereMesh, CountsAndSizesOfTableI)
 {
-  // Table I: N_E, N_N, dx/ell (octahedron meshes: 512, 2048, 8192).
+  // Table I: N_E, N_N, dx/ell (octahedron meshes: 512, 2048, 8192), and the two finer
+  // icospheres of the fast far field (N_N = N_E / 2 + 2 by Euler's formula).
   struct Row { const char* spec; std::size_t ne, nn; double dx; };
   const Row rows[] = {{"icosphere:320", 320, 162, 0.3},    {"octasphere:512", 512, 258, 0.23},
                       {"icosphere:1280", 1280, 642, 0.15}, {"octasphere:2048", 2048, 1026, 0.12},
                       {"icosphere:5120", 5120, 2562, 0.075},
                       {"octasphere:8192", 8192, 4098, 0.06},
-                      {"icosphere:20480", 20480, 10242, 0.037}};
+                      {"icosphere:20480", 20480, 10242, 0.037},
+                      // Beyond Table I (issue 22): each subdivision halves dx.
+                      {"icosphere:81920", 81920, 40962, 0.037 / 2},
+                      {"icosphere:327680", 327680, 163842, 0.037 / 4}};
   for (const auto& r : rows)
   {
     SurfaceMesh m = load_surface_mesh(r.spec, 1.0);

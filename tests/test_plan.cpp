@@ -82,7 +82,7 @@ TEST(Plan, RecoversSyntheticConvergenceExactly)
   evaluate_plan(plan, sc, candidate_settings(sc),
                 [](const Setting& s) { return std::make_pair(nodes_of(s), dx_of(s.mesh)); });
   EXPECT_NEAR(plan.Q_extrapolated, Qinf * (1 + 2e-5), 1e-12);
-  ASSERT_EQ(plan.candidates.size(), 24u);
+  ASSERT_EQ(plan.candidates.size(), 27u); // (4 P2 + 5 P1 meshes) x 3 tolerances
   for (const auto& c : plan.candidates)
   {
     const double C = c.setting.element == "p2" ? C2 : C1, p = c.setting.element == "p2" ? p2 : p1;

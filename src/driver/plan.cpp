@@ -1,6 +1,7 @@
 #include "driver/plan.h"
 
 #include "driver/capsule_run.h"
+#include "fluid/far_field_choice.h"
 #include "io/output.h"
 #include "mesh/element.h"
 #include "mesh/initial_shape.h"
@@ -39,11 +40,41 @@ std::string family(const std::string& wall, const std::string& element)
   return wall + "_" + element;
 }
 
-/// Seconds per evaluation of the shipped cost shape, N (a + b N).
-double cost_shape(const nlohmann::json& model, const std::string& fam, int nodes)
+/// The treecode's cost over the direct sum's for one single-layer evaluation on N_E
+/// elements (model "treecode_ratio", measured by bench/far_field_cost), log-log
+/// interpolated, the end slopes extended.
+double treecode_ratio(const nlohmann::json& model, double ne)
+{
+  const auto& pts = model.at("treecode_ratio").at("points");
+  std::vector<std::pair<double, double>> p;
+  for (const auto& q : pts)
+    p.emplace_back(std::log(q.at("N_E").get<double>()), std::log(q.at("ratio").get<double>()));
+  const double x = std::log(ne);
+  std::size_t k = 1;
+  while (k + 1 < p.size() && x > p[k].first)
+    ++k;
+  const double t = (x - p[k - 1].first) / (p[k].first - p[k - 1].first);
+  return std::min(1.0, std::exp(p[k - 1].second + t * (p[k].second - p[k - 1].second)));
+}
+
+/// Seconds per evaluation of the shipped cost shape, N (a + b N): b N^2 is the direct
+/// far sum; where fluid.far_field = @p far_field resolves to the treecode on this mesh
+/// (fluid::choose_far_field) that term is scaled by the measured treecode ratio.
+double cost_shape(const nlohmann::json& model, const std::string& fam, int nodes,
+                  const std::string& far_field = "auto")
 {
   const auto& c = model.at("cost_per_evaluation").at(fam);
-  return nodes * (c.at("a").get<double>() + c.at("b").get<double>() * nodes);
+  const bool p2 = fam.size() > 3 && fam.substr(fam.size() - 3) == "_p2";
+  const double ne = p2 ? (nodes - 2) / 2.0 : 2.0 * (nodes - 2);
+  double far = c.at("b").get<double>() * nodes;
+  if (ne > 0 && model.contains("treecode_ratio"))
+  {
+    const auto ff = fluid::choose_far_field(far_field, std::nullopt, 0.6, std::size_t(nodes),
+                                            std::size_t(ne), p2 ? 2 : 1, p2 ? 6.0 : 3.0);
+    if (ff.method == fluid::FarField::treecode)
+      far *= treecode_ratio(model, ne);
+  }
+  return nodes * (c.at("a").get<double>() + far);
 }
 
 std::string tol_text(double t) { return fmt::format("{:g}", t); }
@@ -66,11 +97,11 @@ std::string resolved_wall(const io::Scene& sc, std::optional<ModelChoice>* choic
 } // namespace
 
 double predicted_seconds_per_evaluation(const std::string& wall, const std::string& element,
-                                        std::size_t nodes)
+                                        std::size_t nodes, const std::string& far_field)
 {
   try
   {
-    return cost_shape(plan_model(), family(wall, element), static_cast<int>(nodes));
+    return cost_shape(plan_model(), family(wall, element), static_cast<int>(nodes), far_field);
   }
   catch (const std::exception&)
   {
@@ -148,7 +179,9 @@ std::vector<Setting> candidate_settings(const io::Scene& sc)
     else if (el == "p2")
       meshes = {"icosphere:80", "icosphere:320", "icosphere:1280", "icosphere:5120"};
     else
-      meshes = {"icosphere:320", "icosphere:1280", "icosphere:5120", "icosphere:20480"};
+      // icosphere:81920: affordable with the treecode far field (issue 22).
+      meshes = {"icosphere:320", "icosphere:1280", "icosphere:5120", "icosphere:20480",
+                "icosphere:81920"};
     for (const auto& m : meshes)
       for (Setting t : times)
       {
@@ -253,7 +286,8 @@ void evaluate_plan(Plan& plan, const io::Scene& sc, const std::vector<Setting>& 
       best = &p;
   }
   for (auto& [el, p] : cost_pilot)
-    machine[el] = p->seconds / p->evaluations / cost_shape(model, family(plan.wall, el), p->nodes);
+    machine[el] = p->seconds / p->evaluations
+                  / cost_shape(model, family(plan.wall, el), p->nodes, sc.far_field);
   // 5. Candidates.
   double stop = sc.until_steady && sc.steady_tolerance ? *sc.steady_tolerance : 0.0;
   for (const auto& p : P)
@@ -288,7 +322,15 @@ void evaluate_plan(Plan& plan, const io::Scene& sc, const std::vector<Setting>& 
     }
     c.evaluations = ev;
     const double m = machine.count(el) ? machine[el] : 1.0;
-    c.seconds = ev * cost_shape(model, family(plan.wall, el), c.nodes) * m;
+    c.seconds = ev * cost_shape(model, family(plan.wall, el), c.nodes, sc.far_field) * m;
+    {
+      const bool p2 = el == "p2";
+      const double ne = p2 ? (c.nodes - 2) / 2.0 : 2.0 * (c.nodes - 2);
+      c.far_field = fluid::to_string(
+          fluid::choose_far_field(sc.far_field, std::nullopt, 0.6, std::size_t(c.nodes),
+                                  std::size_t(std::max(ne, 1.0)), p2 ? 2 : 1, p2 ? 6.0 : 3.0)
+              .method);
+    }
     c.meets = std::isfinite(c.error) && c.error <= plan.safety * plan.tolerance;
     plan.candidates.push_back(c);
   }
@@ -462,7 +504,8 @@ void print_plan(const Plan& plan, std::ostream& out)
   for (const auto& c : plan.candidates)
     out << fmt::format("  {:<34} {:>8.4f} {:>9.2e} {:>9.2e} {:>9.2e} {:>9.2e} {:>9.1f}  {}\n",
                        c.setting.label(), c.dx, c.space_error, c.time_error, c.stop_error,
-                       c.error, c.seconds, c.note);
+                       c.error, c.seconds,
+                       c.far_field == "treecode" ? "[treecode far field] " + c.note : c.note);
   out << "  pick: " << plan.reason << "\n";
 }
 
@@ -495,7 +538,8 @@ nlohmann::json plan_json(const Plan& plan)
          {"time", c.setting.time_label()}, {"nodes", c.nodes}, {"dx_over_ell", c.dx},
          {"space_error", c.space_error}, {"time_error", c.time_error},
          {"stop_error", c.stop_error}, {"error", c.error}, {"evaluations", c.evaluations},
-         {"seconds", c.seconds}, {"meets", c.meets}, {"note", c.note}});
+         {"seconds", c.seconds}, {"far_field", c.far_field}, {"meets", c.meets},
+         {"note", c.note}});
   if (plan.chosen >= 0)
   {
     const auto& c = plan.candidates[plan.chosen];

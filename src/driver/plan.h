@@ -63,6 +63,7 @@ struct Candidate
   double error = 0;             ///< the sum
   double evaluations = 0;       ///< predicted velocity evaluations
   double seconds = 0;           ///< predicted wall time of the time loop
+  std::string far_field;        ///< the far-field sum the run would use (direct, treecode)
   bool meets = false;           ///< error <= safety * goal.tolerance
   std::string note;             ///< why it is or is not chosen
 };
@@ -115,9 +116,11 @@ void evaluate_plan(Plan& plan, const io::Scene& sc, const std::vector<Setting>& 
 /// Predicted seconds of one velocity evaluation (wall load + Stokeslet sum) on this
 /// machine for a @p wall ("membrane" or "shell") of @p element ("p1", "p2") with
 /// @p nodes nodes, from the shipped cost model (data/plan_model.json, N (a + b N), fitted
-/// to bench/step_breakdown; misfit 9-19 %); NaN if the model has no such family.
+/// to bench/step_breakdown; misfit 9-19 %; the b N^2 far sum scaled by the measured
+/// treecode ratio where @p far_field resolves to the treecode); NaN if the model has no
+/// such family.
 double predicted_seconds_per_evaluation(const std::string& wall, const std::string& element,
-                                        std::size_t nodes);
+                                        std::size_t nodes, const std::string& far_field = "auto");
 
 /// Run the pilots of @p sc in @p dir/pilots/ (one run_capsule each, quiet, no fields),
 /// then evaluate_plan. Prints one line per pilot to @p log. Throws on a failed pilot

@@ -205,22 +205,31 @@ TreecodeStats treecode_stokeslet_sum(std::span<const double> x, std::size_t i0,
   }
 
   const auto tB = std::chrono::steady_clock::now();
-  // Target batches: the leaves of a tree over the targets.
+  // Target batches: the leaves of a tree over all the targets of x, whatever [i0, i1)
+  // is, so that a target gets the same batch, lists and sums (bit for bit) when MPI
+  // ranks share the targets; batches without a target in [i0, i1) are skipped.
+  const std::size_t nall = x.size() / 3;
   std::vector<double> t[3];
   for (int d = 0; d < 3; ++d)
   {
-    t[d].resize(nt);
-    for (std::size_t k = 0; k < nt; ++k)
-      t[d][k] = x[3 * (i0 + k) + d];
+    t[d].resize(nall);
+    for (std::size_t k = 0; k < nall; ++k)
+      t[d][k] = x[3 * k + d];
   }
-  std::vector<std::uint32_t> tperm(nt);
+  std::vector<std::uint32_t> tperm(nall);
   std::iota(tperm.begin(), tperm.end(), 0u);
   const double* tp[3] = {t[0].data(), t[1].data(), t[2].data()};
   const std::vector<Node> tnodes = build_tree(tp, tperm, std::max<std::size_t>(1, opt.batch_size));
   std::vector<std::int32_t> batches;
   for (std::size_t k = 0; k < tnodes.size(); ++k)
     if (tnodes[k].nchild == 0)
-      batches.push_back(static_cast<std::int32_t>(k));
+    {
+      bool mine = false;
+      for (std::size_t j = tnodes[k].begin; j < tnodes[k].end && !mine; ++j)
+        mine = tperm[j] >= i0 && tperm[j] < i1;
+      if (mine)
+        batches.push_back(static_cast<std::int32_t>(k));
+    }
   st.batches = batches.size();
 
   double proxy_pairs = 0, direct_pairs = 0;
@@ -251,11 +260,16 @@ TreecodeStats treecode_stokeslet_sum(std::span<const double> x, std::size_t i0,
       std::size_t nd = 0;
       for (std::size_t k = 0; k < direct.size(); k += 2)
         nd += direct[k + 1] - direct[k];
-      proxy_pairs += double(B.size()) * double(approx.size() * P);
-      direct_pairs += double(B.size()) * double(nd);
+      std::size_t in_range = 0;
+      for (std::size_t k = B.begin; k < B.end; ++k)
+        in_range += tperm[k] >= i0 && tperm[k] < i1;
+      proxy_pairs += double(in_range) * double(approx.size() * P);
+      direct_pairs += double(in_range) * double(nd);
       for (std::size_t k = B.begin; k < B.end; ++k)
       {
         const std::size_t i = tperm[k];
+        if (i < i0 || i >= i1)
+          continue;
         const double xi = t[0][i], yi = t[1][i], zi = t[2][i];
         double acc[3] = {0, 0, 0}, part[3];
         for (const std::int32_t c : approx)
@@ -273,7 +287,7 @@ TreecodeStats treecode_stokeslet_sum(std::span<const double> x, std::size_t i0,
                   part);
           acc[0] += part[0], acc[1] += part[1], acc[2] += part[2];
         }
-        out[3 * i] = acc[0], out[3 * i + 1] = acc[1], out[3 * i + 2] = acc[2];
+        out[3 * (i - i0)] = acc[0], out[3 * (i - i0) + 1] = acc[1], out[3 * (i - i0) + 2] = acc[2];
       }
     }
   }
