@@ -34,5 +34,6 @@ nav:
   - Performance:
       - Speed against accuracy: performance.md
       - Measurements: speed.md
+      - Fast far field (treecode): far_field.md
   - Contributors:
       - Architecture: architecture.md

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <string>
 #include <cstdlib>
 #include <vector>
 
@@ -16,6 +17,12 @@ using namespace capsule;
 
 int main(int argc, char** argv)
 {
+  for (int a = 1; a < argc; ++a)
+    if (std::string(argv[a]) == "-h" || std::string(argv[a]) == "--help")
+    {
+      std::printf("usage: far_rule_error [level...]   (icosphere levels, default 3 4)\nThe split error of the production Stokeslet kernel for each far rule and correction radius; CSV on stdout.\n");
+      return 0;
+    }
   std::vector<int> levels;
   for (int k = 1; k < argc; ++k)
     levels.push_back(std::atoi(argv[k]));

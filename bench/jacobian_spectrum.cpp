@@ -17,6 +17,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <string>
 #include <cstdlib>
 
 using namespace capsule;
@@ -74,6 +75,12 @@ void report(const char* name, const mesh::SurfaceMesh& m, double G_s)
 
 int main(int argc, char** argv)
 {
+  for (int a = 1; a < argc; ++a)
+    if (std::string(argv[a]) == "-h" || std::string(argv[a]) == "--help")
+    {
+      std::printf("usage: jacobian_spectrum [G_s]   (default 100)\nSpectrum of the capsule velocity Jacobian at rest, Hooke membrane on P1 and P2 meshes.\n");
+      return 0;
+    }
   PetscInitialize(&argc, &argv, nullptr, nullptr);
   const double G_s = argc > 1 ? std::atof(argv[1]) : 100.0;
   report("P1 icosphere:320", mesh::icosphere(2), G_s);

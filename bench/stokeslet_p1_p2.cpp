@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <string>
 #include <cstdlib>
 #include <vector>
 
@@ -57,6 +58,12 @@ double run(const mesh::SurfaceMesh& m, int which, const fluid::StokesletOptions&
 
 int main(int argc, char** argv)
 {
+  for (int a = 1; a < argc; ++a)
+    if (std::string(argv[a]) == "-h" || std::string(argv[a]) == "--help")
+    {
+      std::printf("usage: stokeslet_p1_p2 [max_level_p1 [max_level_p2 [singular_points [near_factor]]]]   (default 5 4 8 2)\nWork against precision of the single layer, P1 against P2, on the sphere eigenpairs; CSV on stdout.\n");
+      return 0;
+    }
   const int max1 = argc > 1 ? std::atoi(argv[1]) : 5, max2 = argc > 2 ? std::atoi(argv[2]) : 4;
   const int singular_points = argc > 3 ? std::atoi(argv[3]) : 8;
   const double near_factor = argc > 4 ? std::atof(argv[4]) : 2.0;

@@ -52,6 +52,21 @@ int main(int argc, char** argv)
   std::size_t leaf = fluid::TreecodeOptions{}.leaf_size, batch = fluid::TreecodeOptions{}.batch_size;
   int repeat = 3;
   std::string element = "p1";
+  for (int a = 1; a < argc; ++a)
+    if (std::string(argv[a]) == "-h" || std::string(argv[a]) == "--help")
+    {
+      std::printf("usage: treecode_cost [--levels 3,4,5,6,7] [--degrees 4,6,8|auto] [--theta 0.6]\n"
+                  "                     [--leaf 256] [--batch 32] [--repeat 3] [--element p1|p2]\n"
+                  "                     [--direct-max N_E]\n"
+                  "One single-layer evaluation per icosphere level (3 = 1280 ... 7 = 327680\n"
+                  "elements), direct sum and treecode side by side; CSV on stdout.\n");
+      return 0;
+    }
+  if (argc % 2 == 0)
+  {
+    std::fprintf(stderr, "treecode_cost: every option takes a value (--help)\n");
+    return 2;
+  }
   for (int a = 1; a + 1 < argc; a += 2)
   {
     const std::string k = argv[a];

@@ -2,6 +2,7 @@
 // (the independent oracle), its convergence in the degree, and the single layer with the
 // treecode against the analytic sphere solution.
 #include "fluid/far_field_choice.h"
+#include "fluid/point_sum.h"
 #include "fluid/single_layer.h"
 #include "fluid/treecode.h"
 #include "mesh/sphere_mesh.h"
@@ -78,6 +79,35 @@ Points sphere_points(std::size_t n, unsigned seed, double flatten = 1)
   return p;
 }
 } // namespace
+
+TEST(Treecode, VectorizedPointSumEqualsThePlainLoop)
+{
+  // far_sum (AVX-512: rsqrt14 + 2 Newton steps; AVX2: rsqrt + 3; else sqrt) against the
+  // plain loop, sources at distances 1e-4 .. 2 and one coincident point (skipped), and
+  // lengths that leave every remainder of the vector width.
+  for (std::size_t np : {1u, 3u, 5u, 8u, 13u, 1001u})
+  {
+    Points s = sphere_points(np, 7);
+    for (std::size_t j = 0; j < np; ++j)
+    {
+      const double f = 1e-4 + 2.0 * double(j) / double(np);
+      s.x[j] *= f, s.y[j] *= f, s.z[j] *= f;
+    }
+    const std::vector<double> t{s.x[0], s.y[0], s.z[0], 0.1, -0.2, 0.3};
+    const auto ref = plain_sum(t, s);
+    for (int i = 0; i < 2; ++i)
+    {
+      double out[3];
+      fluid::far_sum(t[3 * i], t[3 * i + 1], t[3 * i + 2], s.x.data(), s.y.data(), s.z.data(),
+                     s.fx.data(), s.fy.data(), s.fz.data(), np, out);
+      double m = 0;
+      for (int d = 0; d < 3; ++d)
+        m = std::max(m, std::abs(ref[3 * i + d]));
+      for (int d = 0; d < 3; ++d)
+        EXPECT_NEAR(out[d], ref[3 * i + d], 1e-13 * std::max(m, 1.0)) << np << " " << i << " " << d;
+    }
+  }
+}
 
 TEST(Treecode, ConvergesGeometricallyInTheDegreeAgainstThePlainSum)
 {
