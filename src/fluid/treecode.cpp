@@ -167,7 +167,7 @@ TreecodeStats treecode_stokeslet_sum(std::span<const double> x, std::size_t i0,
   for (std::size_t w = 0; w < with_proxies.size(); ++w)
   {
     const Node& nd = src[with_proxies[w]];
-    double cs[3][32], cw[3][32], a[3][32];
+    double cs[3][32], cw[3][32], a[3][32], a23[32 * 32];
     for (int d = 0; d < 3; ++d)
       chebyshev(nd.c[d], 0.5 * (nd.hi[d] - nd.lo[d]), n, cs[d], cw[d]);
     const std::size_t o = static_cast<std::size_t>(nd.proxy);
@@ -187,20 +187,26 @@ TreecodeStats treecode_stokeslet_sum(std::span<const double> x, std::size_t i0,
       lagrange(s[1][j], n, cs[1], cw[1], a[1]);
       lagrange(s[2][j], n, cs[2], cw[2], a[2]);
       const double gx = s[3][j], gy = s[4][j], gz = s[5][j];
+      // The (m2, m3) products once, then one contiguous (vectorizable) row per m1.
+      const int n2 = n1 * n1;
+      for (int m2 = 0; m2 < n1; ++m2)
+        for (int m3 = 0; m3 < n1; ++m3)
+          a23[m2 * n1 + m3] = a[1][m2] * a[2][m3];
       for (int m1 = 0; m1 < n1; ++m1)
-        for (int m2 = 0; m2 < n1; ++m2)
-        {
-          const double a12 = a[0][m1] * a[1][m2];
-          const std::size_t k0 = (std::size_t(m1) * n1 + m2) * n1;
+      {
+        const double a1 = a[0][m1];
+        double* qx = QX + std::size_t(m1) * n2;
+        double* qy = QY + std::size_t(m1) * n2;
+        double* qz = QZ + std::size_t(m1) * n2;
 #pragma omp simd
-          for (int m3 = 0; m3 < n1; ++m3)
-          {
-            const double wt = a12 * a[2][m3];
-            QX[k0 + m3] += wt * gx;
-            QY[k0 + m3] += wt * gy;
-            QZ[k0 + m3] += wt * gz;
-          }
+        for (int k = 0; k < n2; ++k)
+        {
+          const double wt = a1 * a23[k];
+          qx[k] += wt * gx;
+          qy[k] += wt * gy;
+          qz[k] += wt * gz;
         }
+      }
     }
   }
 
