@@ -142,14 +142,20 @@ void far_sum(double xi, double yi, double zi, const double* px, const double* py
 
 namespace capsule::fluid
 {
-
-void far_stresslet_sum(double xi, double yi, double zi, const double* px, const double* py,
-                       const double* pz, const double* nx, const double* ny, const double* nz,
-                       const double* ux, const double* uy, const double* uz, std::size_t np,
-                       double* out)
+namespace
 {
+/// The double layer's far sums, with (Moment) or without the geometric moment: one body
+/// for both, so that the velocity part is the same operations in the same order (bit for
+/// bit the same values) whether or not the moment is accumulated.
+template <bool Moment>
+void stresslet_sum(double xi, double yi, double zi, const double* px, const double* py,
+                   const double* pz, const double* nx, const double* ny, const double* nz,
+                   const double* ux, const double* uy, const double* uz, std::size_t np,
+                   double* out)
+{
+  constexpr int nacc = Moment ? 9 : 3;
 #if defined(__AVX512F__)
-  __m512d acc[9];
+  __m512d acc[nacc];
   for (auto& a : acc)
     a = _mm512_setzero_pd();
   const __m512d X = _mm512_set1_pd(xi), Y = _mm512_set1_pd(yi), Z = _mm512_set1_pd(zi);
@@ -178,44 +184,103 @@ void far_stresslet_sum(double xi, double yi, double zi, const double* px, const 
     acc[0] = _mm512_fmadd_pd(ru, rx, acc[0]);
     acc[1] = _mm512_fmadd_pd(ru, ry, acc[1]);
     acc[2] = _mm512_fmadd_pd(ru, rz, acc[2]);
-    const __m512d rnx = _mm512_mul_pd(rn, rx), rny = _mm512_mul_pd(rn, ry);
-    acc[3] = _mm512_fmadd_pd(rnx, rx, acc[3]);
-    acc[4] = _mm512_fmadd_pd(rnx, ry, acc[4]);
-    acc[5] = _mm512_fmadd_pd(rnx, rz, acc[5]);
-    acc[6] = _mm512_fmadd_pd(rny, ry, acc[6]);
-    acc[7] = _mm512_fmadd_pd(rny, rz, acc[7]);
-    acc[8] = _mm512_fmadd_pd(_mm512_mul_pd(rn, rz), rz, acc[8]);
+    if constexpr (Moment)
+    {
+      const __m512d rnx = _mm512_mul_pd(rn, rx), rny = _mm512_mul_pd(rn, ry);
+      acc[3] = _mm512_fmadd_pd(rnx, rx, acc[3]);
+      acc[4] = _mm512_fmadd_pd(rnx, ry, acc[4]);
+      acc[5] = _mm512_fmadd_pd(rnx, rz, acc[5]);
+      acc[6] = _mm512_fmadd_pd(rny, ry, acc[6]);
+      acc[7] = _mm512_fmadd_pd(rny, rz, acc[7]);
+      acc[8] = _mm512_fmadd_pd(_mm512_mul_pd(rn, rz), rz, acc[8]);
+    }
   }
   alignas(64) double lanes[8];
-  for (int d = 0; d < 9; ++d)
+  for (int d = 0; d < nacc; ++d)
   {
     _mm512_store_pd(lanes, acc[d]);
     out[d] = 0;
     for (int k = 0; k < 8; ++k)
       out[d] += lanes[k];
   }
+  std::size_t j0 = np; // no scalar tail
+#elif defined(__AVX2__) && defined(__FMA__)
+  __m256d acc[nacc];
+  for (auto& a : acc)
+    a = _mm256_setzero_pd();
+  const __m256d X = _mm256_set1_pd(xi), Y = _mm256_set1_pd(yi), Z = _mm256_set1_pd(zi);
+  const std::size_t j0 = np & ~std::size_t(3);
+  for (std::size_t j = 0; j < j0; j += 4)
+  {
+    const __m256d rx = _mm256_sub_pd(_mm256_loadu_pd(px + j), X);
+    const __m256d ry = _mm256_sub_pd(_mm256_loadu_pd(py + j), Y);
+    const __m256d rz = _mm256_sub_pd(_mm256_loadu_pd(pz + j), Z);
+    const __m256d r2 = _mm256_fmadd_pd(rx, rx, _mm256_fmadd_pd(ry, ry, _mm256_mul_pd(rz, rz)));
+    const __m256d ir = inverse_distance(r2);
+    const __m256d ir2 = _mm256_mul_pd(ir, ir);
+    const __m256d ir5 = _mm256_mul_pd(_mm256_mul_pd(ir2, ir2), ir);
+    const __m256d rn = _mm256_mul_pd(
+        _mm256_fmadd_pd(rx, _mm256_loadu_pd(nx + j),
+                        _mm256_fmadd_pd(ry, _mm256_loadu_pd(ny + j),
+                                        _mm256_mul_pd(rz, _mm256_loadu_pd(nz + j)))),
+        ir5);
+    const __m256d ru = _mm256_mul_pd(
+        _mm256_fmadd_pd(rx, _mm256_loadu_pd(ux + j),
+                        _mm256_fmadd_pd(ry, _mm256_loadu_pd(uy + j),
+                                        _mm256_mul_pd(rz, _mm256_loadu_pd(uz + j)))),
+        rn);
+    acc[0] = _mm256_fmadd_pd(ru, rx, acc[0]);
+    acc[1] = _mm256_fmadd_pd(ru, ry, acc[1]);
+    acc[2] = _mm256_fmadd_pd(ru, rz, acc[2]);
+    if constexpr (Moment)
+    {
+      const __m256d rnx = _mm256_mul_pd(rn, rx), rny = _mm256_mul_pd(rn, ry);
+      acc[3] = _mm256_fmadd_pd(rnx, rx, acc[3]);
+      acc[4] = _mm256_fmadd_pd(rnx, ry, acc[4]);
+      acc[5] = _mm256_fmadd_pd(rnx, rz, acc[5]);
+      acc[6] = _mm256_fmadd_pd(rny, ry, acc[6]);
+      acc[7] = _mm256_fmadd_pd(rny, rz, acc[7]);
+      acc[8] = _mm256_fmadd_pd(_mm256_mul_pd(rn, rz), rz, acc[8]);
+    }
+  }
+  alignas(32) double lanes[4];
+  for (int d = 0; d < nacc; ++d)
+  {
+    _mm256_store_pd(lanes, acc[d]);
+    out[d] = (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
+  }
 #else
-  double a[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
-  double v0 = 0, v1 = 0, v2 = 0, m00 = 0, m01 = 0, m02 = 0, m11 = 0, m12 = 0, m22 = 0;
-#pragma omp simd reduction(+ : v0, v1, v2, m00, m01, m02, m11, m12, m22)
-  for (std::size_t j = 0; j < np; ++j)
+  for (int d = 0; d < nacc; ++d)
+    out[d] = 0;
+  const std::size_t j0 = 0;
+#endif
+  // The scalar loop: the whole sum without SIMD, the remainder with AVX2.
+  for (std::size_t j = j0; j < np; ++j)
   {
     const double rx = px[j] - xi, ry = py[j] - yi, rz = pz[j] - zi;
     const double r2 = rx * rx + ry * ry + rz * rz;
-    const double m = r2 > 0 ? 1.0 : 0.0;
-    const double ir = m / std::sqrt(r2 + (1.0 - m));
+    if (!(r2 > 0))
+      continue;
+    const double ir = 1.0 / std::sqrt(r2);
     const double ir5 = ir * ir * ir * ir * ir;
     const double rn = (rx * nx[j] + ry * ny[j] + rz * nz[j]) * ir5;
     const double ru = (rx * ux[j] + ry * uy[j] + rz * uz[j]) * rn;
-    v0 += ru * rx, v1 += ru * ry, v2 += ru * rz;
-    m00 += rn * rx * rx, m01 += rn * rx * ry, m02 += rn * rx * rz;
-    m11 += rn * ry * ry, m12 += rn * ry * rz, m22 += rn * rz * rz;
+    out[0] += ru * rx, out[1] += ru * ry, out[2] += ru * rz;
+    if constexpr (Moment)
+    {
+      out[3] += rn * rx * rx, out[4] += rn * rx * ry, out[5] += rn * rx * rz;
+      out[6] += rn * ry * ry, out[7] += rn * ry * rz, out[8] += rn * rz * rz;
+    }
   }
-  a[0] = v0, a[1] = v1, a[2] = v2, a[3] = m00, a[4] = m01, a[5] = m02, a[6] = m11, a[7] = m12,
-  a[8] = m22;
-  for (int d = 0; d < 9; ++d)
-    out[d] = a[d];
-#endif
+}
+} // namespace
+
+void far_stresslet_sum(double xi, double yi, double zi, const double* px, const double* py,
+                       const double* pz, const double* nx, const double* ny, const double* nz,
+                       const double* ux, const double* uy, const double* uz, std::size_t np,
+                       double* out)
+{
+  stresslet_sum<true>(xi, yi, zi, px, py, pz, nx, ny, nz, ux, uy, uz, np, out);
 }
 
 void far_stresslet_velocity_sum(double xi, double yi, double zi, const double* px,
@@ -224,49 +289,7 @@ void far_stresslet_velocity_sum(double xi, double yi, double zi, const double* p
                                 const double* uy, const double* uz, std::size_t np,
                                 double* out)
 {
-#if defined(__AVX512F__)
-  __m512d acc[3];
-  for (auto& a : acc)
-    a = _mm512_setzero_pd();
-  const __m512d X = _mm512_set1_pd(xi), Y = _mm512_set1_pd(yi), Z = _mm512_set1_pd(zi);
-  for (std::size_t j = 0; j < np; j += 8)
-  {
-    const std::size_t left = np - j;
-    const __mmask8 lane = left >= 8 ? 0xFF : static_cast<__mmask8>((1u << left) - 1);
-    const __m512d rx = _mm512_sub_pd(_mm512_maskz_loadu_pd(lane, px + j), X);
-    const __m512d ry = _mm512_sub_pd(_mm512_maskz_loadu_pd(lane, py + j), Y);
-    const __m512d rz = _mm512_sub_pd(_mm512_maskz_loadu_pd(lane, pz + j), Z);
-    const __m512d r2 = _mm512_fmadd_pd(rx, rx, _mm512_fmadd_pd(ry, ry, _mm512_mul_pd(rz, rz)));
-    const __m512d ir = inverse_distance(r2);
-    const __m512d ir2 = _mm512_mul_pd(ir, ir);
-    const __m512d ir5 = _mm512_mul_pd(_mm512_mul_pd(ir2, ir2), ir);
-    const __m512d rn = _mm512_mul_pd(
-        _mm512_fmadd_pd(rx, _mm512_maskz_loadu_pd(lane, nx + j),
-                        _mm512_fmadd_pd(ry, _mm512_maskz_loadu_pd(lane, ny + j),
-                                        _mm512_mul_pd(rz, _mm512_maskz_loadu_pd(lane, nz + j)))),
-        ir5);
-    const __m512d ru = _mm512_mul_pd(
-        _mm512_fmadd_pd(rx, _mm512_maskz_loadu_pd(lane, ux + j),
-                        _mm512_fmadd_pd(ry, _mm512_maskz_loadu_pd(lane, uy + j),
-                                        _mm512_mul_pd(rz, _mm512_maskz_loadu_pd(lane, uz + j)))),
-        rn);
-    acc[0] = _mm512_fmadd_pd(ru, rx, acc[0]);
-    acc[1] = _mm512_fmadd_pd(ru, ry, acc[1]);
-    acc[2] = _mm512_fmadd_pd(ru, rz, acc[2]);
-  }
-  alignas(64) double lanes[8];
-  for (int d = 0; d < 3; ++d)
-  {
-    _mm512_store_pd(lanes, acc[d]);
-    out[d] = 0;
-    for (int k = 0; k < 8; ++k)
-      out[d] += lanes[k];
-  }
-#else
-  double f[9];
-  far_stresslet_sum(xi, yi, zi, px, py, pz, nx, ny, nz, ux, uy, uz, np, f);
-  out[0] = f[0], out[1] = f[1], out[2] = f[2];
-#endif
+  stresslet_sum<false>(xi, yi, zi, px, py, pz, nx, ny, nz, ux, uy, uz, np, out);
 }
 
 } // namespace capsule::fluid
