@@ -92,7 +92,7 @@ void print_run_header(const RunSetup& s, std::ostream& out)
     // the measured peak resident size (docs/robustness.md: ~100 MB + 1.1 KB per node
     // for the membrane, 23 KB per node for the shell's director factorization).
     const double spe = predicted_seconds_per_evaluation(sc.wall, mesh::element(m.order).name, nn,
-                                                        sc.far_field);
+                                                        sc.far_field, sc.far_rule);
     const double evals_per_step = time::integrator_kind(sc.scheme).evaluations_per_step;
     const double mem_gb = (100e6 + nn * (sc.wall == "shell" ? 23.4e3 : 1.1e3)) / 1e9;
     const double ram_gb = double(::sysconf(_SC_PHYS_PAGES)) * double(::sysconf(_SC_PAGESIZE)) / 1e9;

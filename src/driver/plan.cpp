@@ -40,44 +40,81 @@ std::string family(const std::string& wall, const std::string& element)
   return wall + "_" + element;
 }
 
-/// The treecode's cost over the direct sum's for one single-layer evaluation on N_E
-/// elements (model "treecode_ratio", measured by bench/far_field_cost), log-log
-/// interpolated, the end slopes extended.
-double treecode_ratio(const nlohmann::json& model, double ne)
+/// The treecode's cost over the direct sum's for one single-layer evaluation of
+/// @p pairs target-source pairs (model "treecode_ratio": P1 icosphere points measured by
+/// bench/far_field_cost, 3 far-rule points a triangle), log-log interpolated in the pairs,
+/// the end slopes extended; 1 without at least two points.
+double treecode_ratio(const nlohmann::json& model, double pairs)
 {
-  const auto& pts = model.at("treecode_ratio").at("points");
   std::vector<std::pair<double, double>> p;
-  for (const auto& q : pts)
-    p.emplace_back(std::log(q.at("N_E").get<double>()), std::log(q.at("ratio").get<double>()));
-  const double x = std::log(ne);
+  for (const auto& q : model.at("treecode_ratio").at("points"))
+  {
+    const double ne = q.at("N_E").get<double>(), r = q.at("ratio").get<double>();
+    if (ne > 0 && r > 0)
+      p.emplace_back(std::log((ne / 2 + 2) * ne * 3), std::log(r));
+  }
+  std::sort(p.begin(), p.end());
+  p.erase(std::unique(p.begin(), p.end(),
+                      [](const auto& a, const auto& b) { return a.first == b.first; }),
+          p.end());
+  if (p.size() < 2 || !(pairs > 0))
+    return 1.0;
+  const double x = std::log(pairs);
   std::size_t k = 1;
   while (k + 1 < p.size() && x > p[k].first)
     ++k;
   const double t = (x - p[k - 1].first) / (p[k].first - p[k - 1].first);
-  return std::min(1.0, std::exp(p[k - 1].second + t * (p[k].second - p[k - 1].second)));
+  return std::exp(p[k - 1].second + t * (p[k].second - p[k - 1].second));
 }
 
-/// Seconds per evaluation of the shipped cost shape, N (a + b N): b N^2 is the direct
-/// far sum; where fluid.far_field = @p far_field resolves to the treecode on this mesh
-/// (fluid::choose_far_field) that term is scaled by the measured treecode ratio.
-double cost_shape(const nlohmann::json& model, const std::string& fam, int nodes,
-                  const std::string& far_field = "auto")
+/// The far field a run of element @p p2 / P1 with @p nodes nodes would use: the scene's
+/// fluid.far_field and (if the scene gives it) fluid.far_rule, else the element's default
+/// rule, as the run's setup resolves them (run_setup.cpp).
+fluid::FarFieldChoice candidate_far_field(const std::string& far_field, const std::string& far_rule,
+                                          bool p2, int nodes, double* pairs = nullptr)
 {
-  const auto& c = model.at("cost_per_evaluation").at(fam);
+  const double ne = std::max(1.0, p2 ? (nodes - 2) / 2.0 : 2.0 * (nodes - 2));
+  const std::string rule = far_rule.empty() ? (p2 ? "dunavant6" : "dunavant3") : far_rule;
+  const double pts = fluid::far_points_per_triangle(fluid::far_rule_from_string(rule));
+  if (pairs)
+    *pairs = double(nodes) * ne * pts;
+  return fluid::choose_far_field(far_field, std::nullopt, 0.6, std::size_t(nodes),
+                                 std::size_t(ne), p2 ? 2 : 1, pts);
+}
+
+/// Seconds per evaluation of the shipped cost shape, N (a + b N): b N^2 holds the direct
+/// far sum (the membrane's b of the same element; a shell's larger b keeps its excess);
+/// where the run's far field resolves to the treecode that part is scaled by the measured
+/// treecode ratio (which includes the near corrections common to both sums, so it
+/// overstates the treecode's share a little).
+double cost_shape(const nlohmann::json& model, const std::string& fam, int nodes,
+                  const std::string& far_field = "auto", const std::string& far_rule = "")
+{
+  const auto& costs = model.at("cost_per_evaluation");
+  const auto& c = costs.at(fam);
   const bool p2 = fam.size() > 3 && fam.substr(fam.size() - 3) == "_p2";
-  const double ne = p2 ? (nodes - 2) / 2.0 : 2.0 * (nodes - 2);
-  double far = c.at("b").get<double>() * nodes;
-  if (ne > 0 && model.contains("treecode_ratio"))
+  const double b = c.at("b").get<double>();
+  double far = b * nodes;
+  if (nodes > 2 && model.contains("treecode_ratio"))
   {
-    const auto ff = fluid::choose_far_field(far_field, std::nullopt, 0.6, std::size_t(nodes),
-                                            std::size_t(ne), p2 ? 2 : 1, p2 ? 6.0 : 3.0);
-    if (ff.method == fluid::FarField::treecode)
-      far *= treecode_ratio(model, ne);
+    double pairs = 0;
+    if (candidate_far_field(far_field, far_rule, p2, nodes, &pairs).method == fluid::FarField::treecode)
+    {
+      const std::string mem = p2 ? "membrane_p2" : "membrane_p1";
+      const double bsum = costs.contains(mem) ? std::min(b, costs.at(mem).at("b").get<double>()) : b;
+      far = (bsum * treecode_ratio(model, pairs) + (b - bsum)) * nodes;
+    }
   }
   return nodes * (c.at("a").get<double>() + far);
 }
 
 std::string tol_text(double t) { return fmt::format("{:g}", t); }
+
+/// The far rule a scene fixes ("" if it leaves the element's default).
+std::string rule_of(const io::Scene& sc)
+{
+  return sc.given.count("fluid.far_rule") ? sc.far_rule : std::string();
+}
 
 bool time_fixed(const io::Scene& sc)
 {
@@ -97,11 +134,13 @@ std::string resolved_wall(const io::Scene& sc, std::optional<ModelChoice>* choic
 } // namespace
 
 double predicted_seconds_per_evaluation(const std::string& wall, const std::string& element,
-                                        std::size_t nodes, const std::string& far_field)
+                                        std::size_t nodes, const std::string& far_field,
+                                        const std::string& far_rule)
 {
   try
   {
-    return cost_shape(plan_model(), family(wall, element), static_cast<int>(nodes), far_field);
+    return cost_shape(plan_model(), family(wall, element), static_cast<int>(nodes), far_field,
+                      far_rule);
   }
   catch (const std::exception&)
   {
@@ -287,7 +326,7 @@ void evaluate_plan(Plan& plan, const io::Scene& sc, const std::vector<Setting>& 
   }
   for (auto& [el, p] : cost_pilot)
     machine[el] = p->seconds / p->evaluations
-                  / cost_shape(model, family(plan.wall, el), p->nodes, sc.far_field);
+                  / cost_shape(model, family(plan.wall, el), p->nodes, sc.far_field, rule_of(sc));
   // 5. Candidates.
   double stop = sc.until_steady && sc.steady_tolerance ? *sc.steady_tolerance : 0.0;
   for (const auto& p : P)
@@ -322,15 +361,9 @@ void evaluate_plan(Plan& plan, const io::Scene& sc, const std::vector<Setting>& 
     }
     c.evaluations = ev;
     const double m = machine.count(el) ? machine[el] : 1.0;
-    c.seconds = ev * cost_shape(model, family(plan.wall, el), c.nodes, sc.far_field) * m;
-    {
-      const bool p2 = el == "p2";
-      const double ne = p2 ? (c.nodes - 2) / 2.0 : 2.0 * (c.nodes - 2);
-      c.far_field = fluid::to_string(
-          fluid::choose_far_field(sc.far_field, std::nullopt, 0.6, std::size_t(c.nodes),
-                                  std::size_t(std::max(ne, 1.0)), p2 ? 2 : 1, p2 ? 6.0 : 3.0)
-              .method);
-    }
+    c.seconds = ev * cost_shape(model, family(plan.wall, el), c.nodes, sc.far_field, rule_of(sc)) * m;
+    c.far_field = fluid::to_string(
+        candidate_far_field(sc.far_field, rule_of(sc), el == "p2", c.nodes).method);
     c.meets = std::isfinite(c.error) && c.error <= plan.safety * plan.tolerance;
     plan.candidates.push_back(c);
   }

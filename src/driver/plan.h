@@ -117,10 +117,11 @@ void evaluate_plan(Plan& plan, const io::Scene& sc, const std::vector<Setting>& 
 /// machine for a @p wall ("membrane" or "shell") of @p element ("p1", "p2") with
 /// @p nodes nodes, from the shipped cost model (data/plan_model.json, N (a + b N), fitted
 /// to bench/step_breakdown; misfit 9-19 %; the b N^2 far sum scaled by the measured
-/// treecode ratio where @p far_field resolves to the treecode); NaN if the model has no
-/// such family.
+/// treecode ratio where @p far_field with the far rule @p far_rule ("": the element's
+/// default) resolves to the treecode); NaN if the model has no such family.
 double predicted_seconds_per_evaluation(const std::string& wall, const std::string& element,
-                                        std::size_t nodes, const std::string& far_field = "auto");
+                                        std::size_t nodes, const std::string& far_field = "auto",
+                                        const std::string& far_rule = "");
 
 /// Run the pilots of @p sc in @p dir/pilots/ (one run_capsule each, quiet, no fields),
 /// then evaluate_plan. Prints one line per pilot to @p log. Throws on a failed pilot

@@ -17,20 +17,13 @@ namespace capsule::driver
 {
 namespace
 {
-/// Far-rule source points per triangle (the vertex rule: one per node, about N_E / 2).
-double far_points_per_triangle(const std::string& rule)
-{
-  const auto r = fluid::far_rule_from_string(rule);
-  return r == fluid::FarRule::vertex ? 0.5 : double(fluid::interior_rule(r).weights.size());
-}
-
 fluid::FarFieldChoice far_field_choice(const io::Scene& sc, const mesh::SurfaceMesh& m)
 {
+  const double points = fluid::far_points_per_triangle(fluid::far_rule_from_string(sc.far_rule));
   try
   {
     return fluid::choose_far_field(sc.far_field, sc.treecode_degree, sc.treecode_theta,
-                                   m.num_nodes(), m.num_triangles(), m.order,
-                                   far_points_per_triangle(sc.far_rule));
+                                   m.num_nodes(), m.num_triangles(), m.order, points);
   }
   catch (const std::invalid_argument& e)
   {

@@ -62,7 +62,8 @@ void boundary_sum(std::span<const double> x, std::span<const std::int32_t> tri, 
   const std::size_t np = src.size();
   const CellList cells(cx, cy, cz, max_reach);
   const double c = -1.0 / (8 * M_PI * mu);
-  const std::size_t i0 = std::min(opt.target_begin, nn), i1 = std::min(opt.target_end, nn);
+  const std::size_t i0 = std::min(opt.target_begin, nn),
+                    i1 = std::max(i0, std::min(opt.target_end, nn));
   std::fill(v.begin(), v.begin() + 3 * i0, 0.0);
   std::fill(v.begin() + 3 * i1, v.end(), 0.0);
   // The far rule over every source point: by the treecode for all targets at once, or

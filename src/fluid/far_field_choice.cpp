@@ -11,6 +11,11 @@
 namespace capsule::fluid
 {
 
+double far_points_per_triangle(FarRule rule)
+{
+  return rule == FarRule::vertex ? 0.5 : double(interior_rule(rule).weights.size());
+}
+
 double single_layer_discretization_error(std::size_t triangles, int order)
 {
   const double ne = static_cast<double>(std::max<std::size_t>(triangles, 1));
@@ -24,9 +29,11 @@ double single_layer_discretization_error(std::size_t triangles, int order)
 
 double treecode_error_at_degree(int n)
 {
-  // bench/treecode_cost on icosphere 1280-81920 (P1, theta 0.6, leaf 256, batch 32):
-  // the largest relative max-norm error over the ladder (docs/far_field/ladder_error.csv).
-  static const double table[] = {1, 1e-2, 1.4e-3, 2.4e-4, 2.4e-5, 2.2e-6, 4.0e-7, 9e-8, 1.5e-8};
+  // bench/treecode_cost on icosphere 1280-327680 (P1, theta 0.6, leaf 256, batch 32):
+  // the largest relative max-norm error over the ladder (docs/far_field/ladder_error.csv,
+  // cost.csv; degrees 2, 3, 7, 8 measured to 81920 only; degree 1 not measured: a
+  // conservative 1e-2).
+  static const double table[] = {1, 1e-2, 1.4e-3, 2.4e-4, 2.4e-5, 2.5e-6, 4.0e-7, 9e-8, 1.5e-8};
   if (n < 1)
     return 1;
   if (n <= 8)
@@ -36,7 +43,7 @@ double treecode_error_at_degree(int n)
 
 FarFieldChoice choose_far_field(const std::string& method, std::optional<int> degree,
                                 double theta, std::size_t nodes, std::size_t triangles,
-                                int order, double far_points_per_triangle,
+                                int order, double points_per_triangle,
                                 double crossover_pairs)
 {
   if (method != "auto" && method != "direct" && method != "treecode")
@@ -45,7 +52,7 @@ FarFieldChoice choose_far_field(const std::string& method, std::optional<int> de
   FarFieldChoice c;
   c.theta = theta;
   c.discretization_error = single_layer_discretization_error(triangles, order);
-  const double pairs = double(nodes) * double(triangles) * far_points_per_triangle;
+  const double pairs = double(nodes) * double(triangles) * points_per_triangle;
   const bool tree = method == "treecode" || (method == "auto" && pairs >= crossover_pairs);
   if (!tree)
   {
@@ -68,8 +75,9 @@ FarFieldChoice choose_far_field(const std::string& method, std::optional<int> de
     while (c.degree < 12 && treecode_error_at_degree(c.degree) > 0.1 * c.discretization_error)
       ++c.degree;
     c.reason = fmt::format("treecode of degree {}: its measured error {:.1e} is at most a tenth "
-                           "of the mesh's estimated discretization error {:.1e}",
-                           c.degree, treecode_error_at_degree(c.degree), c.discretization_error);
+                           "of the mesh's estimated discretization error {:.1e}{}",
+                           c.degree, treecode_error_at_degree(c.degree), c.discretization_error,
+                           theta == 0.6 ? "" : " (the errors were measured at theta = 0.6)");
   }
   c.expected_error = treecode_error_at_degree(c.degree);
   return c;

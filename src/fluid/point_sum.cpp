@@ -42,8 +42,9 @@ inline __m256d inverse_distance(__m256d r2)
 
 /// sum_j G(x - y_j) . f_j over source points j (SoA), skipping points at distance 0.
 /// With AVX-512, 1/|r| comes from rsqrt14 and two Newton steps (relative error
-/// ~1e-16, an order cheaper than sqrt and divide on this hardware); otherwise a plain
-/// loop the compiler vectorizes.
+/// ~1e-16, an order cheaper than sqrt and divide on this hardware); with AVX2, from the
+/// single-precision rsqrt and three Newton steps (for 1e-30 < |r|^2 < 1e30); otherwise a
+/// plain loop the compiler vectorizes.
 void far_sum(double xi, double yi, double zi, const double* px, const double* py,
              const double* pz, const double* gx, const double* gy, const double* gz,
              std::size_t np, double* out)

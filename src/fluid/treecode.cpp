@@ -69,13 +69,21 @@ std::vector<Node> build_tree(const double* const p[3], std::vector<std::uint32_t
         }
         cuts = next;
       }
-      nd.first_child = static_cast<std::int32_t>(nodes.size());
+      // A split that leaves every point on one side (an extent of a few ulps, whose
+      // midpoint rounds to an end) would repeat forever: the node stays a leaf.
+      std::size_t nonempty = 0;
       for (std::size_t q = 0; q + 1 < cuts.size(); ++q)
-        if (cuts[q + 1] > cuts[q])
-        {
-          nodes.push_back(Node{cuts[q], cuts[q + 1], {}, {}, {}, 0});
-          ++nd.nchild;
-        }
+        nonempty += cuts[q + 1] > cuts[q];
+      if (nonempty > 1)
+      {
+        nd.first_child = static_cast<std::int32_t>(nodes.size());
+        for (std::size_t q = 0; q + 1 < cuts.size(); ++q)
+          if (cuts[q + 1] > cuts[q])
+          {
+            nodes.push_back(Node{cuts[q], cuts[q + 1], {}, {}, {}, 0});
+            ++nd.nchild;
+          }
+      }
     }
     nodes[k] = nd;
   }
@@ -125,6 +133,8 @@ TreecodeStats treecode_stokeslet_sum(std::span<const double> x, std::size_t i0,
     throw std::invalid_argument("treecode: degree must be in [1, 20]");
   if (!(opt.theta > 0 && opt.theta < 1))
     throw std::invalid_argument("treecode: theta must be in (0, 1)");
+  if (x.size() >= (std::size_t(1) << 32) || np >= (std::size_t(1) << 32))
+    throw std::invalid_argument("treecode: at most 2^32 - 1 sources and targets");
   if (i1 < i0 || 3 * i1 > x.size() || out.size() < 3 * (i1 - i0))
     throw std::invalid_argument("treecode: target range or output size");
   TreecodeStats st;
