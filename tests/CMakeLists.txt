@@ -31,7 +31,8 @@ foreach(check bad_input laws_listed unstable_run gmsh_scene volume_conservation 
               wrinkle_study_jobs steady_and_warnings p2_membrane auto_wall_and_goal plan
               lock_race resume_refusals hostile_environment mpi_resume_refusal second_signal
               steady_t_max wrinkles_input octahedron_roughness build_discovery planned_resume
-              viscosity_contrast motion render keys_reference prestress far_field)
+              viscosity_contrast motion render keys_reference prestress far_field
+              reshaped_start_guards)
   add_test(NAME cli.${check}
            COMMAND ${PYTHON_FORMS} ${CMAKE_SOURCE_DIR}/tests/cli_checks.py $<TARGET_FILE:capsule> ${check}
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})

@@ -2310,6 +2310,47 @@ def check_far_field():
                    f"refused with exit 1 naming {key}: {r.stderr.strip()[-140:]}")
 
 
+def check_reshaped_start_guards():
+    """Issue 23's review mends, each of which had been checked by hand only:
+    1. the mesh-roughness baseline is the initial shape's about its own ellipsoid: a red
+       cell (stress-free red_cell:1280 at rest, and an icosphere started as a red cell in
+       shear) is far from its ellipsoid without buckling, and must not be warned about;
+    2. the run-away check's speed scale includes ell/Ca_s for a start away from the
+       stress-free shape: a spheroid relaxing at Ca_s = 0.01 (speeds ~ ell/Ca_s) is not
+       stopped as unstable;
+    3. capsule plan refuses a mesh-file initial shape (its pilots change the mesh), naming
+       the key, writing nothing."""
+    with tempfile.TemporaryDirectory() as d:
+        for name, args in (("red_cell:1280 at rest", sets(capsule__mesh='"red_cell:1280"', flow__type='"rest"',
+                                                          flow__Ca_s=1, time__t_end=0.2)),
+                           ("icosphere started as a red cell, shear", sets(capsule__initial_shape='"red_cell"',
+                                                                             flow__Ca_s=0.1, time__t_end=0.2))):
+            out = os.path.join(d, name.split()[0].replace(":", "_"))
+            r = run("--out", out, *args, *sets(output__fields="false"))
+            s = summary(out)
+            text = (r.stdout + r.stderr).lower()
+            expect(r.returncode == 0 and "mesh-scale buckling" not in text
+                   and not any("mesh-scale buckling" in w for w in s["warnings"]) and s["mesh_roughness_t0"] > 0,
+                   f"{name}: runs, no mesh-scale buckling warning (roughness {s['mesh_roughness']:.3g} "
+                   f"against its start's {s['mesh_roughness_t0']:.3g})")
+        out = os.path.join(d, "spheroid")
+        r = run("--out", out, *sets(capsule__initial_shape='"spheroid:1.1"', flow__type='"rest"',
+                                    flow__Ca_s=0.01, time__t_end=0.05, output__fields="false"))
+        s = summary(out)
+        expect(r.returncode == 0 and s["status"] == "ok",
+               f"a spheroid relaxing at Ca_s = 0.01 is not stopped as unstable (status {s['status']}, "
+               f"D12 {s['D12']:.4f} at t = 0.05)")
+        msh = os.path.join(d, "shape.msh")
+        write_sphere_msh(msh, 1.0)
+        out = os.path.join(d, "plan")
+        r = subprocess.run([CAPSULE, "plan", SCENE, "--out", out, "--set", "goal.tolerance=1e-2",
+                            "--set", 'goal.quantity="D12"', "--set", f'capsule.initial_shape="{msh}"'],
+                           capture_output=True, text=True)
+        print(r.stdout, r.stderr)
+        expect(r.returncode == 1 and "capsule.initial_shape" in r.stderr and not os.path.exists(os.path.join(out, "plan.json")),
+               f"capsule plan refuses a mesh-file initial shape: {r.stderr.strip()[-150:]}")
+
+
 if __name__ == "__main__":
     CAPSULE = os.path.abspath(sys.argv[1])
     globals()["check_" + sys.argv[2]]()
