@@ -2262,7 +2262,8 @@ def check_far_field():
     2. auto on icosphere:20480 takes the treecode at the degree the mesh needs (the printed
        line and summary.json say so).
     3. mpirun -n 2 with the treecode: the serial history to 1e-10 (the targets split; each
-       rank builds the tree over all sources).
+       rank builds the tree over all sources). A viscosity contrast (lambda = 5): the double
+       layer's far sums by the treecode too, D12 within 1e-4 of the direct run's.
     4. Bad settings refused naming the key, nothing written."""
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
     base = sets(capsule__mesh="icosphere:5120", time__t_end=0.25, output__fields="false")
@@ -2292,6 +2293,16 @@ def check_far_field():
                     for a, b in zip(h2, h3) for k in a)
         expect(len(h2) == len(h3) and worst < 1e-10,
                f"2 ranks = serial with the treecode: {len(h2)} rows, max relative difference {worst:.1e}")
+    with tempfile.TemporaryDirectory() as d:
+        # The double layer's far sums (flow.viscosity_ratio != 1) by the treecode too.
+        lam = sets(capsule__mesh="icosphere:1280", flow__viscosity_ratio=5, time__t_end=0.25,
+                   output__fields="false")
+        r1 = run("--out", os.path.join(d, "l5d"), *lam)
+        r2 = run("--out", os.path.join(d, "l5t"), *lam, *sets(fluid__far_field='"treecode"', fluid__treecode_degree=6))
+        expect(r1.returncode == 0 and r2.returncode == 0, "lambda = 5: direct and treecode runs succeed")
+        a, b = summary(os.path.join(d, "l5d")), summary(os.path.join(d, "l5t"))
+        expect(abs(a["D12"] - b["D12"]) < 1e-4 * a["D12"] and b["far_field"]["method"] == "treecode",
+               f"lambda = 5: D12 {a['D12']:.7f} (direct) vs {b['D12']:.7f} (treecode, degree 6)")
     with tempfile.TemporaryDirectory() as d:
         r = run("--out", d, *sets(capsule__mesh="icosphere:20480", time__dt=1e-4, time__t_end=1e-4,
                                   output__fields="false"))

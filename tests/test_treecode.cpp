@@ -1,6 +1,7 @@
 // The treecode far field (fluid/treecode.h) against a plain double loop written here
 // (the independent oracle), its convergence in the degree, and the single layer with the
 // treecode against the analytic sphere solution.
+#include "fluid/double_layer.h"
 #include "fluid/far_field_choice.h"
 #include "fluid/point_sum.h"
 #include "fluid/single_layer.h"
@@ -242,4 +243,44 @@ TEST(Treecode, AutoChoosesTheDirectSumOnSmallMeshesAndADegreeFromTheMesh)
   EXPECT_EQ(fixed.degree, 3);
   EXPECT_THROW(fluid::choose_far_field("fmm", std::nullopt, 0.6, 10, 10, 1, 3),
                std::invalid_argument);
+}
+
+TEST(Treecode, DoubleLayerWithTheTreecodeMatchesTheDirectSum)
+{
+  // K[u] (double_layer.h) with the far sums (velocity and moment) by the treecode against
+  // the direct far sums, P1 icosphere:5120 and P2 icosphere:1280, a smooth u; and the
+  // rigid-body identity K[e_x] = -4 pi e_x (exact for any mesh with the direct sum; the
+  // treecode keeps it to rounding, since the velocity and moment sums share the proxies).
+  for (int order : {1, 2})
+  {
+    auto m = mesh::icosphere(order == 1 ? 4 : 3);
+    if (order == 2)
+      m = mesh::quadratic_sphere(m);
+    const std::size_t n = m.num_nodes(), npt = order == 1 ? 3 : 6;
+    std::vector<double> u(3 * n), kd(3 * n), kt(3 * n), e(3 * n, 0.0), ke(3 * n);
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      u[3 * i] = std::sin(2 * m.x[3 * i + 1]);
+      u[3 * i + 1] = m.x[3 * i] * m.x[3 * i + 2];
+      u[3 * i + 2] = 1 + m.x[3 * i + 1];
+      e[3 * i] = 1;
+    }
+    fluid::StokesletOptions od;
+    od.far_rule = fluid::FarRule::dunavant6;
+    fluid::StokesletOptions ot = od;
+    ot.far_field = fluid::FarField::treecode, ot.treecode.degree = 6;
+    fluid::double_layer_velocity(m.x, m.triangles, u, kd, od, npt);
+    fluid::DoubleLayerOperator op(m.x, m.triangles, ot, npt);
+    op.apply(u, kt);
+    op.apply(e, ke); // the second apply reuses the trees and the moment
+    const double rel = rel_max(kt, kd);
+    EXPECT_LT(rel, 1e-5) << "order " << order;
+    EXPECT_GT(rel, 0.0) << "the treecode is used";
+    double rigid = 0;
+    for (std::size_t i = 0; i < n; ++i)
+      rigid = std::max(rigid, std::hypot(ke[3 * i] + 4 * M_PI, ke[3 * i + 1], ke[3 * i + 2]));
+    EXPECT_LT(rigid / (4 * M_PI), 1e-5) << "order " << order;
+    std::printf("double layer, order %d: treecode vs direct %.2e, rigid-body identity %.2e\n",
+                order, rel, rigid / (4 * M_PI));
+  }
 }

@@ -1,6 +1,7 @@
 #include "fluid/double_layer.h"
 
 #include "fluid/point_sum.h"
+#include "fluid/treecode.h"
 #include "mesh/quadratic_triangle.h"
 #include "numerics/quadrature.h"
 #include "numerics/vec3.h"
@@ -259,6 +260,8 @@ struct DoubleLayerOperator::Data
   /// depends on the geometry only, so the first apply computes it and later ones reuse it.
   mutable std::vector<double> moment;
   mutable bool have_moment = false;
+  /// opt.far_field = treecode: the trees of this shape, built once for every apply.
+  std::unique_ptr<FarFieldTree> tree;
 };
 
 DoubleLayerOperator::DoubleLayerOperator(std::span<const double> x,
@@ -305,7 +308,10 @@ DoubleLayerOperator::DoubleLayerOperator(std::span<const double> x,
   }
   const auto [gx, gw] = numerics::gauss_legendre01(opt.singular_points);
   const CellList cells(cx, cy, cz, max_reach);
-  D.i0 = std::min(opt.target_begin, nn), D.i1 = std::min(opt.target_end, nn);
+  D.i0 = std::min(opt.target_begin, nn), D.i1 = std::max(D.i0, std::min(opt.target_end, nn));
+  if (opt.far_field == FarField::treecode)
+    D.tree = std::make_unique<FarFieldTree>(x, D.i0, D.i1, D.yx.data(), D.yy.data(), D.yz.data(),
+                                            np, opt.treecode);
   std::vector<TargetBlocks> tb(D.i1 - D.i0);
 #pragma omp parallel for schedule(dynamic, 16)
   for (std::size_t i = D.i0; i < D.i1; ++i)
@@ -366,13 +372,41 @@ void DoubleLayerOperator::apply(std::span<const double> u, std::span<double> out
   const bool have_moment = D.have_moment;
   if (!have_moment)
     D.moment.assign(6 * (D.i1 - D.i0), 0.0);
+  // The treecode: the velocity sum with the symmetric sources sym(u wn^T), the moment
+  // (geometry only) at the first apply.
+  std::vector<double> vtree;
+  if (D.tree)
+  {
+    std::vector<double> S[6];
+    for (auto& v : S)
+      v.resize(np);
+    for (std::size_t j = 0; j < np; ++j)
+    {
+      S[0][j] = ux[j] * D.nx[j], S[3][j] = uy[j] * D.ny[j], S[5][j] = uz[j] * D.nz[j];
+      S[1][j] = 0.5 * (ux[j] * D.ny[j] + uy[j] * D.nx[j]);
+      S[2][j] = 0.5 * (ux[j] * D.nz[j] + uz[j] * D.nx[j]);
+      S[4][j] = 0.5 * (uy[j] * D.nz[j] + uz[j] * D.ny[j]);
+    }
+    const double* sp[6] = {S[0].data(), S[1].data(), S[2].data(), S[3].data(), S[4].data(), S[5].data()};
+    vtree.resize(3 * (D.i1 - D.i0));
+    D.tree->stresslet(sp, vtree);
+    if (!have_moment)
+      D.tree->stresslet_moment(D.nx.data(), D.ny.data(), D.nz.data(), D.moment);
+  }
 #pragma omp parallel for schedule(static)
   for (std::size_t i = D.i0; i < D.i1; ++i)
   {
     const Vec3 u0{u[3 * i], u[3 * i + 1], u[3 * i + 2]};
     double f[9];
     double* mom = &D.moment[6 * (i - D.i0)];
-    if (!have_moment)
+    if (D.tree)
+    {
+      for (int d = 0; d < 3; ++d)
+        f[d] = vtree[3 * (i - D.i0) + d];
+      for (int d = 0; d < 6; ++d)
+        f[3 + d] = mom[d];
+    }
+    else if (!have_moment)
     {
       far_stresslet_sum(D.x[3 * i], D.x[3 * i + 1], D.x[3 * i + 2], D.yx.data(), D.yy.data(),
                         D.yz.data(), D.nx.data(), D.ny.data(), D.nz.data(), ux.data(),

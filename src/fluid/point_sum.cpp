@@ -293,4 +293,46 @@ void far_stresslet_velocity_sum(double xi, double yi, double zi, const double* p
   stresslet_sum<false>(xi, yi, zi, px, py, pz, nx, ny, nz, ux, uy, uz, np, out);
 }
 
+void far_symmetric_stresslet_sum(double xi, double yi, double zi, const double* px,
+                                 const double* py, const double* pz, const double* const* S,
+                                 std::size_t np, double* out)
+{
+  const double *s0 = S[0], *s1 = S[1], *s2 = S[2], *s3 = S[3], *s4 = S[4], *s5 = S[5];
+  double a0 = 0, a1 = 0, a2 = 0;
+#pragma omp simd reduction(+ : a0, a1, a2)
+  for (std::size_t j = 0; j < np; ++j)
+  {
+    const double rx = px[j] - xi, ry = py[j] - yi, rz = pz[j] - zi;
+    const double r2 = rx * rx + ry * ry + rz * rz;
+    const double m = r2 > 0 ? 1.0 : 0.0;
+    const double ir = m / std::sqrt(r2 + (1.0 - m));
+    const double ir2 = ir * ir;
+    const double q = s0[j] * rx * rx + s3[j] * ry * ry + s5[j] * rz * rz
+                     + 2 * (s1[j] * rx * ry + s2[j] * rx * rz + s4[j] * ry * rz);
+    const double c = q * ir2 * ir2 * ir;
+    a0 += c * rx, a1 += c * ry, a2 += c * rz;
+  }
+  out[0] = a0, out[1] = a1, out[2] = a2;
+}
+
+void far_stresslet_moment_sum(double xi, double yi, double zi, const double* px,
+                              const double* py, const double* pz, const double* nx,
+                              const double* ny, const double* nz, std::size_t np, double* out)
+{
+  double m00 = 0, m01 = 0, m02 = 0, m11 = 0, m12 = 0, m22 = 0;
+#pragma omp simd reduction(+ : m00, m01, m02, m11, m12, m22)
+  for (std::size_t j = 0; j < np; ++j)
+  {
+    const double rx = px[j] - xi, ry = py[j] - yi, rz = pz[j] - zi;
+    const double r2 = rx * rx + ry * ry + rz * rz;
+    const double m = r2 > 0 ? 1.0 : 0.0;
+    const double ir = m / std::sqrt(r2 + (1.0 - m));
+    const double ir2 = ir * ir;
+    const double rn = (rx * nx[j] + ry * ny[j] + rz * nz[j]) * ir2 * ir2 * ir;
+    m00 += rn * rx * rx, m01 += rn * rx * ry, m02 += rn * rx * rz;
+    m11 += rn * ry * ry, m12 += rn * ry * rz, m22 += rn * rz * rz;
+  }
+  out[0] = m00, out[1] = m01, out[2] = m02, out[3] = m11, out[4] = m12, out[5] = m22;
+}
+
 } // namespace capsule::fluid

@@ -56,6 +56,19 @@ void far_stresslet_velocity_sum(double xi, double yi, double zi, const double* p
                                 const double* uy, const double* uz, std::size_t np,
                                 double* out);
 
+/// out[a] = sum_j r_a (r . S_j r)/|r|^5 with r = y_j - x and S_j symmetric, given as
+/// @p S[0..5] = (xx, xy, xz, yy, yz, zz) arrays, skipping points at distance 0: the double
+/// layer's velocity sum with S_j = sym(u_j wn_j^T) (the treecode's proxies carry S).
+void far_symmetric_stresslet_sum(double xi, double yi, double zi, const double* px,
+                                 const double* py, const double* pz, const double* const* S,
+                                 std::size_t np, double* out);
+
+/// out[0..5] = sum_j (r . n_j) r r^T/|r|^5, r = y_j - x, as (xx, xy, xz, yy, yz, zz),
+/// skipping points at distance 0: the double layer's moment (far_stresslet_sum's out[3..8]).
+void far_stresslet_moment_sum(double xi, double yi, double zi, const double* px,
+                              const double* py, const double* pz, const double* nx,
+                              const double* ny, const double* nz, std::size_t np, double* out);
+
 /// Uniform grid of cell size >= h over points (px, py, pz): the items of the 27 cells
 /// around a point include every item closer than h.
 struct CellList

@@ -3,9 +3,6 @@
 #include "fluid/point_sum.h"
 
 #include <algorithm>
-#include <chrono>
-#include <cstdio>
-#include <cstdlib>
 #include <cmath>
 #include <numeric>
 #include <stdexcept>
@@ -123,11 +120,123 @@ void lagrange(double y, int n, const double* s, const double* w, double* a)
 }
 } // namespace
 
-TreecodeStats treecode_stokeslet_sum(std::span<const double> x, std::size_t i0,
-                                     std::size_t i1, const double* yx, const double* yy,
-                                     const double* yz, const double* fx, const double* fy,
-                                     const double* fz, std::size_t np,
-                                     const TreecodeOptions& opt, std::span<double> out)
+/// The trees, the proxy points and the interaction lists of one geometry (targets and
+/// source points); the weights of each sum are applied to them.
+struct FarFieldTree::Impl
+{
+  TreecodeOptions opt;
+  std::size_t i0 = 0, i1 = 0, np = 0;
+  int n = 0;
+  std::size_t P = 0;
+  std::vector<Node> src;
+  std::vector<std::uint32_t> sperm;
+  std::vector<double> s[3];               ///< source positions in tree order
+  std::vector<std::int32_t> with_proxies; ///< source nodes with proxies
+  std::vector<double> q[3];               ///< proxy positions
+  std::vector<double> t[3];               ///< target positions
+  std::vector<std::uint32_t> tperm;
+  std::vector<Node> tnodes;
+  std::vector<std::int32_t> batches;
+  /// Per batch (CSR): clusters acting through their proxies, direct source ranges.
+  std::vector<std::size_t> approx_start, direct_start;
+  std::vector<std::int32_t> approx;
+  std::vector<std::size_t> direct; // begin, end pairs
+  TreecodeStats st;
+
+  /// Modified weights of @p in source components (original order) at every cluster's
+  /// proxies: @p w_out[c] has P values per cluster.
+  void weights(int in, const double* const* w, std::vector<double>* sorted,
+               std::vector<double>* w_out) const
+  {
+    for (int c = 0; c < in; ++c)
+    {
+      sorted[c].resize(np);
+      for (std::size_t k = 0; k < np; ++k)
+        sorted[c][k] = w[c][sperm[k]];
+      w_out[c].assign(with_proxies.size() * P, 0.0);
+    }
+    const int n1 = n + 1, n2 = n1 * n1;
+#pragma omp parallel for schedule(dynamic)
+    for (std::size_t k = 0; k < with_proxies.size(); ++k)
+    {
+      const Node& nd = src[with_proxies[k]];
+      double cs[3][32], cw[3][32], a[3][32], a23[32 * 32];
+      for (int d = 0; d < 3; ++d)
+        chebyshev(nd.c[d], 0.5 * (nd.hi[d] - nd.lo[d]), n, cs[d], cw[d]);
+      const std::size_t o = k * P;
+      for (std::size_t j = nd.begin; j < nd.end; ++j)
+      {
+        for (int d = 0; d < 3; ++d)
+          lagrange(s[d][j], n, cs[d], cw[d], a[d]);
+        // The (m2, m3) products once, then one contiguous (vectorizable) row per m1.
+        for (int m2 = 0; m2 < n1; ++m2)
+          for (int m3 = 0; m3 < n1; ++m3)
+            a23[m2 * n1 + m3] = a[1][m2] * a[2][m3];
+        for (int c = 0; c < in; ++c)
+        {
+          const double g = sorted[c][j];
+          for (int m1 = 0; m1 < n1; ++m1)
+          {
+            const double a1g = a[0][m1] * g;
+            double* qc = w_out[c].data() + o + std::size_t(m1) * n2;
+#pragma omp simd
+            for (int m = 0; m < n2; ++m)
+              qc[m] += a1g * a23[m];
+          }
+        }
+      }
+    }
+  }
+
+  /// out[OUT (i - i0) + d] = sum over the batch lists of sum(target, points, weights).
+  template <int IN, int OUT, class Sum>
+  void evaluate(const double* const* w, std::span<double> out, Sum&& sum) const
+  {
+    std::vector<double> sorted[IN], qw[IN];
+    weights(IN, w, sorted, qw);
+    std::fill(out.begin(), out.begin() + OUT * (i1 - i0), 0.0);
+#pragma omp parallel for schedule(dynamic)
+    for (std::size_t b = 0; b < batches.size(); ++b)
+    {
+      const Node& B = tnodes[batches[b]];
+      for (std::size_t k = B.begin; k < B.end; ++k)
+      {
+        const std::size_t i = tperm[k];
+        if (i < i0 || i >= i1)
+          continue;
+        const double xi = t[0][i], yi = t[1][i], zi = t[2][i];
+        double acc[OUT] = {}, part[OUT];
+        const double* wp[IN];
+        for (std::size_t a = approx_start[b]; a < approx_start[b + 1]; ++a)
+        {
+          const std::size_t o = static_cast<std::size_t>(src[approx[a]].proxy);
+          for (int c = 0; c < IN; ++c)
+            wp[c] = qw[c].data() + o;
+          sum(xi, yi, zi, q[0].data() + o, q[1].data() + o, q[2].data() + o, wp, P, part);
+          for (int d = 0; d < OUT; ++d)
+            acc[d] += part[d];
+        }
+        for (std::size_t r = direct_start[b]; r < direct_start[b + 1]; r += 2)
+        {
+          const std::size_t j = direct[r];
+          for (int c = 0; c < IN; ++c)
+            wp[c] = sorted[c].data() + j;
+          sum(xi, yi, zi, s[0].data() + j, s[1].data() + j, s[2].data() + j, wp,
+              direct[r + 1] - j, part);
+          for (int d = 0; d < OUT; ++d)
+            acc[d] += part[d];
+        }
+        for (int d = 0; d < OUT; ++d)
+          out[OUT * (i - i0) + d] = acc[d];
+      }
+    }
+  }
+};
+
+FarFieldTree::FarFieldTree(std::span<const double> x, std::size_t i0, std::size_t i1,
+                           const double* yx, const double* yy, const double* yz, std::size_t np,
+                           const TreecodeOptions& opt)
+    : _d(std::make_unique<Impl>())
 {
   if (opt.degree < 1 || opt.degree > 20)
     throw std::invalid_argument("treecode: degree must be in [1, 20]");
@@ -135,187 +244,189 @@ TreecodeStats treecode_stokeslet_sum(std::span<const double> x, std::size_t i0,
     throw std::invalid_argument("treecode: theta must be in (0, 1)");
   if (x.size() >= (std::size_t(1) << 32) || np >= (std::size_t(1) << 32))
     throw std::invalid_argument("treecode: at most 2^32 - 1 sources and targets");
-  if (i1 < i0 || 3 * i1 > x.size() || out.size() < 3 * (i1 - i0))
-    throw std::invalid_argument("treecode: target range or output size");
-  TreecodeStats st;
-  const std::size_t nt = i1 - i0;
-  std::fill(out.begin(), out.begin() + 3 * nt, 0.0);
-  if (nt == 0 || np == 0)
-    return st;
-  const int n = opt.degree, n1 = n + 1;
-  const std::size_t P = std::size_t(n1) * n1 * n1;
-  const std::size_t leaf = std::max<std::size_t>(1, opt.leaf_size);
-
-  // Source tree; the sources copied in tree order.
-  std::vector<std::uint32_t> sperm(np);
-  std::iota(sperm.begin(), sperm.end(), 0u);
-  const double* sp[3] = {yx, yy, yz};
-  std::vector<Node> src = build_tree(sp, sperm, leaf);
-  std::vector<double> s[6];
-  const double* sf[6] = {yx, yy, yz, fx, fy, fz};
-  for (int c = 0; c < 6; ++c)
+  if (i1 < i0 || 3 * i1 > x.size())
+    throw std::invalid_argument("treecode: target range");
+  Impl& D = *_d;
+  D.opt = opt, D.i0 = i0, D.i1 = i1, D.np = np, D.n = opt.degree;
+  const int n1 = D.n + 1;
+  D.P = std::size_t(n1) * n1 * n1;
+  if (i1 == i0 || np == 0)
   {
-    s[c].resize(np);
-    for (std::size_t k = 0; k < np; ++k)
-      s[c][k] = sf[c][sperm[k]];
+    D.approx_start.assign(1, 0), D.direct_start.assign(1, 0);
+    return;
   }
+  const std::size_t P = D.P;
 
-  const auto tA = std::chrono::steady_clock::now();
-  // Proxies of every cluster larger than its proxy set: positions and modified weights.
-  std::vector<std::int32_t> with_proxies;
-  for (std::size_t k = 0; k < src.size(); ++k)
-    if (src[k].size() > P)
-    {
-      src[k].proxy = static_cast<std::int64_t>(with_proxies.size() * P);
-      with_proxies.push_back(static_cast<std::int32_t>(k));
-    }
-  st.clusters = with_proxies.size();
-  std::vector<double> q[6];
-  for (auto& v : q)
-    v.assign(with_proxies.size() * P, 0.0);
-#pragma omp parallel for schedule(dynamic)
-  for (std::size_t w = 0; w < with_proxies.size(); ++w)
+  // Source tree; the source positions in tree order.
+  D.sperm.resize(np);
+  std::iota(D.sperm.begin(), D.sperm.end(), 0u);
+  const double* sp[3] = {yx, yy, yz};
+  D.src = build_tree(sp, D.sperm, std::max<std::size_t>(1, opt.leaf_size));
+  for (int c = 0; c < 3; ++c)
   {
-    const Node& nd = src[with_proxies[w]];
-    double cs[3][32], cw[3][32], a[3][32], a23[32 * 32];
+    D.s[c].resize(np);
+    for (std::size_t k = 0; k < np; ++k)
+      D.s[c][k] = sp[c][D.sperm[k]];
+  }
+  // Proxies of every cluster larger than its proxy set.
+  for (std::size_t k = 0; k < D.src.size(); ++k)
+    if (D.src[k].size() > P)
+    {
+      D.src[k].proxy = static_cast<std::int64_t>(D.with_proxies.size() * P);
+      D.with_proxies.push_back(static_cast<std::int32_t>(k));
+    }
+  D.st.clusters = D.with_proxies.size();
+  for (auto& v : D.q)
+    v.resize(D.with_proxies.size() * P);
+  for (std::size_t w = 0; w < D.with_proxies.size(); ++w)
+  {
+    const Node& nd = D.src[D.with_proxies[w]];
+    double cs[3][32], cw[3][32];
     for (int d = 0; d < 3; ++d)
-      chebyshev(nd.c[d], 0.5 * (nd.hi[d] - nd.lo[d]), n, cs[d], cw[d]);
-    const std::size_t o = static_cast<std::size_t>(nd.proxy);
-    double* QX = q[3].data() + o;
-    double* QY = q[4].data() + o;
-    double* QZ = q[5].data() + o;
+      chebyshev(nd.c[d], 0.5 * (nd.hi[d] - nd.lo[d]), D.n, cs[d], cw[d]);
     for (int m1 = 0; m1 < n1; ++m1)
       for (int m2 = 0; m2 < n1; ++m2)
         for (int m3 = 0; m3 < n1; ++m3)
         {
-          const std::size_t k = (std::size_t(m1) * n1 + m2) * n1 + m3;
-          q[0][o + k] = cs[0][m1], q[1][o + k] = cs[1][m2], q[2][o + k] = cs[2][m3];
+          const std::size_t k = w * P + (std::size_t(m1) * n1 + m2) * n1 + m3;
+          D.q[0][k] = cs[0][m1], D.q[1][k] = cs[1][m2], D.q[2][k] = cs[2][m3];
         }
-    for (std::size_t j = nd.begin; j < nd.end; ++j)
-    {
-      lagrange(s[0][j], n, cs[0], cw[0], a[0]);
-      lagrange(s[1][j], n, cs[1], cw[1], a[1]);
-      lagrange(s[2][j], n, cs[2], cw[2], a[2]);
-      const double gx = s[3][j], gy = s[4][j], gz = s[5][j];
-      // The (m2, m3) products once, then one contiguous (vectorizable) row per m1.
-      const int n2 = n1 * n1;
-      for (int m2 = 0; m2 < n1; ++m2)
-        for (int m3 = 0; m3 < n1; ++m3)
-          a23[m2 * n1 + m3] = a[1][m2] * a[2][m3];
-      for (int m1 = 0; m1 < n1; ++m1)
-      {
-        const double a1 = a[0][m1];
-        double* qx = QX + std::size_t(m1) * n2;
-        double* qy = QY + std::size_t(m1) * n2;
-        double* qz = QZ + std::size_t(m1) * n2;
-#pragma omp simd
-        for (int k = 0; k < n2; ++k)
-        {
-          const double wt = a1 * a23[k];
-          qx[k] += wt * gx;
-          qy[k] += wt * gy;
-          qz[k] += wt * gz;
-        }
-      }
-    }
   }
 
-  const auto tB = std::chrono::steady_clock::now();
   // Target batches: the leaves of a tree over all the targets of x, whatever [i0, i1)
   // is, so that a target gets the same batch, lists and sums (bit for bit) when MPI
   // ranks share the targets; batches without a target in [i0, i1) are skipped.
   const std::size_t nall = x.size() / 3;
-  std::vector<double> t[3];
   for (int d = 0; d < 3; ++d)
   {
-    t[d].resize(nall);
+    D.t[d].resize(nall);
     for (std::size_t k = 0; k < nall; ++k)
-      t[d][k] = x[3 * k + d];
+      D.t[d][k] = x[3 * k + d];
   }
-  std::vector<std::uint32_t> tperm(nall);
-  std::iota(tperm.begin(), tperm.end(), 0u);
-  const double* tp[3] = {t[0].data(), t[1].data(), t[2].data()};
-  const std::vector<Node> tnodes = build_tree(tp, tperm, std::max<std::size_t>(1, opt.batch_size));
-  std::vector<std::int32_t> batches;
-  for (std::size_t k = 0; k < tnodes.size(); ++k)
-    if (tnodes[k].nchild == 0)
+  D.tperm.resize(nall);
+  std::iota(D.tperm.begin(), D.tperm.end(), 0u);
+  const double* tp[3] = {D.t[0].data(), D.t[1].data(), D.t[2].data()};
+  D.tnodes = build_tree(tp, D.tperm, std::max<std::size_t>(1, opt.batch_size));
+  for (std::size_t k = 0; k < D.tnodes.size(); ++k)
+    if (D.tnodes[k].nchild == 0)
     {
       bool mine = false;
-      for (std::size_t j = tnodes[k].begin; j < tnodes[k].end && !mine; ++j)
-        mine = tperm[j] >= i0 && tperm[j] < i1;
+      for (std::size_t j = D.tnodes[k].begin; j < D.tnodes[k].end && !mine; ++j)
+        mine = D.tperm[j] >= i0 && D.tperm[j] < i1;
       if (mine)
-        batches.push_back(static_cast<std::int32_t>(k));
+        D.batches.push_back(static_cast<std::int32_t>(k));
     }
-  st.batches = batches.size();
+  D.st.batches = D.batches.size();
 
+  // The interaction lists of each batch (in parallel, then joined in batch order).
+  const std::size_t nb = D.batches.size();
+  std::vector<std::vector<std::int32_t>> ap(nb);
+  std::vector<std::vector<std::size_t>> dr(nb);
   double proxy_pairs = 0, direct_pairs = 0;
   const double theta = opt.theta;
 #pragma omp parallel reduction(+ : proxy_pairs, direct_pairs)
   {
-    std::vector<std::int32_t> stack, approx;
-    std::vector<std::size_t> direct; // begin, end pairs
+    std::vector<std::int32_t> stack;
 #pragma omp for schedule(dynamic)
-    for (std::size_t b = 0; b < batches.size(); ++b)
+    for (std::size_t b = 0; b < nb; ++b)
     {
-      const Node& B = tnodes[batches[b]];
-      approx.clear(), direct.clear(), stack.assign(1, 0);
+      const Node& B = D.tnodes[D.batches[b]];
+      stack.assign(1, 0);
       while (!stack.empty())
       {
-        const Node& S = src[stack.back()];
+        const Node& S = D.src[stack.back()];
         stack.pop_back();
         const double dx = B.c[0] - S.c[0], dy = B.c[1] - S.c[1], dz = B.c[2] - S.c[2];
         const double sep = B.r + S.r;
         if (S.proxy >= 0 && sep * sep < theta * theta * (dx * dx + dy * dy + dz * dz))
-          approx.push_back(static_cast<std::int32_t>(&S - src.data()));
+          ap[b].push_back(static_cast<std::int32_t>(&S - D.src.data()));
         else if (S.nchild == 0 || S.size() <= P)
-          direct.push_back(S.begin), direct.push_back(S.end);
+          dr[b].push_back(S.begin), dr[b].push_back(S.end);
         else
           for (std::int32_t c = 0; c < S.nchild; ++c)
             stack.push_back(S.first_child + c);
       }
-      std::size_t nd = 0;
-      for (std::size_t k = 0; k < direct.size(); k += 2)
-        nd += direct[k + 1] - direct[k];
-      std::size_t in_range = 0;
+      std::size_t nd = 0, in_range = 0;
+      for (std::size_t k = 0; k < dr[b].size(); k += 2)
+        nd += dr[b][k + 1] - dr[b][k];
       for (std::size_t k = B.begin; k < B.end; ++k)
-        in_range += tperm[k] >= i0 && tperm[k] < i1;
-      proxy_pairs += double(in_range) * double(approx.size() * P);
+        in_range += D.tperm[k] >= i0 && D.tperm[k] < i1;
+      proxy_pairs += double(in_range) * double(ap[b].size() * P);
       direct_pairs += double(in_range) * double(nd);
-      for (std::size_t k = B.begin; k < B.end; ++k)
-      {
-        const std::size_t i = tperm[k];
-        if (i < i0 || i >= i1)
-          continue;
-        const double xi = t[0][i], yi = t[1][i], zi = t[2][i];
-        double acc[3] = {0, 0, 0}, part[3];
-        for (const std::int32_t c : approx)
-        {
-          const std::size_t o = static_cast<std::size_t>(src[c].proxy);
-          far_sum(xi, yi, zi, q[0].data() + o, q[1].data() + o, q[2].data() + o,
-                  q[3].data() + o, q[4].data() + o, q[5].data() + o, P, part);
-          acc[0] += part[0], acc[1] += part[1], acc[2] += part[2];
-        }
-        for (std::size_t r = 0; r < direct.size(); r += 2)
-        {
-          const std::size_t j = direct[r];
-          far_sum(xi, yi, zi, s[0].data() + j, s[1].data() + j, s[2].data() + j,
-                  s[3].data() + j, s[4].data() + j, s[5].data() + j, direct[r + 1] - j,
-                  part);
-          acc[0] += part[0], acc[1] += part[1], acc[2] += part[2];
-        }
-        out[3 * (i - i0)] = acc[0], out[3 * (i - i0) + 1] = acc[1], out[3 * (i - i0) + 2] = acc[2];
-      }
     }
   }
-  st.proxy_pairs = proxy_pairs, st.direct_pairs = direct_pairs;
-  if (std::getenv("CAPSULE_TREECODE_DEBUG"))
+  D.approx_start.assign(1, 0), D.direct_start.assign(1, 0);
+  for (std::size_t b = 0; b < nb; ++b)
   {
-    const auto tC = std::chrono::steady_clock::now();
-    std::fprintf(stderr, "treecode: np %zu nt %zu clusters %zu batches %zu proxy %.3g direct %.3g weights %.3f s eval %.3f s\n",
-                 np, nt, st.clusters, st.batches, proxy_pairs, direct_pairs,
-                 std::chrono::duration<double>(tB - tA).count(), std::chrono::duration<double>(tC - tB).count());
+    D.approx.insert(D.approx.end(), ap[b].begin(), ap[b].end());
+    D.direct.insert(D.direct.end(), dr[b].begin(), dr[b].end());
+    D.approx_start.push_back(D.approx.size());
+    D.direct_start.push_back(D.direct.size());
   }
-  return st;
+  D.st.proxy_pairs = proxy_pairs, D.st.direct_pairs = direct_pairs;
+}
+
+FarFieldTree::~FarFieldTree() = default;
+
+TreecodeStats FarFieldTree::stats() const { return _d->st; }
+
+void FarFieldTree::stokeslet(const double* fx, const double* fy, const double* fz,
+                             std::span<double> out) const
+{
+  const Impl& D = *_d;
+  if (out.size() < 3 * (D.i1 - D.i0))
+    throw std::invalid_argument("treecode: output size");
+  std::fill(out.begin(), out.begin() + 3 * (D.i1 - D.i0), 0.0);
+  if (D.batches.empty())
+    return;
+  const double* w[3] = {fx, fy, fz};
+  D.evaluate<3, 3>(w, out,
+                   [](double x, double y, double z, const double* px, const double* py,
+                      const double* pz, const double* const* g, std::size_t n, double* o)
+                   { far_sum(x, y, z, px, py, pz, g[0], g[1], g[2], n, o); });
+}
+
+void FarFieldTree::stresslet(const double* const* S, std::span<double> out) const
+{
+  const Impl& D = *_d;
+  if (out.size() < 3 * (D.i1 - D.i0))
+    throw std::invalid_argument("treecode: output size");
+  std::fill(out.begin(), out.begin() + 3 * (D.i1 - D.i0), 0.0);
+  if (D.batches.empty())
+    return;
+  D.evaluate<6, 3>(S, out,
+                   [](double x, double y, double z, const double* px, const double* py,
+                      const double* pz, const double* const* g, std::size_t n, double* o)
+                   { far_symmetric_stresslet_sum(x, y, z, px, py, pz, g, n, o); });
+}
+
+void FarFieldTree::stresslet_moment(const double* nx, const double* ny, const double* nz,
+                                    std::span<double> out) const
+{
+  const Impl& D = *_d;
+  if (out.size() < 6 * (D.i1 - D.i0))
+    throw std::invalid_argument("treecode: output size");
+  std::fill(out.begin(), out.begin() + 6 * (D.i1 - D.i0), 0.0);
+  if (D.batches.empty())
+    return;
+  const double* w[3] = {nx, ny, nz};
+  D.evaluate<3, 6>(w, out,
+                   [](double x, double y, double z, const double* px, const double* py,
+                      const double* pz, const double* const* g, std::size_t n, double* o)
+                   { far_stresslet_moment_sum(x, y, z, px, py, pz, g[0], g[1], g[2], n, o); });
+}
+
+TreecodeStats treecode_stokeslet_sum(std::span<const double> x, std::size_t i0,
+                                     std::size_t i1, const double* yx, const double* yy,
+                                     const double* yz, const double* fx, const double* fy,
+                                     const double* fz, std::size_t np,
+                                     const TreecodeOptions& opt, std::span<double> out)
+{
+  if (i1 < i0 || out.size() < 3 * (i1 - i0))
+    throw std::invalid_argument("treecode: target range or output size");
+  const FarFieldTree tree(x, i0, i1, yx, yy, yz, np, opt);
+  tree.stokeslet(fx, fy, fz, out);
+  return tree.stats();
 }
 
 } // namespace capsule::fluid

@@ -12,6 +12,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <span>
 
 namespace capsule::fluid
@@ -40,6 +41,38 @@ struct TreecodeStats
   std::size_t batches = 0;        ///< target batches
   double proxy_pairs = 0;         ///< target-proxy kernel evaluations
   double direct_pairs = 0;        ///< target-source kernel evaluations
+};
+
+/// The treecode of one geometry: the trees over the targets (@p x, 3 per node; those in
+/// [i0, i1) are evaluated) and the @p np source points (@p yx, @p yy, @p yz), the proxy
+/// points and every batch's interaction lists, built once; each sum then only computes
+/// its modified weights and evaluates (an operator applied many times on one shape, as
+/// the double layer's GMRES does, builds it once). OpenMP threads over clusters and
+/// batches. Throws std::invalid_argument on bad options or sizes.
+class FarFieldTree
+{
+public:
+  FarFieldTree(std::span<const double> x, std::size_t i0, std::size_t i1, const double* yx,
+               const double* yy, const double* yz, std::size_t np, const TreecodeOptions& opt);
+  ~FarFieldTree();
+  FarFieldTree(const FarFieldTree&) = delete;
+  FarFieldTree& operator=(const FarFieldTree&) = delete;
+  /// out[3 (i - i0) + a] = sum_j G(x_i - y_j) . f_j, G = I/|r| + r r/|r|^3 (far_sum).
+  void stokeslet(const double* fx, const double* fy, const double* fz,
+                 std::span<double> out) const;
+  /// out[3 (i - i0) + a] = sum_j r_a (r . S_j r)/|r|^5, r = y_j - x_i, S_j symmetric given
+  /// as @p S[0..5] = (xx, xy, xz, yy, yz, zz) arrays (far_symmetric_stresslet_sum).
+  void stresslet(const double* const* S, std::span<double> out) const;
+  /// out[6 (i - i0) + ab] = sum_j (r . n_j) r_a r_b/|r|^5 as (xx, xy, xz, yy, yz, zz)
+  /// (far_stresslet_moment_sum).
+  void stresslet_moment(const double* nx, const double* ny, const double* nz,
+                        std::span<double> out) const;
+  /// What the trees and lists hold (pairs counted for the targets in [i0, i1)).
+  TreecodeStats stats() const;
+
+private:
+  struct Impl;
+  std::unique_ptr<Impl> _d;
 };
 
 /// out[3 (i - i0) + d] = sum_j G(x_i - y_j) . f_j for the targets i in [i0, i1) of @p x
