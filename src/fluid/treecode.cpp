@@ -192,9 +192,13 @@ struct FarFieldTree::Impl
   template <int IN, int OUT, class Sum>
   void evaluate(const double* const* w, std::span<double> out, Sum&& sum) const
   {
+    if (out.size() < OUT * (i1 - i0))
+      throw std::invalid_argument("treecode: output size");
+    std::fill(out.begin(), out.begin() + OUT * (i1 - i0), 0.0);
+    if (batches.empty())
+      return;
     std::vector<double> sorted[IN], qw[IN];
     weights(IN, w, sorted, qw);
-    std::fill(out.begin(), out.begin() + OUT * (i1 - i0), 0.0);
 #pragma omp parallel for schedule(dynamic)
     for (std::size_t b = 0; b < batches.size(); ++b)
     {
@@ -373,29 +377,17 @@ TreecodeStats FarFieldTree::stats() const { return _d->st; }
 void FarFieldTree::stokeslet(const double* fx, const double* fy, const double* fz,
                              std::span<double> out) const
 {
-  const Impl& D = *_d;
-  if (out.size() < 3 * (D.i1 - D.i0))
-    throw std::invalid_argument("treecode: output size");
-  std::fill(out.begin(), out.begin() + 3 * (D.i1 - D.i0), 0.0);
-  if (D.batches.empty())
-    return;
   const double* w[3] = {fx, fy, fz};
-  D.evaluate<3, 3>(w, out,
-                   [](double x, double y, double z, const double* px, const double* py,
+  _d->evaluate<3, 3>(w, out,
+                     [](double x, double y, double z, const double* px, const double* py,
                       const double* pz, const double* const* g, std::size_t n, double* o)
                    { far_sum(x, y, z, px, py, pz, g[0], g[1], g[2], n, o); });
 }
 
 void FarFieldTree::stresslet(const double* const* S, std::span<double> out) const
 {
-  const Impl& D = *_d;
-  if (out.size() < 3 * (D.i1 - D.i0))
-    throw std::invalid_argument("treecode: output size");
-  std::fill(out.begin(), out.begin() + 3 * (D.i1 - D.i0), 0.0);
-  if (D.batches.empty())
-    return;
-  D.evaluate<6, 3>(S, out,
-                   [](double x, double y, double z, const double* px, const double* py,
+  _d->evaluate<6, 3>(S, out,
+                     [](double x, double y, double z, const double* px, const double* py,
                       const double* pz, const double* const* g, std::size_t n, double* o)
                    { far_symmetric_stresslet_sum(x, y, z, px, py, pz, g, n, o); });
 }
@@ -403,15 +395,9 @@ void FarFieldTree::stresslet(const double* const* S, std::span<double> out) cons
 void FarFieldTree::stresslet_moment(const double* nx, const double* ny, const double* nz,
                                     std::span<double> out) const
 {
-  const Impl& D = *_d;
-  if (out.size() < 6 * (D.i1 - D.i0))
-    throw std::invalid_argument("treecode: output size");
-  std::fill(out.begin(), out.begin() + 6 * (D.i1 - D.i0), 0.0);
-  if (D.batches.empty())
-    return;
   const double* w[3] = {nx, ny, nz};
-  D.evaluate<3, 6>(w, out,
-                   [](double x, double y, double z, const double* px, const double* py,
+  _d->evaluate<3, 6>(w, out,
+                     [](double x, double y, double z, const double* px, const double* py,
                       const double* pz, const double* const* g, std::size_t n, double* o)
                    { far_stresslet_moment_sum(x, y, z, px, py, pz, g[0], g[1], g[2], n, o); });
 }
