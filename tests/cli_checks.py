@@ -1255,10 +1255,14 @@ def check_plan():
         c = p["candidates"]
         meets = [x for x in c if x["error"] <= p["safety"] * 1e-3]
         cheapest = min(meets, key=lambda x: x["seconds"])
-        expect(r.returncode == 0 and len(p["pilots"]) == 5 and len(c) == 24
+        # 27 candidates: (4 P2 + 5 P1 meshes) x 3 tolerances; the P1 icosphere:20480 and
+        # :81920 and the P2 :5120 ones with the treecode far field (issue 22).
+        tree = sorted(x["setting"].split(" rkc")[0] for x in c if x["far_field"] == "treecode")
+        expect(r.returncode == 0 and len(p["pilots"]) == 5 and len(c) == 27
                and p["chosen"]["setting"] == cheapest["setting"] and "pick:" in r.stdout
-               and p["safety"] == 1.0,
-               f"plan: 5 pilots, 24 candidates, pick {p['chosen']['setting']} = the cheapest "
+               and p["safety"] == 1.0
+               and set(tree) == {"p1 icosphere:20480", "p1 icosphere:81920", "p2 icosphere:5120"},
+               f"plan: 5 pilots, 27 candidates ({len(tree)} with the treecode), pick {p['chosen']['setting']} = the cheapest "
                f"predicted within the tolerance ({p['pilot_seconds']:.1f} s of pilots)")
         # capsule run on the scene: plans, runs the pick, estimates its error.
         run_dir = os.path.join(d, "r")
