@@ -1720,8 +1720,11 @@ def check_second_signal():
         expect(all(len(r.split(",")) == 8 for r in rows), f"history.csv: {len(rows) - 1} whole rows")
     # The cost warning comes before the run spends it (stopped once it is printed).
     with tempfile.TemporaryDirectory() as d:
+        # icosphere:81920 to t = 40 (~16000 Euler steps): a large run by its predicted
+        # total (with the treecode far field one evaluation is no longer above 30 s).
         p = subprocess.Popen([CAPSULE, "run", SCENE, "--no-progress", "--out", d,
-                              *sets(capsule__mesh="icosphere:81920", output__fields="false")],
+                              *sets(capsule__mesh="icosphere:81920", time__t_end=40,
+                                    output__fields="false")],
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         line = ""
         for line in p.stdout:
