@@ -128,7 +128,7 @@ add_library(capsule_core STATIC ${CORE_SOURCES})
 target_include_directories(capsule_core PUBLIC ${CMAKE_SOURCE_DIR}/src ${GMSH_INCLUDE_DIR} ${HDF5_INCLUDE_DIRS})
 target_link_libraries(capsule_core PUBLIC OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus
   nlohmann_json::nlohmann_json fmt::fmt Eigen3::Eigen ${GMSH_LIBRARY} ${HDF5_C_LIBRARIES} MPI::MPI_C)
-target_compile_options(capsule_core PRIVATE -Wall -Wextra -O3 -march=native)
+target_compile_options(capsule_core PRIVATE -Wall -Wextra -O3 -march=native -fno-math-errno)
 # The driver-side arithmetic (time stepping, undisturbed flow, output) without FMA
 # contraction, as it was compiled inside the driver: results stay bit-for-bit.
 set_source_files_properties(

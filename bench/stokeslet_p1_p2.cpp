@@ -78,8 +78,9 @@ int main(int argc, char** argv)
       if (order == 1)
         rules = {{fluid::FarRule::dunavant3, 2.0}};
       else
-        rules = {{fluid::FarRule::dunavant3, 2.0}, {fluid::FarRule::dunavant6, 2.0},
-                 {fluid::FarRule::dunavant6, 3.0}, {fluid::FarRule::dunavant7, 3.0}};
+        rules = {{fluid::FarRule::dunavant3, 2.0}, {fluid::FarRule::dunavant6, 1.5},
+                 {fluid::FarRule::dunavant6, 2.0}, {fluid::FarRule::dunavant6, 3.0},
+                 {fluid::FarRule::dunavant7, 3.0}};
       for (auto [rule, cf] : rules)
       {
         fluid::StokesletOptions o;

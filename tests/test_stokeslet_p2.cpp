@@ -7,6 +7,7 @@
 #include <cmath>
 #include <functional>
 #include <gtest/gtest.h>
+#include <omp.h>
 #include <vector>
 
 using namespace capsule;
@@ -153,6 +154,38 @@ TEST(StokesletP2, ProductionKernelMatchesTheReference)
   std::printf("toroidal l = 2 on P2 icosphere:320: reference %.3e, production %.3e\n", e_ref,
               e_def);
   EXPECT_LT(std::abs(e_def - e_ref), 0.2 * e_ref);
+}
+
+TEST(StokesletP2, NearFieldDoesNotDependOnThreadsOrTargetSplit)
+{
+  // The near pairs are computed element by element and summed target by target in a fixed
+  // order: one thread, two threads and two target halves (the MPI split) give the same bits.
+  auto m = mesh::quadratic_sphere(mesh::icosphere(2, a), a);
+  const std::size_t n = m.num_nodes();
+  std::vector<double> q(3 * n);
+  for (std::size_t i = 0; i < n; ++i)
+    for (int d = 0; d < 3; ++d)
+      q[3 * i + d] = std::sin(1.0 + 3.0 * m.x[3 * i + d] + d * m.x[3 * i + (d + 1) % 3]);
+  fluid::StokesletOptions o;
+  o.far_rule = fluid::FarRule::dunavant6;
+  o.near_factor = 1.5;
+  const int threads = omp_get_max_threads();
+  std::vector<double> v1(3 * n), v2(3 * n), lo(3 * n), hi(3 * n);
+  omp_set_num_threads(1);
+  fluid::stokeslet_velocity_p2(m.x, m.triangles, q, 1.0, v1, o);
+  omp_set_num_threads(2);
+  fluid::stokeslet_velocity_p2(m.x, m.triangles, q, 1.0, v2, o);
+  auto half = o;
+  half.target_end = n / 2;
+  fluid::stokeslet_velocity_p2(m.x, m.triangles, q, 1.0, lo, half);
+  half.target_begin = n / 2, half.target_end = n;
+  fluid::stokeslet_velocity_p2(m.x, m.triangles, q, 1.0, hi, half);
+  omp_set_num_threads(threads);
+  for (std::size_t k = 0; k < 3 * n; ++k)
+  {
+    ASSERT_EQ(v1[k], v2[k]) << k;
+    ASSERT_EQ(v1[k], lo[k] + hi[k]) << k;
+  }
 }
 
 TEST(StokesletP2, RefusesTheVertexRuleAndWrongSizes)

@@ -294,14 +294,20 @@ struct FlatTriangles
         src.push({x[3 * i], x[3 * i + 1], x[3 * i + 2]},
                  {q[3 * i], q[3 * i + 1], q[3 * i + 2]}, lumped[i]);
   }
-  void near_correction(const Vec3& xt, std::size_t e, std::int32_t i, Vec3& corr) const
+  void near_corrections(std::size_t e, std::span<const std::int32_t> targets,
+                        std::span<Vec3> out) const
   {
-    Tri t = gather(x, tri, q, e);
-    Vec3 coarse{0, 0, 0};
-    coarse_rule(xt, t, opt.far_rule, coarse);
-    element_contribution(x, t, &tri[3 * e], i, opt, gx, gw, corr);
-    for (int d = 0; d < 3; ++d)
-      corr[d] -= coarse[d];
+    const Tri t = gather(x, tri, q, e);
+    for (std::size_t k = 0; k < targets.size(); ++k)
+    {
+      const std::int32_t i = targets[k];
+      const Vec3 xt{x[3 * i], x[3 * i + 1], x[3 * i + 2]};
+      Vec3 coarse{0, 0, 0}, corr{0, 0, 0};
+      coarse_rule(xt, t, opt.far_rule, coarse);
+      element_contribution(x, t, &tri[3 * e], i, opt, gx, gw, corr);
+      for (int d = 0; d < 3; ++d)
+        out[k][d] = corr[d] - coarse[d];
+    }
   }
 };
 } // namespace

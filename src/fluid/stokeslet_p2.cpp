@@ -238,6 +238,179 @@ void stokeslet_velocity_p2_reference(std::span<const double> x,
 
 namespace
 {
+/// singular_rule()'s Duffy points for a target at node k of any element, tabulated once
+/// (they depend on k and the Gauss points only): shape functions and their derivatives
+/// at each point (structure of arrays) and the weight gw_i gw_j sigma |det|.
+struct SingularTable
+{
+  std::vector<double> N[6], Ns[6], Nt[6], w;
+};
+
+std::array<SingularTable, 6> singular_tables(const std::vector<double>& gx,
+                                             const std::vector<double>& gw)
+{
+  std::array<SingularTable, 6> tab;
+  for (int k = 0; k < 6; ++k)
+  {
+    auto add = [&](const Par& P, const Par& Q1, const Par& Q2)
+    {
+      const double det
+          = std::abs((Q1[0] - P[0]) * (Q2[1] - P[1]) - (Q2[0] - P[0]) * (Q1[1] - P[1]));
+      for (std::size_t i = 0; i < gx.size(); ++i)
+        for (std::size_t j = 0; j < gx.size(); ++j)
+        {
+          const double sg = gx[i], tau = gx[j];
+          double N[6], Ns[6], Nt[6];
+          mesh::p2_shape(P[0] + sg * ((Q1[0] - P[0]) + tau * (Q2[0] - Q1[0])),
+                         P[1] + sg * ((Q1[1] - P[1]) + tau * (Q2[1] - Q1[1])), N, Ns, Nt);
+          for (int n = 0; n < 6; ++n)
+          {
+            tab[k].N[n].push_back(N[n]);
+            tab[k].Ns[n].push_back(Ns[n]);
+            tab[k].Nt[n].push_back(Nt[n]);
+          }
+          tab[k].w.push_back(gw[i] * gw[j] * sg * det);
+        }
+    };
+    const Par& P = node_par[k];
+    if (k < 3)
+      add(P, node_par[(k + 1) % 3], node_par[(k + 2) % 3]);
+    else
+    {
+      const int A = k - 3, B = (k - 2) % 3, C = (k - 1) % 3;
+      add(P, node_par[B], node_par[C]);
+      add(P, node_par[C], node_par[A]);
+    }
+  }
+  return tab;
+}
+
+/// singular_rule() from the table: the same points, the sum vectorized over them.
+void singular_rule_tabulated(const Tri6& t, int k, const SingularTable& tab, Vec3& acc)
+{
+  const Vec3& xt = t.p[k];
+  double ax = 0, ay = 0, az = 0;
+  const std::size_t n = tab.w.size();
+#pragma omp simd reduction(+ : ax, ay, az)
+  for (std::size_t j = 0; j < n; ++j)
+  {
+    double y[3] = {0, 0, 0}, f[3] = {0, 0, 0}, ys[3] = {0, 0, 0}, yt[3] = {0, 0, 0};
+    for (int m = 0; m < 6; ++m)
+    {
+      const double N = tab.N[m][j], Ns = tab.Ns[m][j], Nt = tab.Nt[m][j];
+      for (int d = 0; d < 3; ++d)
+      {
+        y[d] += N * t.p[m][d];
+        f[d] += N * t.f[m][d];
+        ys[d] += Ns * t.p[m][d];
+        yt[d] += Nt * t.p[m][d];
+      }
+    }
+    const double nx = ys[1] * yt[2] - ys[2] * yt[1], ny = ys[2] * yt[0] - ys[0] * yt[2],
+                 nz = ys[0] * yt[1] - ys[1] * yt[0];
+    const double w = tab.w[j] * std::sqrt(nx * nx + ny * ny + nz * nz);
+    const double rx = xt[0] - y[0], ry = xt[1] - y[1], rz = xt[2] - y[2];
+    const double ir = 1.0 / std::sqrt(rx * rx + ry * ry + rz * rz);
+    const double rf = (rx * f[0] + ry * f[1] + rz * f[2]) * ir * ir * ir;
+    ax += w * (f[0] * ir + rx * rf);
+    ay += w * (f[1] * ir + ry * rf);
+    az += w * (f[2] * ir + rz * rf);
+  }
+  acc[0] += ax, acc[1] += ay, acc[2] += az;
+}
+} // namespace
+
+namespace
+{
+/// near_rule()'s recursive split of one element, kept for all its near targets: each
+/// piece's corners, centre and diameter are computed once, and each leaf's 7 points
+/// (position, weighted load) once, whichever targets use them.
+class PieceTree
+{
+public:
+  /// Start over on element @p t (keeps the storage).
+  void reset(const Tri6& t, double near_factor)
+  {
+    tri_ = &t, near_factor_ = near_factor;
+    pieces_.clear(), y_.clear(), wf_.clear();
+    add(node_par[0], node_par[1], node_par[2]);
+  }
+  /// acc += the accurate rule of piece @p k at xt: the piece itself when it is far from
+  /// xt (or @p levels is 0), otherwise its four children (near_rule's criterion).
+  void sum(const Vec3& xt, std::int32_t k, int levels, Vec3& acc)
+  {
+    if (levels == 0 || norm(sub(xt, pieces_[k].centre)) > near_factor_ * pieces_[k].diam)
+    {
+      if (pieces_[k].points < 0)
+        add_points(k);
+      const std::size_t b = pieces_[k].points, n = accurate_rule().weights.size();
+      for (std::size_t j = b; j < b + n; ++j)
+      {
+        const Vec3 r = sub(xt, y_[j]);
+        if (dot(r, r) > 0)
+          add_stokeslet(r, wf_[j], 1.0, acc);
+      }
+      return;
+    }
+    if (pieces_[k].child < 0)
+      split(k);
+    const std::int32_t c = pieces_[k].child;
+    for (std::int32_t j = 0; j < 4; ++j)
+      sum(xt, c + j, levels - 1, acc);
+  }
+
+private:
+  struct Piece
+  {
+    Par a, b, c;
+    Vec3 centre;
+    double diam;
+    std::int32_t child = -1, points = -1;
+  };
+  void add(const Par& a, const Par& b, const Par& c)
+  {
+    const Vec3 ya = tri_->position(a), yb = tri_->position(b), yc = tri_->position(c);
+    const Par m{(a[0] + b[0] + c[0]) / 3, (a[1] + b[1] + c[1]) / 3};
+    pieces_.push_back({a, b, c, tri_->position(m),
+                       std::max({norm(sub(ya, yb)), norm(sub(yb, yc)), norm(sub(yc, ya))})});
+  }
+  void split(std::int32_t k)
+  {
+    const Piece p = pieces_[k];
+    auto mid = [](const Par& u, const Par& v) { return Par{(u[0] + v[0]) / 2, (u[1] + v[1]) / 2}; };
+    const Par ab = mid(p.a, p.b), bc = mid(p.b, p.c), ca = mid(p.c, p.a);
+    pieces_[k].child = static_cast<std::int32_t>(pieces_.size());
+    add(p.a, ab, ca), add(ab, p.b, bc), add(ca, bc, p.c), add(ab, bc, ca);
+  }
+  /// piece_rule()'s points on piece k: position y and load times weight and area element.
+  void add_points(std::int32_t k)
+  {
+    const Piece& p = pieces_[k];
+    const TriangleRule& r = accurate_rule();
+    const double det = std::abs((p.b[0] - p.a[0]) * (p.c[1] - p.a[1])
+                                - (p.c[0] - p.a[0]) * (p.b[1] - p.a[1]));
+    pieces_[k].points = static_cast<std::int32_t>(y_.size());
+    for (std::size_t j = 0; j < r.weights.size(); ++j)
+    {
+      const auto& l = r.points[j];
+      Vec3 y, f;
+      double J;
+      tri_->eval(l[0] * p.a[0] + l[1] * p.b[0] + l[2] * p.c[0],
+                 l[0] * p.a[1] + l[1] * p.b[1] + l[2] * p.c[1], y, f, J);
+      const double w = r.weights[j] * 0.5 * det * J;
+      y_.push_back(y);
+      wf_.push_back({w * f[0], w * f[1], w * f[2]});
+    }
+  }
+  const Tri6* tri_ = nullptr;
+  double near_factor_ = 0;
+  std::vector<Piece> pieces_;
+  std::vector<Vec3> y_, wf_;
+};
+} // namespace
+
+namespace
+{
 /// The curved six-node triangles of boundary_sum: position and load quadratic on each.
 struct CurvedTriangles
 {
@@ -248,6 +421,7 @@ struct CurvedTriangles
   const StokesletOptions& opt;
   const TriangleRule& fr = p2_far_rule(opt.far_rule);
   std::vector<double> gx{}, gw{};
+  std::array<SingularTable, 6> singular{};
 
   void prepare(std::size_t e, SourcePoints& src, Vec3& centroid, double& diameter) const
   {
@@ -262,14 +436,44 @@ struct CurvedTriangles
     centroid_and_diameter(t, centroid, diameter);
   }
   void finish(SourcePoints&) const {}
-  void near_correction(const Vec3& xt, std::size_t e, std::int32_t i, Vec3& corr) const
+  void near_corrections(std::size_t e, std::span<const std::int32_t> targets,
+                        std::span<Vec3> out) const
   {
     const Tri6 t = gather(x, tri, q, e);
-    Vec3 coarse{0, 0, 0};
-    piece_rule(xt, t, node_par[0], node_par[1], node_par[2], fr, coarse);
-    element_contribution(x, t, &tri[6 * e], i, opt, gx, gw, corr);
-    for (int d = 0; d < 3; ++d)
-      corr[d] -= coarse[d];
+    // The far rule's points of e (as prepare() gave them to the far sum), once.
+    std::array<Vec3, 16> fy, ff;
+    const std::size_t nf = std::min<std::size_t>(fr.weights.size(), fy.size());
+    for (std::size_t k = 0; k < nf; ++k)
+    {
+      Vec3 f;
+      double J;
+      t.eval(fr.points[k][1], fr.points[k][2], fy[k], f, J);
+      for (int d = 0; d < 3; ++d)
+        ff[k][d] = 0.5 * fr.weights[k] * J * f[d];
+    }
+    thread_local PieceTree pieces;
+    pieces.reset(t, opt.near_factor);
+    for (std::size_t k = 0; k < targets.size(); ++k)
+    {
+      const std::int32_t i = targets[k];
+      const Vec3 xt{x[3 * i], x[3 * i + 1], x[3 * i + 2]};
+      Vec3 corr{0, 0, 0}, coarse{0, 0, 0};
+      for (std::size_t j = 0; j < nf; ++j)
+      {
+        const Vec3 r = sub(xt, fy[j]);
+        if (dot(r, r) > 0)
+          add_stokeslet(r, ff[j], 1.0, coarse);
+      }
+      int node = -1;
+      for (int n = 0; n < 6; ++n)
+        node = tri[6 * e + n] == i ? n : node;
+      if (node >= 0)
+        singular_rule_tabulated(t, node, singular[node], corr);
+      else
+        pieces.sum(xt, 0, opt.max_levels, corr);
+      for (int d = 0; d < 3; ++d)
+        out[k][d] = corr[d] - coarse[d];
+    }
   }
 };
 } // namespace
@@ -283,6 +487,7 @@ void stokeslet_velocity_p2(std::span<const double> x, std::span<const std::int32
     throw std::invalid_argument("stokeslet_velocity_p2: correction_factor must be >= 1");
   CurvedTriangles el{x, tri, q, opt};
   std::tie(el.gx, el.gw) = gauss_legendre01(opt.singular_points);
+  el.singular = singular_tables(el.gx, el.gw);
   boundary_sum(x, tri, mu, v, opt, el, "stokeslet_velocity_p2");
 }
 
