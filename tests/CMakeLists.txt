@@ -55,12 +55,13 @@ endforeach()
 
 # Fuzzing (issue 9): libFuzzer targets of the scene reader, the .msh reader and the
 # surface-mesh checks, built with clang + ASan/UBSan by tests/fuzz/run_fuzz.sh and run
-# for 45 s each (CAPSULE_FUZZ_SECONDS overrides it) from the seed corpus in tests/fuzz/
-# (45 s keeps the default suite within its 15 min; longer runs: CAPSULE_FUZZ_SECONDS).
+# for 20 s each (CAPSULE_FUZZ_SECONDS overrides it) from the seed corpus in tests/fuzz/
+# (20 s keeps the default suite near its 15 min on a slow machine; longer runs:
+# CAPSULE_FUZZ_SECONDS=600 make test, or the script itself).
 # make test runs them (ctest label "fuzz").
 foreach(target scene mesh mesh_check cli)
   add_test(NAME fuzz.${target}
-           COMMAND bash ${CMAKE_SOURCE_DIR}/tests/fuzz/run_fuzz.sh ${target} 45 ${CMAKE_BINARY_DIR}
+           COMMAND bash ${CMAKE_SOURCE_DIR}/tests/fuzz/run_fuzz.sh ${target} 20 ${CMAKE_BINARY_DIR}
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(fuzz.${target} PROPERTIES LABELS "fuzz" TIMEOUT 900)
 endforeach()

@@ -10,7 +10,7 @@ target=$1
 seconds=${CAPSULE_FUZZ_SECONDS:-$2}
 here=$(cd "$(dirname "$0")" && pwd)
 src=$(cd "$here/../.." && pwd)
-build=${3:-$src/build}
+build=$(cd "${3:-$src/build}" && pwd)
 out=$build/fuzz
 mkdir -p "$out/corpus_$target"
 CXX=${CLANGXX:-clang++}
@@ -54,16 +54,40 @@ case $target in
   *) echo "run_fuzz: unknown target '$target' (scene | mesh | mesh_check | cli)" >&2; exit 1 ;;
 esac
 bin=$out/fuzz_$target
+# Each source compiled to its own object (CAPSULE_FUZZ_JOBS at a time, default 2), shared
+# by the targets that use it (objects are written under a temporary name and renamed, so
+# two targets building at once only repeat work), then linked: an object is rebuilt when
+# its source or any header of src/ is newer.
+jobs=${CAPSULE_FUZZ_JOBS:-2}
+mkdir -p "$out/obj"
+newest_header=$(ls -t "$src"/src/*/*.h | head -n 1)
+objects=()
+stale_sources=()
+for f in "${sources[@]}"; do
+  o="$out/obj/$(echo "${f#$src/}" | tr '/' '_').o"
+  objects+=("$o")
+  if [ ! -f "$o" ] || [ "$f" -nt "$o" ] || [ "$newest_header" -nt "$o" ]; then
+    stale_sources+=("$f")
+  fi
+done
+if [ ${#stale_sources[@]} -gt 0 ]; then
+  echo "run_fuzz: compiling ${#stale_sources[@]} source(s) for $bin ($jobs at a time)"
+  export CXX src out
+  printf '%s\0' "${stale_sources[@]}" | xargs -0 -P "$jobs" -I{} bash -c '
+    f="$1"; shift
+    o="$out/obj/$(echo "${f#$src/}" | tr "/" "_").o"
+    "$CXX" "$@" -c "$f" -o "$o.tmp.$$" && mv -f "$o.tmp.$$" "$o"' _ {} "${flags[@]}"
+fi
 stale=1
 if [ -x "$bin" ]; then
   stale=0
-  for f in "${sources[@]}" "$src"/src/{io,mesh,analysis,flow,time,numerics}/*.h; do
-    [ "$f" -nt "$bin" ] && stale=1
+  for o in "${objects[@]}"; do
+    [ "$o" -nt "$bin" ] && stale=1
   done
 fi
 if [ "$stale" = 1 ]; then
-  echo "run_fuzz: building $bin"
-  "$CXX" "${flags[@]}" "${sources[@]}" "${libs[@]}" -o "$bin"
+  echo "run_fuzz: linking $bin"
+  "$CXX" "${flags[@]}" "${objects[@]}" "${libs[@]}" -o "$bin"
 fi
 cd "$out"
 rm -f crash-* leak-* timeout-* oom-*
