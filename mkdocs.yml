@@ -35,5 +35,7 @@ nav:
       - Speed against accuracy: performance.md
       - Measurements: speed.md
       - Fast far field (treecode): far_field.md
+      - RKC's default tolerance: time_tolerance.md
+      - The shell under MPI: shell_mpi.md
   - Contributors:
       - Architecture: architecture.md

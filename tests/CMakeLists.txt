@@ -32,7 +32,8 @@ foreach(check bad_input laws_listed unstable_run gmsh_scene volume_conservation 
               lock_race resume_refusals hostile_environment mpi_resume_refusal second_signal
               steady_t_max wrinkles_input octahedron_roughness build_discovery planned_resume
               viscosity_contrast motion render keys_reference prestress far_field
-              reshaped_start_guards)
+              reshaped_start_guards default_tolerance
+              shell_mpi)
   add_test(NAME cli.${check}
            COMMAND ${PYTHON_FORMS} ${CMAKE_SOURCE_DIR}/tests/cli_checks.py $<TARGET_FILE:capsule> ${check}
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})

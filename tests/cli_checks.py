@@ -2369,6 +2369,93 @@ def check_reshaped_start_guards():
                f"capsule plan refuses a mesh-file initial shape: {r.stderr.strip()[-150:]}")
 
 
+def check_default_tolerance():
+    """Issue 22: RKC's time.tolerance, when the scene leaves it unset, comes from the mesh:
+    the largest of 1e-2, 3e-3, 1e-3, ... at most the mesh's estimated discretization error
+    E (summary.json tolerance, tolerance_source; the run's first line says so). Then the
+    claim behind the rule on one scene: the Hooke capsule at Ca_s = 0.6 on icosphere:320 (E
+    2.6e-2, tolerance 1e-2) to t = 2 has a time error in D12, against the same run at
+    tolerance 1e-5, below E/3 (docs/time_tolerance.md measures five scenes). A tolerance
+    given is kept; P2 icosphere:80 (E 2.3e-3) takes 1e-3; Euler has no tolerance."""
+    base = sets(capsule__mesh="icosphere:320", time__scheme='"rkc"', time__t_end=2.0,
+                output__fields="false")
+    with tempfile.TemporaryDirectory() as d:
+        out = {k: os.path.join(d, k) for k in ("default", "ref", "given", "p2", "euler")}
+        r = run("--out", out["default"], *base)
+        s = summary(out["default"])
+        e = s["far_field"]["estimated_discretization_error"]
+        expect(r.returncode == 0 and s["tolerance"] == 1e-2 and s["tolerance_source"].startswith("default")
+               and "time.tolerance = 0.01 (default" in r.stdout,
+               f"icosphere:320, no time.tolerance: {s['tolerance']:g} ({s['tolerance_source']})")
+        expect(s["tolerance"] <= e < s["tolerance"] * 10 / 3,
+               f"the largest grid value at most E = {e:.3g}")
+        expect(run("--out", out["ref"], *base, *sets(time__tolerance=1e-5)).returncode == 0, "reference run at 1e-5")
+        ref = summary(out["ref"])
+        err = abs(s["D12"] - ref["D12"]) / ref["D12"]
+        expect(err < e / 3, f"time error at the default {err:.2e} < E/3 = {e / 3:.2e} "
+               f"({s['evaluations']} evaluations against {ref['evaluations']} at 1e-5)")
+        expect(ref["tolerance"] == 1e-5 and ref["tolerance_source"] == "scene", "a given tolerance is kept")
+        r = run("--out", out["p2"], *sets(capsule__mesh="icosphere:80", capsule__element='"p2"',
+                                          time__scheme='"rkc"', time__t_end=0.1, output__fields="false"))
+        s = summary(out["p2"])
+        expect(r.returncode == 0 and s["tolerance"] == 1e-3,
+               f"P2 icosphere:80 (E {s['far_field']['estimated_discretization_error']:.2g}): {s['tolerance']:g}")
+        r = run("--out", out["euler"], *sets(capsule__mesh="icosphere:80", time__t_end=0.1, output__fields="false"))
+        expect(r.returncode == 0 and "tolerance" not in summary(out["euler"]), "Euler: no tolerance in summary.json")
+
+
+def check_shell_mpi():
+    """Issue 22: the shell wall under mpirun. Every rank holds the whole shell (its own
+    DOLFINx mesh on MPI_COMM_SELF, the sequential condensed solve) and the fluid's targets
+    are split: a 2-rank RKC shell run (alpha = 0.02, icosphere:320) equals the serial run
+    byte for byte in history.csv and in every summary result; a 2-rank run stopped by
+    SIGTERM and continued by `mpirun -n 2 capsule resume` equals the uninterrupted one in
+    every output file (checkpoint parts per rank). Prints 2 ranks x 1 thread against 1
+    rank x 2 threads (not asserted: the machine's load decides)."""
+    import signal
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    mpi = ["mpirun", "-n", "2", "--oversubscribe"]
+    args = sets(capsule__mesh="icosphere:320", capsule__wall='"shell"', capsule__thickness=0.02,
+                flow__Ca_s=0.3, time__t_end=1.0, time__scheme='"rkc"', time__tolerance=1e-4,
+                output__fields_interval=0.1)
+    with tempfile.TemporaryDirectory() as td:
+        ser, par, cut = (os.path.join(td, k) for k in ("serial", "mpi", "cut"))
+        r = subprocess.run([CAPSULE, "run", SCENE, "--no-progress", "--out", ser, *args],
+                           capture_output=True, text=True, env=dict(env, OMP_NUM_THREADS="2"))
+        expect(r.returncode == 0, "serial shell run")
+        cmd = [*mpi, CAPSULE, "run", SCENE, "--no-progress", "--out", par, *args]
+        r = subprocess.run(cmd, capture_output=True, text=True, env=dict(env, OMP_NUM_THREADS="1"))
+        print("$", " ".join(cmd), "->", r.returncode)
+        print(r.stdout, r.stderr, sep="")
+        expect(r.returncode == 0, "2-rank shell run succeeds")
+        same = open(os.path.join(ser, "history.csv")).read() == open(os.path.join(par, "history.csv")).read()
+        s1, s2 = summary(ser), summary(par)
+        diff = [k for k in s1 if not any(n in k for n in NOT_RESULTS) and k not in ("mpi_ranks", "omp_threads")
+                and s1.get(k) != s2.get(k)]
+        expect(same and not diff and s2["mpi_ranks"] == 2,
+               f"2 ranks = serial: history.csv byte for byte ({len(history(ser))} rows), summary results equal"
+               + (f"; differ: {diff}" if diff else ""))
+        print(f"seconds: 1 rank x 2 threads {s1['loop_seconds']:.2f} (fluid {s1['fluid_seconds']:.2f}, "
+              f"wall {s1['wall_model_seconds']:.2f}); 2 ranks x 1 thread {s2['loop_seconds']:.2f} "
+              f"(fluid {s2['fluid_seconds']:.2f}, wall {s2['wall_model_seconds']:.2f})")
+        p = subprocess.Popen([*mpi, CAPSULE, "run", SCENE, "--no-progress", "--out", cut, *args,
+                              *sets(output__checkpoint_interval=0.1)],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                             env=dict(env, OMP_NUM_THREADS="1"))
+        wait_for_rows(p, os.path.join(cut, "history.csv"), len(history(par)) // 2)
+        p.send_signal(signal.SIGTERM)
+        out, err = p.communicate(timeout=300)
+        parts = sorted(f for f in os.listdir(os.path.join(cut, "checkpoint")) if f.endswith(".bin")) \
+            if os.path.isdir(os.path.join(cut, "checkpoint")) else []
+        expect(p.returncode != 0 and len(parts) == 2 and "capsule resume" in out + err,
+               f"SIGTERM under mpirun: exit {p.returncode}, checkpoint parts {parts}")
+        r = subprocess.run([*mpi, CAPSULE, "resume", cut, "--no-progress"], capture_output=True, text=True,
+                           env=dict(env, OMP_NUM_THREADS="1"))
+        print(r.stdout[-400:], r.stderr[-400:])
+        expect(r.returncode == 0, "mpirun -n 2 capsule resume completes the run")
+        same_outputs(cut, par, "2-rank shell, SIGTERM + resume")
+
+
 if __name__ == "__main__":
     CAPSULE = os.path.abspath(sys.argv[1])
     globals()["check_" + sys.argv[2]]()

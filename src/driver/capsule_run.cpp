@@ -51,9 +51,14 @@ void print_run_header(const RunSetup& s, std::ostream& out)
   const bool adaptive = s.adaptive(), rkc = time::integrator_kind(sc.scheme).stabilized;
   if (adaptive)
     out << fmt::format("capsule: {} ({} triangles, {} nodes, dx/ell = {:.4f}), {}, {}, Ca_s = {}, "
-                       "{} with time.tolerance = {:.3g} (adaptive dt) to t = {}\n",
+                       "{} with time.tolerance = {:.3g}{} (adaptive dt) to t = {}\n",
                        m.source + mesh::element(m.order).label, m.num_triangles(), m.num_nodes(),
-                       dx / ell, wall.name(), flow->name(), wp.Ca_s, sc.scheme, sc.tolerance,
+                       dx / ell, wall.name(), flow->name(), wp.Ca_s, sc.scheme,
+                       s.tolerance.tolerance,
+                       s.tolerance.source == "scene"
+                           ? std::string()
+                           : fmt::format(" (default: the mesh's estimated discretization "
+                                         "error {:.2g})", s.tolerance.space_error),
                        sc.t_end);
   else
     out << fmt::format("capsule: {} ({} triangles, {} nodes, dx/ell = {:.4f}), {}, Ca_s = {}, "

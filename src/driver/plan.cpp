@@ -116,9 +116,12 @@ std::string rule_of(const io::Scene& sc)
   return sc.given.count("fluid.far_rule") ? sc.far_rule : std::string();
 }
 
+/// The scene fixes the time setting: a dt, a tolerance, or a scheme other than the plan's
+/// own rkc (time.scheme = "rkc" alone leaves the plan its tolerance, as the run itself
+/// would choose one from the mesh).
 bool time_fixed(const io::Scene& sc)
 {
-  return sc.given.count("time.scheme") || sc.given.count("time.tolerance")
+  return (sc.given.count("time.scheme") && sc.scheme != "rkc") || sc.given.count("time.tolerance")
          || sc.given.count("time.dt");
 }
 

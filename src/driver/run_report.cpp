@@ -104,6 +104,11 @@ nlohmann::json run_summary(const RunSetup& s, const RunState& st, const LoopOutc
   }
   j["scheme"] = sc.scheme;
   j["scheme_order"] = integrator->order();
+  if (adaptive)
+  {
+    j["tolerance"] = s.tolerance.tolerance;
+    j["tolerance_source"] = s.tolerance.source;
+  }
   for (const auto& [k, v] : integrator->statistics())
     j[k] = v;
   j["evaluations"] = velocity.evaluations;
@@ -246,7 +251,8 @@ int report_end(const RunSetup& s, const RunState& st, const LoopOutcome& o,
       err << fmt::format("  {} chose its steps for time.tolerance = {:.3g} and its stages for "
                          "the spectral radius {:.4g}.\n  Try a smaller time.tolerance (e.g. "
                          "{:.3g}).\n",
-                         time::integrator_kind(sc.scheme).title, sc.tolerance, integrator->spectral_radius(), sc.tolerance / 10);
+                         time::integrator_kind(sc.scheme).title, s.tolerance.tolerance,
+                         integrator->spectral_radius(), s.tolerance.tolerance / 10);
     else if (rkc)
       err << fmt::format("  {} took the fixed time.dt = {:.4g} with stages for the spectral "
                          "radius {:.4g}.\n  Try time.dt = {:.3g} (or leave time.dt unset "

@@ -70,15 +70,19 @@ RunSetup::RunSetup(const io::Scene& scene)
   if (fopt.far_field == fluid::FarField::treecode)
     far_field_error = fluid::sampled_far_field_error(mesh::element(m.order).nodes_per_triangle,
                                                      m.x, m.triangles, fopt);
+  tolerance.tolerance = sc.tolerance;
+  if (time::integrator_kind(sc.scheme).error_controlled && !sc.dt
+      && !sc.given.count("time.tolerance"))
+    tolerance = default_time_tolerance(m.num_triangles(), m.order);
   time::IntegratorInput in;
-  in.tolerance = sc.tolerance, in.dt = sc.dt, in.spectral_refresh = sc.spectral_refresh;
+  in.tolerance = tolerance.tolerance, in.dt = sc.dt, in.spectral_refresh = sc.spectral_refresh;
   in.max_stages = sc.max_stages, in.stages = sc.stages, in.length_scale = sc.radius;
   integrator = time::make_integrator(sc.scheme, in);
   if (sc.viscosity_ratio != 1)
   {
     const bool controlled = time::integrator_kind(sc.scheme).error_controlled && !sc.dt;
     contrast = std::make_unique<ContrastSolver>(
-        sc.viscosity_ratio, contrast_rtol(controlled, sc.tolerance), fopt, nranks,
+        sc.viscosity_ratio, contrast_rtol(controlled, tolerance.tolerance), fopt, nranks,
         mesh::element(m.order).nodes_per_triangle);
     velocity.contrast = contrast.get();
   }

@@ -5,6 +5,7 @@
 
 #include "driver/capsule_velocity.h"
 #include "driver/model_choice.h"
+#include "driver/tolerance_choice.h"
 #include "flow/background_flow.h"
 #include "fluid/far_field_choice.h"
 #include "fluid/stokeslet.h"
@@ -66,6 +67,9 @@ struct RunSetup
   /// direct sum.
   double far_field_error = -1;
   int rank = 0, nranks = 1;
+  /// time.tolerance of an error-controlled scheme: the scene's, or when the scene leaves
+  /// it unset, default_time_tolerance() of the mesh (the scheme's other runs: unused).
+  ToleranceChoice tolerance;
   std::unique_ptr<time::Integrator> integrator;
   TimeStepChoice step;
   /// The double-layer solve of flow.viscosity_ratio != 1 (none at lambda = 1).

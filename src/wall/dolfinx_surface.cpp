@@ -56,11 +56,12 @@ block_partition(MPI_Comm comm, int nparts, const dolfinx::graph::AdjacencyList<s
 }
 } // namespace
 
-std::shared_ptr<dolfinx::mesh::Mesh> create_dolfinx_surface(const mesh::SurfaceMesh& m)
+std::shared_ptr<dolfinx::mesh::Mesh> create_dolfinx_surface(const mesh::SurfaceMesh& m,
+                                                            MPI_Comm comm)
 {
   // Rank 0 passes the whole mesh, the partitioner distributes it.
   int rank = 0;
-  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  MPI_Comm_rank(comm, &rank);
   const std::size_t nt = rank == 0 ? m.num_triangles() : 0;
   const std::size_t npt = m.nodes_per_triangle();
   std::vector<std::int64_t> cells(npt * nt);
@@ -76,7 +77,7 @@ std::shared_ptr<dolfinx::mesh::Mesh> create_dolfinx_surface(const mesh::SurfaceM
   dolfinx::graph::AdjacencyList<std::int64_t> adj(std::move(cells), std::move(offsets));
   dolfinx::fem::CoordinateElement element(dolfinx::mesh::CellType::triangle, m.order);
   auto dm = std::make_shared<dolfinx::mesh::Mesh>(dolfinx::mesh::create_mesh(
-      MPI_COMM_WORLD, adj, element,
+      comm, adj, element,
       std::span<const double>(m.x.data(), rank == 0 ? m.x.size() : 0),
       {rank == 0 ? m.num_nodes() : 0, 3},
       dolfinx::mesh::GhostMode::shared_facet,

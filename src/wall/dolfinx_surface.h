@@ -16,8 +16,10 @@ namespace capsule::wall
 
 /// Triangle mesh with gdim 3 built from @p m (node and vertex order kept per cell), with
 /// edges, edge-cell connectivity and entity permutations created for dS/ds integrals.
-/// Collective on MPI_COMM_WORLD: rank 0's @p m is distributed over the ranks.
-std::shared_ptr<dolfinx::mesh::Mesh> create_dolfinx_surface(const mesh::SurfaceMesh& m);
+/// Collective on @p comm: its rank 0's @p m is distributed over its ranks (MPI_COMM_SELF:
+/// every rank holds the whole mesh, as a serial run does).
+std::shared_ptr<dolfinx::mesh::Mesh> create_dolfinx_surface(const mesh::SurfaceMesh& m,
+                                                            MPI_Comm comm = MPI_COMM_WORLD);
 
 /// Six-node triangles (m.order = 2) give a P2 coordinate element.
 /// For the mesh's Lagrange space (P1 on flat, P2 on six-node triangles; or such a

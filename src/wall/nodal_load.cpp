@@ -20,7 +20,7 @@ NodalLoadSolver::NodalLoadSolver(std::shared_ptr<const dolfinx::fem::Form<double
 {
   _b_p = dolfinx::la::petsc::create_vector_wrap(_b);
   _q_p = dolfinx::la::petsc::create_vector_wrap(*_q->x());
-  KSPCreate(MPI_COMM_WORLD, &_ksp);
+  KSPCreate(R->mesh()->comm(), &_ksp);
   KSPSetType(_ksp, KSPCG);
   PC pc;
   KSPGetPC(_ksp, &pc);
@@ -82,11 +82,12 @@ std::vector<double> cell_pairs_by_triangle(const dolfinx::fem::Expression<double
     out[2 * cell_to_tri[c]] = values(c, 0);
     out[2 * cell_to_tri[c] + 1] = values(c, 1);
   }
+  const MPI_Comm comm = e.mesh()->comm();
   int size = 1;
-  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  MPI_Comm_size(comm, &size);
   if (size > 1)
     MPI_Allreduce(MPI_IN_PLACE, out.data(), static_cast<int>(out.size()), MPI_DOUBLE,
-                  MPI_SUM, MPI_COMM_WORLD);
+                  MPI_SUM, comm);
   return out;
 }
 
@@ -95,8 +96,9 @@ void gather_node_vectors(const dolfinx::fem::Function<double>& f,
 {
   const auto owned = f.function_space()->dofmap()->index_map->size_local();
   const std::span<const double> a = f.x()->array();
+  const MPI_Comm comm = f.function_space()->mesh()->comm();
   int size = 1;
-  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  MPI_Comm_size(comm, &size);
   for (std::size_t i = 0; i < node_to_dof.size(); ++i)
   {
     const auto b = node_to_dof[i];
@@ -106,7 +108,7 @@ void gather_node_vectors(const dolfinx::fem::Function<double>& f,
   }
   if (size > 1)
     MPI_Allreduce(MPI_IN_PLACE, out.data(), static_cast<int>(out.size()), MPI_DOUBLE,
-                  MPI_SUM, MPI_COMM_WORLD);
+                  MPI_SUM, comm);
 }
 
 } // namespace capsule::wall

@@ -49,14 +49,15 @@ private:
 
 /// Evaluate the 2-component cell expression @p e on every local cell and return it in
 /// the reference triangle order (2 values per triangle, all @p num_triangles, summed
-/// over the ranks: collective).
+/// over the ranks of the expression's mesh: collective on its communicator).
 std::vector<double> cell_pairs_by_triangle(const dolfinx::fem::Expression<double>& e,
                                            const std::vector<std::int32_t>& cell_to_tri,
                                            std::size_t num_triangles);
 
 /// Gather a blocked (3 per node) P1 function into reference node order on every rank:
 /// each rank contributes its owned nodes (@p node_to_dof, -1 for absent nodes), and
-/// the sum over ranks fills @p out (3 per node). Collective.
+/// the sum over the ranks of the function's mesh fills @p out (3 per node). Collective
+/// on that mesh's communicator.
 void gather_node_vectors(const dolfinx::fem::Function<double>& f,
                          const std::vector<std::int32_t>& node_to_dof, std::span<double> out);
 

@@ -281,12 +281,6 @@ ShellWall::ShellWall(const mesh::SurfaceMesh& reference, double G, double thickn
     : _impl(std::make_unique<Impl>())
 {
   _impl->rtol = newton_rtol;
-  int size = 1;
-  MPI_Comm_size(MPI_COMM_WORLD, &size);
-  if (size != 1)
-    throw std::runtime_error("capsule.wall = \"shell\" runs on one MPI rank only (its "
-                             "condensed Newton solve is sequential); run it without mpirun "
-                             "(it uses the cores through OpenMP) or use the membrane wall");
   Impl& s = *_impl;
   s.nn = reference.num_nodes();
   s.G = G;
@@ -302,7 +296,10 @@ ShellWall::ShellWall(const mesh::SurfaceMesh& reference, double G, double thickn
   const bool dl = tying == ShellTying::duran_liberman;
 
   s.X = reference.x;
-  s.dmesh = create_dolfinx_surface(reference);
+  // Under mpirun every rank holds the whole shell (MPI_COMM_SELF) and computes the same
+  // load as a serial run; the fluid's targets are what the ranks share. The condensed
+  // director solve is sequential (docs/shell_mpi.md: what distributing it would take).
+  s.dmesh = create_dolfinx_surface(reference, MPI_COMM_SELF);
   s.W = std::make_shared<fem::FunctionSpace>(fem::create_functionspace(
       dl ? functionspace_form_dl_capsule_R_w : functionspace_form_mitc3_capsule_R_w, "w",
       s.dmesh));
