@@ -2371,12 +2371,14 @@ def check_reshaped_start_guards():
 
 def check_default_tolerance():
     """Issue 22: RKC's time.tolerance, when the scene leaves it unset, comes from the mesh:
-    the largest of 1e-2, 3e-3, 1e-3, ... at most the mesh's estimated discretization error
-    E (summary.json tolerance, tolerance_source; the run's first line says so). Then the
+    the largest of 1e-2, 3e-3, 1e-3, ... whose time error (at most 0.30 x tolerance for P1,
+    0.12 x for P2, measured) is below a third of the mesh's estimated discretization error E
+    (summary.json tolerance, tolerance_source; the run's first line says so). Then the
     claim behind the rule on one scene: the Hooke capsule at Ca_s = 0.6 on icosphere:320 (E
     2.6e-2, tolerance 1e-2) to t = 2 has a time error in D12, against the same run at
-    tolerance 1e-5, below E/3 (docs/time_tolerance.md measures five scenes). A tolerance
-    given is kept; P2 icosphere:80 (E 2.3e-3) takes 1e-3; Euler has no tolerance."""
+    tolerance 1e-5, below E/3 (docs/time_tolerance.md measures seven scenes). A tolerance
+    given is kept; P2 icosphere:80 (E 2.3e-3, bound E/0.36 = 6.3e-3) takes 3e-3; Euler has
+    no tolerance."""
     base = sets(capsule__mesh="icosphere:320", time__scheme='"rkc"', time__t_end=2.0,
                 output__fields="false")
     with tempfile.TemporaryDirectory() as d:
@@ -2385,10 +2387,10 @@ def check_default_tolerance():
         s = summary(out["default"])
         e = s["far_field"]["estimated_discretization_error"]
         expect(r.returncode == 0 and s["tolerance"] == 1e-2 and s["tolerance_source"].startswith("default")
-               and "time.tolerance = 0.01 (default" in r.stdout,
+               and "time.tolerance = 0.01 (default from the mesh" in r.stdout,
                f"icosphere:320, no time.tolerance: {s['tolerance']:g} ({s['tolerance_source']})")
-        expect(s["tolerance"] <= e < s["tolerance"] * 10 / 3,
-               f"the largest grid value at most E = {e:.3g}")
+        expect(s["tolerance"] <= e / 0.9 < s["tolerance"] * 10 / 3,
+               f"the largest grid value at most E/(3 x 0.30) = {e / 0.9:.3g}")
         expect(run("--out", out["ref"], *base, *sets(time__tolerance=1e-5)).returncode == 0, "reference run at 1e-5")
         ref = summary(out["ref"])
         err = abs(s["D12"] - ref["D12"]) / ref["D12"]
@@ -2398,7 +2400,7 @@ def check_default_tolerance():
         r = run("--out", out["p2"], *sets(capsule__mesh="icosphere:80", capsule__element='"p2"',
                                           time__scheme='"rkc"', time__t_end=0.1, output__fields="false"))
         s = summary(out["p2"])
-        expect(r.returncode == 0 and s["tolerance"] == 1e-3,
+        expect(r.returncode == 0 and s["tolerance"] == 3e-3,
                f"P2 icosphere:80 (E {s['far_field']['estimated_discretization_error']:.2g}): {s['tolerance']:g}")
         r = run("--out", out["euler"], *sets(capsule__mesh="icosphere:80", time__t_end=0.1, output__fields="false"))
         expect(r.returncode == 0 and "tolerance" not in summary(out["euler"]), "Euler: no tolerance in summary.json")

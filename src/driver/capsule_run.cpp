@@ -57,8 +57,8 @@ void print_run_header(const RunSetup& s, std::ostream& out)
                        s.tolerance.tolerance,
                        s.tolerance.source == "scene"
                            ? std::string()
-                           : fmt::format(" (default: the mesh's estimated discretization "
-                                         "error {:.2g})", s.tolerance.space_error),
+                           : fmt::format(" (default from the mesh's estimated "
+                                         "discretization error {:.2g})", s.tolerance.space_error),
                        sc.t_end);
   else
     out << fmt::format("capsule: {} ({} triangles, {} nodes, dx/ell = {:.4f}), {}, Ca_s = {}, "

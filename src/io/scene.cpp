@@ -583,9 +583,9 @@ std::vector<K> make_scene_keys()
   keys.push_back(choice("time.scheme", &Scene::scheme, names_of(time::integrator_kinds()),
                         help_of(time::integrator_kinds())));
   keys.push_back(K{"time.tolerance", "number", range_text(1e-8, 1e6, false),
-                   "from the mesh: 1e-2, 3e-3, 1e-3, ... 1e-6, the largest at most the mesh's "
-                   "estimated discretization error (icosphere:1280 3e-3, 5120 1e-3; p2 "
-                   "icosphere:320 1e-4)",
+                   "from the mesh: 1e-2, 3e-3, 1e-3, ... 1e-6, the largest whose measured time "
+                   "error is below a third of the mesh's estimated discretization error "
+                   "(icosphere:1280 3e-3, 5120 1e-3; p2 icosphere:320 3e-4, 1280 1e-5)",
                    "error-controlled schemes (rkc): allowed local error in any node position "
                    "per unit time (in ell; ~ global error at t = 1); summary.json tolerance, "
                    "tolerance_source",
