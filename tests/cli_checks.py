@@ -2377,7 +2377,7 @@ def check_default_tolerance():
     claim behind the rule on one scene: the Hooke capsule at Ca_s = 0.6 on icosphere:320 (E
     2.6e-2, tolerance 1e-2) to t = 2 has a time error in D12, against the same run at
     tolerance 1e-5, below E/3 (docs/time_tolerance.md measures seven scenes). A tolerance
-    given is kept; P2 icosphere:80 (E 2.3e-3, bound E/0.36 = 6.3e-3) takes 3e-3; Euler has
+    given is kept; P2 icosphere:80 (E 2.3e-3, bound E/0.36 = 6.5e-3) takes 3e-3; Euler has
     no tolerance."""
     base = sets(capsule__mesh="icosphere:320", time__scheme='"rkc"', time__t_end=2.0,
                 output__fields="false")
@@ -2404,6 +2404,20 @@ def check_default_tolerance():
                f"P2 icosphere:80 (E {s['far_field']['estimated_discretization_error']:.2g}): {s['tolerance']:g}")
         r = run("--out", out["euler"], *sets(capsule__mesh="icosphere:80", time__t_end=0.1, output__fields="false"))
         expect(r.returncode == 0 and "tolerance" not in summary(out["euler"]), "Euler: no tolerance in summary.json")
+        # A checkpoint of an unset tolerance is not one of a given 1e-4 (the old default's
+        # value): --resume with the tolerance given is refused naming the key.
+        import signal
+        cut = os.path.join(d, "cut")
+        long = [*base, *sets(time__t_end=30, output__checkpoint_interval=0.2)]
+        p = subprocess.Popen([CAPSULE, "run", SCENE, "--no-progress", "--out", cut, *long],
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        wait_for_rows(p, os.path.join(cut, "history.csv"), 30)
+        p.send_signal(signal.SIGTERM)
+        p.wait()
+        r = run("--out", cut, *long, *sets(time__tolerance=1e-4), "--resume")
+        expect(p.returncode == 143 and r.returncode == 1 and "time.tolerance" in r.stderr,
+               f"resume with time.tolerance given where the checkpoint's was unset: refused "
+               f"({r.stderr.strip().splitlines()[-1][:160] if r.stderr.strip() else ''})")
 
 
 def check_shell_mpi():

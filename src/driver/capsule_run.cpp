@@ -99,20 +99,25 @@ void print_run_header(const RunSetup& s, std::ostream& out)
     const double spe = predicted_seconds_per_evaluation(sc.wall, mesh::element(m.order).name, nn,
                                                         sc.far_field, sc.far_rule);
     const double evals_per_step = time::integrator_kind(sc.scheme).evaluations_per_step;
-    const double mem_gb = (100e6 + nn * (sc.wall == "shell" ? 23.4e3 : 1.1e3)) / 1e9;
+    // Per process, times the ranks on this machine (each holds the surface, the fluid's
+    // trees and the shell whole; the membrane wall's share is small).
+    const double mem_gb = s.ranks_on_node * (100e6 + nn * (sc.wall == "shell" ? 23.4e3 : 1.1e3)) / 1e9;
     const double ram_gb = double(::sysconf(_SC_PHYS_PAGES)) * double(::sysconf(_SC_PAGESIZE)) / 1e9;
     const double total = adaptive ? NAN : spe * evals_per_step * double(nsteps);
     const bool large = spe > 30 || total > 3600 || mem_gb > 0.5 * ram_gb;
     if (std::isfinite(spe) && large)
       out << fmt::format(
           "capsule: warning: a large run: ~{} per velocity evaluation{} (the planner's cost "
-          "model, data/plan_model.json, for {} nodes on this machine), ~{:.2g} GB of memory "
+          "model, data/plan_model.json, for {} nodes on this machine), ~{:.2g} GB of memory{} "
           "of {:.3g} GB{}; SIGINT/SIGTERM stop it after the current step, a second signal "
           "at once\n",
           spe < 120 ? fmt::format("{:.3g} s", spe) : fmt::format("{:.3g} min", spe / 60),
           std::isfinite(total) ? fmt::format(", {:.3g} h for the {} steps", total / 3600, nsteps)
                                : std::string(" (RKC: at least 16 steps of several evaluations)"),
-          nn, mem_gb, ram_gb,
+          nn, mem_gb,
+          s.ranks_on_node > 1 ? fmt::format(" ({} ranks on this machine)", s.ranks_on_node)
+                              : std::string(),
+          ram_gb,
           mem_gb > ram_gb ? ": more than this machine has, it will swap or be killed" : "");
   }
 }

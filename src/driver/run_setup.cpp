@@ -63,6 +63,12 @@ RunSetup::RunSetup(const io::Scene& scene)
   // blocks and summed. Rank 0 alone writes.
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   MPI_Comm_size(MPI_COMM_WORLD, &nranks);
+  {
+    MPI_Comm node;
+    MPI_Comm_split_type(MPI_COMM_WORLD, MPI_COMM_TYPE_SHARED, rank, MPI_INFO_NULL, &node);
+    MPI_Comm_size(node, &ranks_on_node);
+    MPI_Comm_free(&node);
+  }
   const std::size_t n = m.num_nodes();
   fopt.target_begin = n * rank / nranks;
   fopt.target_end = n * (rank + 1) / nranks;

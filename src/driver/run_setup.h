@@ -67,6 +67,9 @@ struct RunSetup
   /// direct sum.
   double far_field_error = -1;
   int rank = 0, nranks = 1;
+  /// MPI ranks on this rank's machine (MPI_COMM_TYPE_SHARED): each holds the whole
+  /// surface, the fluid's trees and, for the shell, the whole wall.
+  int ranks_on_node = 1;
   /// time.tolerance of an error-controlled scheme: the scene's, or when the scene leaves
   /// it unset, default_time_tolerance() of the mesh (the scheme's other runs: unused).
   ToleranceChoice tolerance;

@@ -442,7 +442,9 @@ struct CurvedTriangles
     const Tri6 t = gather(x, tri, q, e);
     // The far rule's points of e (as prepare() gave them to the far sum), once.
     std::array<Vec3, 16> fy, ff;
-    const std::size_t nf = std::min<std::size_t>(fr.weights.size(), fy.size());
+    if (fr.weights.size() > fy.size())
+      throw std::logic_error("stokeslet_velocity_p2: a far rule of more than 16 points");
+    const std::size_t nf = fr.weights.size();
     for (std::size_t k = 0; k < nf; ++k)
     {
       Vec3 f;

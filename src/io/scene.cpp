@@ -600,7 +600,14 @@ std::vector<K> make_scene_keys()
                      // Below 1e-8 ell per unit time the steps approach round-off.
                      r.number("time.tolerance", s.tolerance, 1e-8, 1e6, false);
                    },
-                   [](const Scene& s, Settings& m) { m["time.tolerance"] = num(s.tolerance); }});
+                   [](const Scene& s, Settings& m)
+                   {
+                     // Unset: the run resolves it from the mesh (driver/tolerance_choice.h),
+                     // so a checkpoint of an unset tolerance is not one of a given 1e-4.
+                     m["time.tolerance"] = s.given.count("time.tolerance")
+                                               ? num(s.tolerance)
+                                               : std::string("unset");
+                   }});
   keys.push_back(integer("time.spectral_refresh", &Scene::spectral_refresh, 1, 1000000,
                          "rkc: steps between spectral radius estimates"));
   keys.push_back(integer("time.max_stages", &Scene::max_stages, 2, 1000, "rkc: largest stage count"));

@@ -10,6 +10,7 @@ target=$1
 seconds=${CAPSULE_FUZZ_SECONDS:-$2}
 here=$(cd "$(dirname "$0")" && pwd)
 src=$(cd "$here/../.." && pwd)
+mkdir -p "${3:-$src/build}"
 build=$(cd "${3:-$src/build}" && pwd)
 out=$build/fuzz
 mkdir -p "$out/corpus_$target"
@@ -60,15 +61,22 @@ bin=$out/fuzz_$target
 # its source or any header of src/ is newer.
 jobs=${CAPSULE_FUZZ_JOBS:-2}
 mkdir -p "$out/obj"
-newest_header=$(ls -t "$src"/src/*/*.h | head -n 1)
+headers=("$src"/src/*/*.h)
+[ -d "$build/generated" ] && headers+=("$build"/generated/*.h)
 objects=()
 stale_sources=()
 for f in "${sources[@]}"; do
   o="$out/obj/$(echo "${f#$src/}" | tr '/' '_').o"
   objects+=("$o")
-  if [ ! -f "$o" ] || [ "$f" -nt "$o" ] || [ "$newest_header" -nt "$o" ]; then
-    stale_sources+=("$f")
+  stale=0
+  if [ ! -f "$o" ] || [ "$f" -nt "$o" ]; then
+    stale=1
+  else
+    for h in "${headers[@]}"; do
+      if [ "$h" -nt "$o" ]; then stale=1; break; fi
+    done
   fi
+  [ "$stale" = 1 ] && stale_sources+=("$f")
 done
 if [ ${#stale_sources[@]} -gt 0 ]; then
   echo "run_fuzz: compiling ${#stale_sources[@]} source(s) for $bin ($jobs at a time)"
@@ -94,11 +102,15 @@ rm -f crash-* leak-* timeout-* oom-*
 # gmsh (not instrumented) keeps global state: leaks inside it are not ours.
 export ASAN_OPTIONS=detect_leaks=0:abort_on_error=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-status=0
+# The fuzzer's own exit code counts (a finding, a leak, an out-of-memory): taken before
+# its log is filtered.
+set +e
 "$bin" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=4096 -print_final_stats=1 \
-  $( [ -f "$here/$target.dict" ] && echo "-dict=$here/$target.dict" ) "corpus_$target" "$here/corpus_$target" 2>&1 | tee "fuzz_$target.log" \
-  | grep -E "^#[0-9]+ +(INITED|DONE)|stat::|ERROR|SUMMARY|fuzz_$target:|Test unit written" || true
-status=${PIPESTATUS[0]}
+  $( [ -f "$here/$target.dict" ] && echo "-dict=$here/$target.dict" ) "corpus_$target" "$here/corpus_$target" \
+  > "fuzz_$target.log" 2>&1
+status=$?
+set -e
+grep -E "^#[0-9]+ +(INITED|DONE)|stat::|ERROR|SUMMARY|fuzz_$target:|Test unit written" "fuzz_$target.log" || true
 if ls crash-* leak-* timeout-* oom-* >/dev/null 2>&1; then
   echo "run_fuzz: $target: finding(s) written to $out: $(ls crash-* leak-* timeout-* oom-* 2>/dev/null)"
   exit 1
