@@ -2423,7 +2423,7 @@ def check_default_tolerance():
 def check_shell_mpi():
     """Issue 22: the shell wall under mpirun. Every rank holds the whole shell (its own
     DOLFINx mesh on MPI_COMM_SELF, the sequential condensed solve) and the fluid's targets
-    are split: a 2-rank RKC shell run (alpha = 0.02, icosphere:320) equals the serial run
+    are split: a 2-rank RKC shell run (alpha = 0.02, icosphere:320, to 3) equals the serial run
     byte for byte in history.csv and in every summary result; a 2-rank run stopped by
     SIGTERM and continued by `mpirun -n 2 capsule resume` equals the uninterrupted one in
     every output file (checkpoint parts per rank). Prints 2 ranks x 1 thread against 1
@@ -2431,9 +2431,10 @@ def check_shell_mpi():
     import signal
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
     mpi = ["mpirun", "-n", "2", "--oversubscribe"]
+    import time
     args = sets(capsule__mesh="icosphere:320", capsule__wall='"shell"', capsule__thickness=0.02,
-                flow__Ca_s=0.3, time__t_end=1.0, time__scheme='"rkc"', time__tolerance=1e-4,
-                output__fields_interval=0.1)
+                flow__Ca_s=0.3, time__t_end=3.0, time__scheme='"rkc"', time__tolerance=1e-4,
+                output__fields_interval=0.25)
     with tempfile.TemporaryDirectory() as td:
         ser, par, cut = (os.path.join(td, k) for k in ("serial", "mpi", "cut"))
         r = subprocess.run([CAPSULE, "run", SCENE, "--no-progress", "--out", ser, *args],
@@ -2458,7 +2459,11 @@ def check_shell_mpi():
                               *sets(output__checkpoint_interval=0.1)],
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                              env=dict(env, OMP_NUM_THREADS="1"))
+        started = time.monotonic()
         wait_for_rows(p, os.path.join(cut, "history.csv"), len(history(par)) // 2)
+        # A SIGTERM in mpirun's first second was not passed on to the ranks here (the run
+        # went on to its end, no checkpoint): the signal waits until 1.5 s after the start.
+        time.sleep(max(0.0, 1.5 - (time.monotonic() - started)))
         p.send_signal(signal.SIGTERM)
         out, err = p.communicate(timeout=300)
         parts = sorted(f for f in os.listdir(os.path.join(cut, "checkpoint")) if f.endswith(".bin")) \
