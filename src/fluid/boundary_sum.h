@@ -36,6 +36,8 @@ struct SourcePoints
 /// v_i = -1/(8 pi mu) sum_e int_e G(x_i - y) . q(y) dS(y) for the targets of @p opt, over
 /// the elements of kind @p E, which provides
 ///   E::nodes                                      nodes per triangle;
+///   E::by_element                                 near pairs computed element by
+///                                                 element (true) or target by target;
 ///   prepare(e, SourcePoints&, centroid, diameter) the far-rule points of element e, its
 ///                                                 centroid and diameter;
 ///   finish(SourcePoints&)                         points not owned by one element;
@@ -44,9 +46,10 @@ struct SourcePoints
 ///                                                 near targets of e at once (so that an
 ///                                                 element can reuse its own quadrature
 ///                                                 geometry across them).
-/// The near pairs (target, element) are listed target by target in the cell list's order,
-/// computed element by element (threads over elements) and summed target by target in
-/// the listed order: the result does not depend on the number of threads or ranks.
+/// The near pairs (target, element) are listed target by target in the cell list's order;
+/// with E::by_element they are computed element by element (threads over elements), else
+/// target by target; either way each target sums its pairs in the listed order, so the
+/// result does not depend on the number of threads or ranks, nor on by_element.
 template <class E>
 void boundary_sum(std::span<const double> x, std::span<const std::int32_t> tri, double mu,
                   std::span<double> v, const StokesletOptions& opt, E& el, const char* name)
@@ -86,7 +89,6 @@ void boundary_sum(std::span<const double> x, std::span<const std::int32_t> tri, 
   // Near pairs, target by target: the elements whose centroid lies within
   // correction_factor diameters of the target, and those holding it as a node.
   const std::size_t nt = i1 - i0;
-  std::vector<std::size_t> first(nt + 1, 0);
   auto near_elements = [&](std::size_t i, auto&& f)
   {
     const double xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2];
@@ -104,58 +106,67 @@ void boundary_sum(std::span<const double> x, std::span<const std::int32_t> tri, 
                      f(e);
                  });
   };
+  // Element kinds that reuse one element's quadrature geometry across its near targets
+  // (E::by_element) get the pairs element by element; the others target by target. The
+  // per-pair values and their order of summation are the same either way.
+  std::vector<std::size_t> first;
+  std::vector<Vec3> contrib;
+  if constexpr (E::by_element)
+  {
+    first.assign(nt + 1, 0);
 #pragma omp parallel for schedule(static)
-  for (std::size_t i = i0; i < i1; ++i)
-  {
-    std::size_t n = 0;
-    near_elements(i, [&](std::int32_t) { ++n; });
-    first[i - i0 + 1] = n;
-  }
-  for (std::size_t k = 0; k < nt; ++k)
-    first[k + 1] += first[k];
-  const std::size_t np_near = first[nt];
-  std::vector<std::int32_t> pair_element(np_near), pair_target(np_near);
-#pragma omp parallel for schedule(static)
-  for (std::size_t i = i0; i < i1; ++i)
-  {
-    std::size_t p = first[i - i0];
-    near_elements(i,
-                  [&](std::int32_t e)
-                  {
-                    pair_target[p] = static_cast<std::int32_t>(i);
-                    pair_element[p++] = e;
-                  });
-  }
-  // The same pairs element by element (counting sort: targets in increasing order).
-  std::vector<std::size_t> efirst(ne + 1, 0);
-  for (std::size_t p = 0; p < np_near; ++p)
-    ++efirst[pair_element[p] + 1];
-  for (std::size_t e = 0; e < ne; ++e)
-    efirst[e + 1] += efirst[e];
-  std::vector<std::size_t> epair(np_near);
-  {
-    std::vector<std::size_t> fill(efirst.begin(), efirst.end() - 1);
-    for (std::size_t p = 0; p < np_near; ++p)
-      epair[fill[pair_element[p]]++] = p;
-  }
-  // Accurate minus far rule for every pair, element by element.
-  std::vector<Vec3> contrib(np_near);
-#pragma omp parallel
-  {
-    std::vector<std::int32_t> targets;
-    std::vector<Vec3> out;
-#pragma omp for schedule(dynamic, 16)
-    for (std::size_t e = 0; e < ne; ++e)
+    for (std::size_t i = i0; i < i1; ++i)
     {
-      const std::size_t b = efirst[e], n = efirst[e + 1] - b;
-      if (n == 0)
-        continue;
-      targets.resize(n), out.resize(n);
-      for (std::size_t k = 0; k < n; ++k)
-        targets[k] = pair_target[epair[b + k]];
-      el.near_corrections(e, targets, out);
-      for (std::size_t k = 0; k < n; ++k)
-        contrib[epair[b + k]] = out[k];
+      std::size_t n = 0;
+      near_elements(i, [&](std::int32_t) { ++n; });
+      first[i - i0 + 1] = n;
+    }
+    for (std::size_t k = 0; k < nt; ++k)
+      first[k + 1] += first[k];
+    const std::size_t np_near = first[nt];
+    std::vector<std::int32_t> pair_element(np_near), pair_target(np_near);
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = i0; i < i1; ++i)
+    {
+      std::size_t p = first[i - i0];
+      near_elements(i,
+                    [&](std::int32_t e)
+                    {
+                      pair_target[p] = static_cast<std::int32_t>(i);
+                      pair_element[p++] = e;
+                    });
+    }
+    // The same pairs element by element (counting sort: targets in increasing order).
+    std::vector<std::size_t> efirst(ne + 1, 0);
+    for (std::size_t p = 0; p < np_near; ++p)
+      ++efirst[pair_element[p] + 1];
+    for (std::size_t e = 0; e < ne; ++e)
+      efirst[e + 1] += efirst[e];
+    std::vector<std::size_t> epair(np_near);
+    {
+      std::vector<std::size_t> fill(efirst.begin(), efirst.end() - 1);
+      for (std::size_t p = 0; p < np_near; ++p)
+        epair[fill[pair_element[p]]++] = p;
+    }
+    // Accurate minus far rule for every pair, element by element.
+    contrib.resize(np_near);
+#pragma omp parallel
+    {
+      std::vector<std::int32_t> targets;
+      std::vector<Vec3> out;
+#pragma omp for schedule(dynamic, 16)
+      for (std::size_t e = 0; e < ne; ++e)
+      {
+        const std::size_t b = efirst[e], n = efirst[e + 1] - b;
+        if (n == 0)
+          continue;
+        targets.resize(n), out.resize(n);
+        for (std::size_t k = 0; k < n; ++k)
+          targets[k] = pair_target[epair[b + k]];
+        el.near_corrections(e, targets, out);
+        for (std::size_t k = 0; k < n; ++k)
+          contrib[epair[b + k]] = out[k];
+      }
     }
   }
 
@@ -172,9 +183,23 @@ void boundary_sum(std::span<const double> x, std::span<const std::int32_t> tri, 
       acc[0] = far[3 * (i - i0)], acc[1] = far[3 * (i - i0) + 1], acc[2] = far[3 * (i - i0) + 2];
     // Near elements: replace the far rule by the accurate one.
     Vec3 corr{0, 0, 0};
-    for (std::size_t p = first[i - i0]; p < first[i - i0 + 1]; ++p)
-      for (int d = 0; d < 3; ++d)
-        corr[d] += contrib[p][d];
+    if constexpr (E::by_element)
+      for (std::size_t p = first[i - i0]; p < first[i - i0 + 1]; ++p)
+        for (int d = 0; d < 3; ++d)
+          corr[d] += contrib[p][d];
+    else
+    {
+      const std::int32_t target = static_cast<std::int32_t>(i);
+      near_elements(i,
+                    [&](std::int32_t e)
+                    {
+                      Vec3 o;
+                      el.near_corrections(e, std::span<const std::int32_t>(&target, 1),
+                                          std::span<Vec3>(&o, 1));
+                      for (int d = 0; d < 3; ++d)
+                        corr[d] += o[d];
+                    });
+    }
     v[3 * i] = c * (acc[0] + corr[0]);
     v[3 * i + 1] = c * (acc[1] + corr[1]);
     v[3 * i + 2] = c * (acc[2] + corr[2]);

@@ -265,6 +265,9 @@ namespace
 struct FlatTriangles
 {
   static constexpr int nodes = 3;
+  /// Flat triangles are cheap to split again per target: the pairs' lists would cost
+  /// more than they save (measured at icosphere:81920, ~5 % of an evaluation).
+  static constexpr bool by_element = false;
   std::span<const double> x;
   std::span<const std::int32_t> tri;
   std::span<const double> q;

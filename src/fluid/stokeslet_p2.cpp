@@ -415,6 +415,8 @@ namespace
 struct CurvedTriangles
 {
   static constexpr int nodes = 6;
+  /// One element's split and leaf points serve all its near targets (PieceTree).
+  static constexpr bool by_element = true;
   std::span<const double> x;
   std::span<const std::int32_t> tri;
   std::span<const double> q;
