@@ -422,7 +422,6 @@ struct CurvedTriangles
   std::span<const double> q;
   const StokesletOptions& opt;
   const TriangleRule& fr = p2_far_rule(opt.far_rule);
-  std::vector<double> gx{}, gw{};
   std::array<SingularTable, 6> singular{};
 
   void prepare(std::size_t e, SourcePoints& src, Vec3& centroid, double& diameter) const
@@ -490,8 +489,8 @@ void stokeslet_velocity_p2(std::span<const double> x, std::span<const std::int32
   if (!(opt.correction_factor >= 1.0))
     throw std::invalid_argument("stokeslet_velocity_p2: correction_factor must be >= 1");
   CurvedTriangles el{x, tri, q, opt};
-  std::tie(el.gx, el.gw) = gauss_legendre01(opt.singular_points);
-  el.singular = singular_tables(el.gx, el.gw);
+  const auto [gx, gw] = gauss_legendre01(opt.singular_points);
+  el.singular = singular_tables(gx, gw);
   boundary_sum(x, tri, mu, v, opt, el, "stokeslet_velocity_p2");
 }
 
