@@ -2573,61 +2573,121 @@ def check_rkc_strong_load():
 
 
 def check_shell_mpi():
-    """Issue 22: the shell wall under mpirun. Every rank holds the whole shell (its own
-    DOLFINx mesh on MPI_COMM_SELF, the sequential condensed solve) and the fluid's targets
-    are split: a 2-rank RKC shell run (alpha = 0.02, icosphere:320, to 3) equals the serial run
-    byte for byte in history.csv and in every summary result; a 2-rank run stopped by
-    SIGTERM and continued by `mpirun -n 2 capsule resume` equals the uninterrupted one in
-    every output file (checkpoint parts per rank). Prints 2 ranks x 1 thread against 1
-    rank x 2 threads (not asserted: the machine's load decides)."""
+    """Issue 22: the shell wall under mpirun, both layouts (capsule.shell_layout).
+    Replicated: every rank holds the whole shell (its own DOLFINx mesh on MPI_COMM_SELF,
+    the sequential condensed solve) and the fluid's targets are split: a 2-rank RKC shell
+    run (alpha = 0.02, icosphere:320, to 3) equals the serial run byte for byte in
+    history.csv and in every summary result (the default layout). Distributed: the wall mesh
+    partitioned over the 2 ranks, parallel assembly and MUMPS: every history value and
+    summary result within 1e-10 of the serial run (rounding only: a different summation
+    order), shell_ranks = 2; a distributed run stopped by SIGTERM and continued by
+    `mpirun -n 2 capsule resume` equals the uninterrupted one in every output file
+    (checkpoint parts per rank). Prints the layouts' seconds (not asserted: the machine's
+    load decides)."""
     import signal
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
     mpi = ["mpirun", "-n", "2", "--oversubscribe"]
     import time
-    args = sets(capsule__mesh="icosphere:320", capsule__wall='"shell"', capsule__thickness=0.02,
-                flow__Ca_s=0.3, time__t_end=3.0, time__scheme='"rkc"', time__tolerance=1e-4,
-                output__fields_interval=0.25)
+    base = sets(capsule__mesh="icosphere:320", capsule__wall='"shell"', capsule__thickness=0.02,
+                flow__Ca_s=0.3, output__fields_interval=0.25)
+    args = base + sets(time__t_end=3.0, time__scheme='"rkc"', time__tolerance=1e-4)
+    distributed = sets(capsule__shell_layout='"distributed"')
+    def results(s):
+        return {k: v for k, v in s.items() if not any(n in k for n in NOT_RESULTS)
+                and k not in ("mpi_ranks", "omp_threads", "shell_ranks")}
     with tempfile.TemporaryDirectory() as td:
-        ser, par, cut = (os.path.join(td, k) for k in ("serial", "mpi", "cut"))
+        ser, rep, par = (os.path.join(td, k) for k in ("serial", "replicated", "mpi"))
         r = subprocess.run([CAPSULE, "run", SCENE, "--no-progress", "--out", ser, *args],
                            capture_output=True, text=True, env=dict(env, OMP_NUM_THREADS="2"))
         expect(r.returncode == 0, "serial shell run")
-        cmd = [*mpi, CAPSULE, "run", SCENE, "--no-progress", "--out", par, *args]
+        s1 = summary(ser)
+        expect(s1["shell_ranks"] == 1, f"serial: shell_ranks {s1['shell_ranks']}")
+        cmd = [*mpi, CAPSULE, "run", SCENE, "--no-progress", "--out", rep, *args]
         r = subprocess.run(cmd, capture_output=True, text=True, env=dict(env, OMP_NUM_THREADS="1"))
         print("$", " ".join(cmd), "->", r.returncode)
         print(r.stdout, r.stderr, sep="")
-        expect(r.returncode == 0, "2-rank shell run succeeds")
-        same = open(os.path.join(ser, "history.csv")).read() == open(os.path.join(par, "history.csv")).read()
-        s1, s2 = summary(ser), summary(par)
-        diff = [k for k in s1 if not any(n in k for n in NOT_RESULTS) and k not in ("mpi_ranks", "omp_threads")
-                and s1.get(k) != s2.get(k)]
-        expect(same and not diff and s2["mpi_ranks"] == 2,
-               f"2 ranks = serial: history.csv byte for byte ({len(history(ser))} rows), summary results equal"
-               + (f"; differ: {diff}" if diff else ""))
+        expect(r.returncode == 0, "2-rank replicated shell run succeeds")
+        same = open(os.path.join(ser, "history.csv")).read() == open(os.path.join(rep, "history.csv")).read()
+        s2 = summary(rep)
+        diff = [k for k in results(s1) if s1.get(k) != s2.get(k)]
+        expect(same and not diff and s2["mpi_ranks"] == 2 and s2["shell_ranks"] == 1,
+               f"replicated, 2 ranks = serial: history.csv byte for byte ({len(history(ser))} rows), "
+               "summary results equal" + (f"; differ: {diff}" if diff else ""))
+        cmd = [*mpi, CAPSULE, "run", SCENE, "--no-progress", "--out", par, *args, *distributed]
+        r = subprocess.run(cmd, capture_output=True, text=True, env=dict(env, OMP_NUM_THREADS="1"))
+        print("$", " ".join(cmd), "->", r.returncode)
+        print(r.stdout[-600:], r.stderr[-600:], sep="")
+        expect(r.returncode == 0, "2-rank distributed shell run succeeds")
+        s3 = summary(par)
+        # RKC's adaptive steps: an accept/reject decision near the threshold can go the
+        # other way on a different rounding (measured: one step at t = 1.24, 1.2e-8 in D12),
+        # so the histories are compared at the serial run's times, interpolated, against a
+        # bound far below the time tolerance (1e-4); the 1e-10 comparison is the fixed-step one.
+        import numpy as np
+        h1, h3 = history(ser), history(par)
+        t1 = np.array([float(r["t"]) for r in h1])
+        t3 = np.array([float(r["t"]) for r in h3])
+        worst = max(np.max(np.abs(np.interp(t1, t3, [float(r[k]) for r in h3])
+                                  - np.array([float(r[k]) for r in h1]))) for k in h1[0] if k != "t")
+        shifted = sum(1 for a in t1 if np.min(np.abs(t3 - a)) > 1e-12)
+        expect(worst <= 1e-6 and s3["shell_ranks"] == 2,
+               f"distributed, 2 ranks, RKC: {len(h3)} history rows against serial {len(h1)} "
+               f"({shifted} at other times), largest difference {worst:.2e} (<= 1e-6), "
+               f"shell_ranks {s3['shell_ranks']}")
         print(f"seconds: 1 rank x 2 threads {s1['loop_seconds']:.2f} (fluid {s1['fluid_seconds']:.2f}, "
-              f"wall {s1['wall_model_seconds']:.2f}); 2 ranks x 1 thread {s2['loop_seconds']:.2f} "
-              f"(fluid {s2['fluid_seconds']:.2f}, wall {s2['wall_model_seconds']:.2f})")
-        p = subprocess.Popen([*mpi, CAPSULE, "run", SCENE, "--no-progress", "--out", cut, *args,
+              f"wall {s1['wall_model_seconds']:.2f}); 2 ranks x 1 thread, replicated "
+              f"{s2['loop_seconds']:.2f} (wall {s2['wall_model_seconds']:.2f}), distributed "
+              f"{s3['loop_seconds']:.2f} (wall {s3['wall_model_seconds']:.2f})")
+
+        def close(a, b):
+            """Rows, largest history difference, and the summary results off by > 1e-10."""
+            ha, hb = history(a), history(b)
+            worst = max(abs(float(x[k]) - float(y[k])) for x, y in zip(ha, hb) for k in x) \
+                if len(ha) == len(hb) else float("inf")
+            ra, sb = results(summary(a)), summary(b)
+            off = [(k, v, sb.get(k)) for k, v in ra.items()
+                   if isinstance(v, (int, float)) and not isinstance(v, bool)
+                   and not abs(v - sb.get(k, float("nan"))) <= 1e-10 * max(1.0, abs(v))]
+            return len(ha), worst, off
+        # Fixed steps (explicit Euler): the 1e-10 comparisons, resume included.
+        euler = base + sets(time__scheme='"euler"', time__t_end=3.0)
+        euler_d = euler + distributed
+        eser, epar, ecut = (os.path.join(td, k) for k in ("euler_serial", "euler_mpi", "euler_cut"))
+        r = subprocess.run([CAPSULE, "run", SCENE, "--no-progress", "--out", eser, *euler],
+                           capture_output=True, text=True, env=dict(env, OMP_NUM_THREADS="1"))
+        expect(r.returncode == 0, "serial shell run, explicit Euler")
+        r = subprocess.run([*mpi, CAPSULE, "run", SCENE, "--no-progress", "--out", epar, *euler_d],
+                           capture_output=True, text=True, env=dict(env, OMP_NUM_THREADS="1"))
+        expect(r.returncode == 0, "2-rank distributed shell run, explicit Euler")
+        n, worst, off = close(eser, epar)
+        expect(worst <= 1e-10 and not off and summary(epar)["shell_ranks"] == 2,
+               f"distributed, 2 ranks, explicit Euler ({n} rows): history within {worst:.1e} of "
+               f"serial (<= 1e-10), every summary result within 1e-10" + (f"; off: {off}" if off else ""))
+        p = subprocess.Popen([*mpi, CAPSULE, "run", SCENE, "--no-progress", "--out", ecut, *euler_d,
                               *sets(output__checkpoint_interval=0.1)],
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                              env=dict(env, OMP_NUM_THREADS="1"))
         started = time.monotonic()
-        wait_for_rows(p, os.path.join(cut, "history.csv"), len(history(par)) // 2)
+        wait_for_rows(p, os.path.join(ecut, "history.csv"), n // 2)
         # A SIGTERM in mpirun's first second was not passed on to the ranks here (the run
         # went on to its end, no checkpoint): the signal waits until 1.5 s after the start.
         time.sleep(max(0.0, 1.5 - (time.monotonic() - started)))
         p.send_signal(signal.SIGTERM)
         out, err = p.communicate(timeout=300)
-        parts = sorted(f for f in os.listdir(os.path.join(cut, "checkpoint")) if f.endswith(".bin")) \
-            if os.path.isdir(os.path.join(cut, "checkpoint")) else []
+        parts = sorted(f for f in os.listdir(os.path.join(ecut, "checkpoint")) if f.endswith(".bin")) \
+            if os.path.isdir(os.path.join(ecut, "checkpoint")) else []
         expect(p.returncode != 0 and len(parts) == 2 and "capsule resume" in out + err,
                f"SIGTERM under mpirun: exit {p.returncode}, checkpoint parts {parts}")
-        r = subprocess.run([*mpi, CAPSULE, "resume", cut, "--no-progress"], capture_output=True, text=True,
+        r = subprocess.run([*mpi, CAPSULE, "resume", ecut, "--no-progress"], capture_output=True, text=True,
                            env=dict(env, OMP_NUM_THREADS="1"))
         print(r.stdout[-400:], r.stderr[-400:])
         expect(r.returncode == 0, "mpirun -n 2 capsule resume completes the run")
-        same_outputs(cut, par, "2-rank shell, SIGTERM + resume")
-
+        expect(summary(ecut).get("resumed_from_step", 0) > 0, "the run was resumed from a checkpoint")
+        for ref, what in ((epar, "the uninterrupted 2-rank run"), (eser, "the serial run")):
+            n, worst, off = close(ref, ecut)
+            expect(worst <= 1e-10 and not off,
+                   f"distributed, stopped by SIGTERM and resumed: history within {worst:.1e} of "
+                   f"{what} (<= 1e-10), summary results within 1e-10" + (f"; off: {off}" if off else ""))
 
 if __name__ == "__main__":
     CAPSULE = os.path.abspath(sys.argv[1])

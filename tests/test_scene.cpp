@@ -71,6 +71,17 @@ TEST(Scene, OutOfRangeAndWrongTypeAreNamed)
             std::string::npos);
   EXPECT_EQ(load_scene(write_scene(shell + "shell_tying = \"duran_liberman\"\n"), {}).shell_tying,
             "duran_liberman");
+  // The shell's MPI layout: two values, replicated by default, distributed for MITC3 only.
+  EXPECT_EQ(load_scene(write_scene(shell), {}).shell_layout, "replicated");
+  EXPECT_EQ(load_scene(write_scene(shell + "shell_layout = \"distributed\"\n"), {}).shell_layout,
+            "distributed");
+  EXPECT_NE(error_of(shell + "shell_layout = \"sharded\"\n").find("'capsule.shell_layout'"),
+            std::string::npos);
+  EXPECT_NE(error_of(shell + "shell_tying = \"duran_liberman\"\nshell_layout = \"distributed\"\n")
+                .find("built for capsule.shell_tying = \"mitc3\" only"),
+            std::string::npos);
+  EXPECT_NE(error_of("[capsule]\nshell_layout = \"distributed\"\n").find("applies to capsule.wall"),
+            std::string::npos);
 }
 
 TEST(Scene, EmptyFilesDirectoriesAndDeepKeysAreRefused)
@@ -181,6 +192,7 @@ TEST(Scene, ShownDefaultsAreTheReadersDefaults)
       {"capsule.spontaneous_curvature", {"capsule.bending_modulus=0.01"}},
       {"capsule.shell_tying", {"capsule.wall=\"shell\"", "capsule.thickness=0.01"}},
       {"capsule.shell_newton_rtol", {"capsule.wall=\"shell\"", "capsule.thickness=0.01"}},
+      {"capsule.shell_layout", {"capsule.wall=\"shell\"", "capsule.thickness=0.01"}},
       {"time.tolerance", {"time.scheme=\"rkc\""}},
       {"goal.quantity", {"goal.tolerance=0.01"}},
       {"goal.tolerance", {"goal.quantity=\"D12\""}},

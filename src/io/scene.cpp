@@ -396,6 +396,33 @@ std::vector<K> make_scene_keys()
                      m["capsule.shell_newton_rtol"]
                          = s.wall == "shell" ? num(s.shell_newton_rtol) : std::string("unset");
                    }});
+  const std::vector<std::string> layouts{"replicated", "distributed"};
+  keys.push_back(K{"capsule.shell_layout", "string", choices_text(layouts), "replicated",
+                   "the shell under mpirun: replicated (every rank solves the whole wall: bit "
+                   "for bit the serial run, resume included) | distributed (mitc3 only: the "
+                   "wall mesh partitioned over the ranks, the director system factored by "
+                   "parallel MUMPS, which is not bit-reproducible: runs agree with the serial "
+                   "one to rounding); one rank: the same; capsule.wall = shell or auto only; "
+                   "docs/shell_mpi.md",
+                   [layouts](TomlReader& r, Scene& s)
+                   {
+                     if (s.wall != "shell" && s.wall != "auto")
+                     {
+                       if (present(r, "capsule.shell_layout"))
+                         r.fail("capsule.shell_layout", "applies to capsule.wall = \"shell\" only");
+                       return;
+                     }
+                     r.string("capsule.shell_layout", s.shell_layout);
+                     if (s.shell_layout != layouts[0] && s.shell_layout != layouts[1])
+                       r.fail("capsule.shell_layout", "= \"" + s.shell_layout + "\": expected "
+                                                          + expected_text(layouts));
+                     if (s.shell_tying == "duran_liberman" && s.shell_layout == "distributed")
+                       r.fail("capsule.shell_layout",
+                              "= \"distributed\" is built for capsule.shell_tying = \"mitc3\" "
+                              "only (use \"replicated\" with duran_liberman)");
+                   },
+                   [](const Scene& s, Settings& m)
+                   { m["capsule.shell_layout"] = s.wall == "shell" ? s.shell_layout : "unset"; }});
 
   // [flow]
   keys.push_back(choice("flow.type", &Scene::flow_type, names_of(flow::flow_kinds()), help_of(flow::flow_kinds())));

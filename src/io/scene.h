@@ -50,6 +50,9 @@ struct Scene
   /// capsule.shell_newton_rtol: the shell's Newton stops at |r| <= rtol |r_0| (it changes
   /// the numbers, so it is a scene key and part of a checkpoint's identity).
   double shell_newton_rtol = 1e-5;
+  /// capsule.shell_layout: replicated (every rank solves the whole wall) | distributed
+  /// (the wall partitioned over the MPI ranks; mitc3 only).
+  std::string shell_layout = "replicated";
   std::string element = "p1";          ///< capsule.element: p1 (flat) | p2 (curved six-node)
   std::string law = "hooke";           ///< capsule.law (a file of forms/laws/; membrane)
   std::map<std::string, double> law_parameters; ///< capsule.law_parameters.*

@@ -13,23 +13,42 @@ using numerics::Vec3;
 FrameReduction::FrameReduction(std::size_t n_full,
                                const std::vector<std::array<std::int32_t, 3>>& theta_dofs,
                                const std::vector<double>& frames)
-    : _red(n_full, 0), _theta_dofs(theta_dofs)
+    : FrameReduction(PETSC_COMM_SELF, n_full, 0, theta_dofs, frames)
+{
+}
+
+FrameReduction::FrameReduction(MPI_Comm comm, std::size_t n_owned, PetscInt row_offset,
+                               const std::vector<std::array<std::int32_t, 3>>& theta_dofs,
+                               const std::vector<double>& frames)
+    : _theta_dofs(theta_dofs), _row_offset(row_offset), _red(n_owned, 0)
 {
   const std::size_t nn = theta_dofs.size();
   if (frames.size() != 6 * nn)
     throw std::invalid_argument("FrameReduction: 6 frame numbers per node expected");
   for (const auto& t : theta_dofs)
     for (auto k : t)
+    {
+      if (k < 0 || static_cast<std::size_t>(k) >= n_owned)
+        throw std::invalid_argument("FrameReduction: a rotation dof is not owned");
       _red[k] = -1;
-  for (std::size_t k = 0; k < n_full; ++k)
+    }
+  for (std::size_t k = 0; k < n_owned; ++k)
     if (_red[k] >= 0)
       _red[k] = _n_other++;
   _n_red = _n_other + 2 * static_cast<PetscInt>(nn);
+  MPI_Exscan(&_n_red, &_offset, 1, MPIU_INT, MPI_SUM, comm);
+  int rank = 0;
+  MPI_Comm_rank(comm, &rank);
+  if (rank == 0)
+    _offset = 0; // MPI_Exscan leaves rank 0's result undefined
 
-  MatCreateSeqAIJ(PETSC_COMM_SELF, static_cast<PetscInt>(n_full), _n_red, 2, nullptr, &_Q);
-  for (std::size_t k = 0; k < n_full; ++k)
+  // Every column of an owned row is an owned reduced unknown: all in the diagonal block.
+  MatCreateAIJ(comm, static_cast<PetscInt>(n_owned), _n_red, PETSC_DETERMINE, PETSC_DETERMINE,
+               2, nullptr, 0, nullptr, &_Q);
+  for (std::size_t k = 0; k < n_owned; ++k)
     if (_red[k] >= 0)
-      MatSetValue(_Q, static_cast<PetscInt>(k), _red[k], 1.0, INSERT_VALUES);
+      MatSetValue(_Q, _row_offset + static_cast<PetscInt>(k), _offset + _red[k], 1.0,
+                  INSERT_VALUES);
   update(frames);
 }
 
@@ -41,7 +60,7 @@ void FrameReduction::update(const std::vector<double>& frames)
   for (std::size_t i = 0; i < nn; ++i)
     for (int d = 0; d < 3; ++d)
     {
-      PetscInt row = _theta_dofs[i][d];
+      PetscInt row = _row_offset + _theta_dofs[i][d];
       PetscInt cols[2] = {frame_parameter(i, 0), frame_parameter(i, 1)};
       PetscScalar vals[2] = {frames[6 * i + d], frames[6 * i + 3 + d]};
       MatSetValues(_Q, 1, &row, 2, cols, vals, INSERT_VALUES);

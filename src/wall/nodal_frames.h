@@ -13,14 +13,22 @@ namespace capsule::wall
 {
 
 /// The map Q from reduced unknowns (every non-rotation dof, then two frame parameters
-/// per node) to the full dof vector, as a PETSc matrix.
+/// per node) to the full dof vector, as a PETSc matrix. Distributed: each rank holds the
+/// rows of its owned full dofs and the columns of its reduced unknowns (its owned
+/// non-rotation dofs, then two per owned point), numbered contiguously by rank.
 class FrameReduction
 {
 public:
-  /// @param n_full      size of the full dof vector
-  /// @param theta_dofs  the three full dofs of theta at each node
-  /// @param frames      (T1, T2) at each node, 6 numbers per node, unit and orthogonal
+  /// Sequential: @p n_full  size of the full dof vector; @p theta_dofs  the three full
+  /// dofs of theta at each node; @p frames  (T1, T2) at each node, 6 numbers per node,
+  /// unit and orthogonal.
   FrameReduction(std::size_t n_full, const std::vector<std::array<std::int32_t, 3>>& theta_dofs,
+                 const std::vector<double>& frames);
+  /// Distributed over @p comm (collective): @p n_owned  the rank's owned full dofs (local
+  /// indices 0 .. n_owned - 1, global row_offset + local); @p theta_dofs  local dofs of
+  /// the points this rank owns (all < n_owned); @p frames  6 per owned point.
+  FrameReduction(MPI_Comm comm, std::size_t n_owned, PetscInt row_offset,
+                 const std::vector<std::array<std::int32_t, 3>>& theta_dofs,
                  const std::vector<double>& frames);
   ~FrameReduction();
   FrameReduction(const FrameReduction&) = delete;
@@ -31,20 +39,22 @@ public:
 
   /// Q (n_full x n_reduced).
   Mat Q() const { return _Q; }
-  /// Number of reduced unknowns.
+  /// Number of reduced unknowns on this rank.
   PetscInt size() const { return _n_red; }
-  /// Reduced index of the full dof @p k (which must not be a rotation dof).
-  PetscInt reduced(std::int32_t k) const { return _red[k]; }
-  /// Reduced index of frame parameter @p a (0: T1, 1: T2) of node @p i.
+  /// Global index of this rank's first reduced unknown (0 on one rank).
+  PetscInt offset() const { return _offset; }
+  /// Global reduced index of the owned full dof @p k (which must not be a rotation dof).
+  PetscInt reduced(std::int32_t k) const { return _offset + _red[k]; }
+  /// Global reduced index of frame parameter @p a (0: T1, 1: T2) of owned point @p i.
   PetscInt frame_parameter(std::size_t i, int a) const
   {
-    return _n_other + 2 * static_cast<PetscInt>(i) + a;
+    return _offset + _n_other + 2 * static_cast<PetscInt>(i) + a;
   }
 
 private:
   std::vector<std::array<std::int32_t, 3>> _theta_dofs;
   Mat _Q = nullptr;
-  PetscInt _n_red = 0, _n_other = 0;
+  PetscInt _n_red = 0, _n_other = 0, _offset = 0, _row_offset = 0;
   std::vector<PetscInt> _red;
 };
 

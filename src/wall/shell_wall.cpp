@@ -41,9 +41,18 @@ namespace capsule::wall
 
 struct ShellWall::Impl
 {
-  std::size_t nn = 0;
-  /// Director points: the nodes (MITC3), or the nodes and edge midpoints (DL).
+  std::size_t nn = 0, num_triangles = 0;
+  /// Director points: the nodes (MITC3), or the nodes and edge midpoints (DL); with a
+  /// distributed wall, the nodes this rank owns.
   std::size_t np = 0;
+  /// The wall's communicator: MPI_COMM_SELF (each rank holds the whole wall) or the
+  /// run's (the wall distributed over its ranks).
+  MPI_Comm comm = MPI_COMM_SELF;
+  bool distributed = false; // more than one rank on comm
+  /// Owned entries of the mixed space's dof vector (local indices 0 .. n_owned - 1),
+  /// and the global index of the first.
+  std::size_t n_owned = 0;
+  PetscInt w_offset = 0;
   ShellTying tying = ShellTying::mitc3;
   /// Reference length of the director at each point, |N_h| there: 1 at a node,
   /// |N_a + N_b| / 2 at the midpoint of edge ab (exactly 1.0 at the nodes).
@@ -96,7 +105,7 @@ struct ShellWall::Impl
   std::vector<double> directors() const
   {
     std::vector<double> d(3 * np);
-    auto wa = w->x()->array();
+    auto wa = w->x()->array(); // owned points: their dofs are owned
     for (std::size_t i = 0; i < np; ++i)
       for (int k = 0; k < 3; ++k)
         d[3 * i + k] = wa[theta_dofs[i][k]] / ref_length[i];
@@ -117,8 +126,8 @@ struct ShellWall::Impl
   void init_reduction()
   {
     const std::size_t n_full = rw->array().size();
-    red = std::make_unique<FrameReduction>(n_full, theta_dofs, frames);
-    VecCreateSeq(PETSC_COMM_SELF, red->size(), &r_red);
+    red = std::make_unique<FrameReduction>(comm, n_owned, w_offset, theta_dofs, frames);
+    MatCreateVecs(red->Q(), &r_red, nullptr);
     VecDuplicate(r_red, &d_red);
     // Reduced indices: rotations (two frame parameters per node), then the tied
     // strain and multiplier of each edge, paired through the cells' local edges.
@@ -134,14 +143,14 @@ struct ShellWall::Impl
       auto cg = Wg->dofmap()->cell_dofs(c);
       auto cp = Wp->dofmap()->cell_dofs(c);
       for (std::size_t k = 0; k < cg.size(); ++k)
-        if (!seen[cg[k]])
+        if (!seen[cg[k]] && static_cast<std::size_t>(cg[k]) < n_owned)
         {
           seen[cg[k]] = 1;
           g.push_back(red->reduced(cg[k]));
           p.push_back(red->reduced(cp[k]));
         }
     }
-    condensed = std::make_unique<TyingCondensation>(t, g, p);
+    condensed = std::make_unique<TyingCondensation>(comm, t, g, p, red->offset());
   }
 
   /// Assemble the Newton matrix at the current w, u and frames, reduce and factor it;
@@ -178,6 +187,8 @@ struct ShellWall::Impl
       la::Vector<double> r(W->dofmap()->index_map, W->dofmap()->index_map_bs());
       auto ra = r.mutable_array();
       fem::assemble_vector<double>(ra, *R_w);
+      if (distributed)
+        r.scatter_rev(std::plus<double>());
       auto wa = w->x()->array();
       for (std::size_t i = 0; i < np; ++i)
       {
@@ -204,7 +215,7 @@ struct ShellWall::Impl
     if (negative_pivots_last > 0)
       ++saddle_factorizations;
     refactor = false;
-    if (std::getenv("CAPSULE_NEWTON_TRACE"))
+    if (std::getenv("CAPSULE_NEWTON_TRACE") && !distributed)
       trace_local_stability();
   }
 
@@ -259,7 +270,8 @@ struct ShellWall::Impl
   }
 
   /// Rescale each director in w to its reference length (retraction on the sphere of
-  /// radius ref_length: a rigid rotation of the wall, d = R N_h, stays exact).
+  /// radius ref_length: a rigid rotation of the wall, d = R N_h, stays exact); a
+  /// distributed wall then sends the owned values of w to the ranks that ghost them.
   void normalize_directors()
   {
     auto wa = w->x()->mutable_array();
@@ -272,17 +284,26 @@ struct ShellWall::Impl
       for (int k = 0; k < 3; ++k)
         wa[theta_dofs[i][k]] /= l;
     }
+    if (distributed)
+      w->x()->scatter_fwd();
   }
 };
 
 ShellWall::ShellWall(const mesh::SurfaceMesh& reference, double G, double thickness,
                      double nu, double shear_factor, double length_unit, ShellTying tying,
-                     double newton_rtol)
+                     double newton_rtol, MPI_Comm comm)
     : _impl(std::make_unique<Impl>())
 {
   _impl->rtol = newton_rtol;
   Impl& s = *_impl;
+  s.comm = comm;
+  {
+    int size = 1;
+    MPI_Comm_size(comm, &size);
+    s.distributed = size > 1;
+  }
   s.nn = reference.num_nodes();
+  s.num_triangles = reference.num_triangles();
   s.G = G;
   s.h = thickness;
   s.G_s = G * thickness;
@@ -294,12 +315,16 @@ ShellWall::ShellWall(const mesh::SurfaceMesh& reference, double G, double thickn
                                 "tying (the untied shell locks; it exists for the static "
                                 "locking study only)");
   const bool dl = tying == ShellTying::duran_liberman;
+  if (dl && s.distributed)
+    throw std::invalid_argument("ShellWall: the distributed shell has MITC3 tying only "
+                                "(capsule.shell_layout = \"replicated\" for Duran-Liberman)");
 
   s.X = reference.x;
-  // Under mpirun every rank holds the whole shell (MPI_COMM_SELF) and computes the same
-  // load as a serial run; the fluid's targets are what the ranks share. The condensed
-  // director solve is sequential (docs/shell_mpi.md: what distributing it would take).
-  s.dmesh = create_dolfinx_surface(reference, MPI_COMM_SELF);
+  // On MPI_COMM_SELF every rank holds the whole shell and computes the same load as a
+  // serial run; on the run's communicator the wall mesh is partitioned, each rank
+  // assembles its cells and owns the directors of its nodes, and the condensed director
+  // system is factored by parallel MUMPS (docs/shell_mpi.md).
+  s.dmesh = create_dolfinx_surface(reference, comm);
   s.W = std::make_shared<fem::FunctionSpace>(fem::create_functionspace(
       dl ? functionspace_form_dl_capsule_R_w : functionspace_form_mitc3_capsule_R_w, "w",
       s.dmesh));
@@ -312,6 +337,12 @@ ShellWall::ShellWall(const mesh::SurfaceMesh& reference, double G, double thickn
   s.N_h = std::make_shared<fem::Function<double>>(s.Vu);
   s.udof = node_dofs(*s.dmesh, *s.Vu, s.nn);
   s.cell_to_tri = cell_to_triangle(*s.dmesh, reference);
+  {
+    const auto& wmap = *s.W->dofmap()->index_map;
+    const int bs = s.W->dofmap()->index_map_bs();
+    s.n_owned = static_cast<std::size_t>(wmap.size_local() * bs);
+    s.w_offset = static_cast<PetscInt>(wmap.local_range()[0] * bs);
+  }
   // Director points with the reference nodes they sit on ((a, a) at node a, (a, b) at
   // the midpoint of edge ab). MITC3: in node order.
   std::vector<std::array<std::int32_t, 2>> point_nodes;
@@ -320,10 +351,13 @@ ShellWall::ShellWall(const mesh::SurfaceMesh& reference, double G, double thickn
     std::array<std::vector<std::int32_t>, 3> td;
     for (int k = 0; k < 3; ++k)
       td[k] = node_dofs(*s.dmesh, *s.W->sub({0})->sub({k}), s.nn);
-    s.theta_dofs.resize(s.nn);
+    // A distributed wall keeps the points whose dofs this rank owns (a node's three
+    // components sit on its vertex, with one owner).
     for (std::size_t i = 0; i < s.nn; ++i)
     {
-      s.theta_dofs[i] = {td[0][i], td[1][i], td[2][i]};
+      if (td[0][i] < 0 || static_cast<std::size_t>(td[0][i]) >= s.n_owned)
+        continue;
+      s.theta_dofs.push_back({td[0][i], td[1][i], td[2][i]});
       point_nodes.push_back({std::int32_t(i), std::int32_t(i)});
     }
   }
@@ -335,6 +369,15 @@ ShellWall::ShellWall(const mesh::SurfaceMesh& reference, double G, double thickn
   }
   s.point_nodes = point_nodes;
   s.np = s.theta_dofs.size();
+  if (s.distributed)
+  {
+    unsigned long np_local = s.np, np_total = 0;
+    MPI_Allreduce(&np_local, &np_total, 1, MPI_UNSIGNED_LONG, MPI_SUM, comm);
+    if (np_total != s.nn)
+      throw std::logic_error("ShellWall: the ranks own " + std::to_string(np_total)
+                             + " director points, the wall has " + std::to_string(s.nn)
+                             + " nodes");
+  }
 
   // Reference nodal normal (Eq. 20) = initial director. MITC3: N_h (P1) at the nodes.
   // Duran-Liberman: the P2 reference director N_ref, the unit normal at the nodes and
@@ -345,8 +388,9 @@ ShellWall::ShellWall(const mesh::SurfaceMesh& reference, double G, double thickn
     auto a = s.N_h->x()->mutable_array();
     auto wa = s.w->x()->mutable_array();
     for (std::size_t i = 0; i < s.nn; ++i)
-      for (int k = 0; k < 3; ++k)
-        a[3 * s.udof[i] + k] = normal[3 * i + k];
+      if (s.udof[i] >= 0)
+        for (int k = 0; k < 3; ++k)
+          a[3 * s.udof[i] + k] = normal[3 * i + k];
     s.ref_length.assign(s.np, 1.0);
     std::vector<double> dir(3 * s.np);
     for (std::size_t j = 0; j < s.np; ++j)
@@ -381,6 +425,11 @@ ShellWall::ShellWall(const mesh::SurfaceMesh& reference, double G, double thickn
         for (int k = 0; k < 3; ++k)
           ra[rp.dofs[j][k]] = dir[3 * p + k];
       }
+    }
+    if (s.distributed)
+    {
+      s.N_h->x()->scatter_fwd();
+      s.w->x()->scatter_fwd();
     }
   }
 
@@ -439,8 +488,11 @@ void ShellWall::load(std::span<const double> x, std::span<double> q)
     throw std::invalid_argument("ShellWall::load: expected 3 values per node");
   auto ua = s.u->x()->mutable_array();
   for (std::size_t i = 0; i < s.nn; ++i)
-    for (int k = 0; k < 3; ++k)
-      ua[3 * s.udof[i] + k] = x[3 * i + k] - s.X[3 * i + k];
+    if (s.udof[i] >= 0)
+      for (int k = 0; k < 3; ++k)
+        ua[3 * s.udof[i] + k] = x[3 * i + k] - s.X[3 * i + k];
+  if (s.distributed)
+    s.u->x()->scatter_fwd();
 
   // Newton on Eq. 24b, warm-started from the last directors and tying fields; each
   // director increment is tangent to the current nodal director, then renormalized.
@@ -493,6 +545,8 @@ void ShellWall::load(std::span<const double> x, std::span<double> q)
     auto ra = s.rw->mutable_array();
     std::fill(ra.begin(), ra.end(), 0.0);
     fem::assemble_vector<double>(ra, *s.R_w);
+    if (s.distributed)
+      s.rw->scatter_rev(std::plus<double>());
     MatMultTranspose(red->Q(), s.rw_p, r_red);
     VecNorm(r_red, NORM_2, &rn);
     s.t_assemble += since(t0);
@@ -524,7 +578,7 @@ void ShellWall::load(std::span<const double> x, std::span<double> q)
     MatMult(red->Q(), d_red, s.dw_p);
     auto wa = s.w->x()->mutable_array();
     auto da = s.dw->array();
-    for (std::size_t k = 0; k < wa.size(); ++k)
+    for (std::size_t k = 0; k < s.n_owned; ++k) // Q d: the owned entries
       wa[k] -= da[k];
     s.normalize_directors();
     s.update_frames();
@@ -546,17 +600,15 @@ void ShellWall::load(std::span<const double> x, std::span<double> q)
 
   // Load: M q = R_s (Eq. 24a), on the deformed surface.
   s.load_solver->solve();
-  auto qa = s.q->x()->array();
-  for (std::size_t i = 0; i < s.nn; ++i)
-    for (int k = 0; k < 3; ++k)
-      q[3 * i + k] = qa[3 * s.udof[i] + k];
+  if (s.distributed)
+    s.q->x()->scatter_fwd();
+  gather_node_vectors(*s.q, s.udof, q);
   s.t_load += since(t_load0);
 }
 
 std::vector<double> ShellWall::principal_tensions()
 {
-  return cell_pairs_by_triangle(*_impl->tensions, _impl->cell_to_tri,
-                                _impl->cell_to_tri.size());
+  return cell_pairs_by_triangle(*_impl->tensions, _impl->cell_to_tri, _impl->num_triangles);
 }
 
 std::string ShellWall::name() const
@@ -570,6 +622,8 @@ std::map<std::string, double> ShellWall::diagnostics() const
   // M_b = E h^3 / (12 (1 - nu^2)) = G h^3 / (6 (1 - nu)) (Eq. 13), K_b = M_b / (G_s ell^2)
   // (Eq. 18): alpha^2 / 3 for nu = 1/2.
   const double alpha = s.h / s.ell;
+  int ranks = 1; // the ranks the wall is distributed over (1: whole on every rank)
+  MPI_Comm_size(s.comm, &ranks);
   return {{"thickness", alpha},
           {"K_b", alpha * alpha / (6 * (1 - s.nu))},
           {"nu", s.nu},
@@ -586,7 +640,8 @@ std::map<std::string, double> ShellWall::diagnostics() const
           {"shell_negative_pivots_max", double(s.negative_pivots_max)},
           {"shell_saddle_factorizations", double(s.saddle_factorizations)},
           {"shell_seconds_newton_reduction", s.t_ptap},
-          {"shell_seconds_load_and_mass", s.t_load}};
+          {"shell_seconds_load_and_mass", s.t_load},
+          {"shell_ranks", double(ranks)}};
 }
 
 WallHealth ShellWall::health() const

@@ -6,6 +6,7 @@
 #include "wall/shell_static.h"
 
 #include <memory>
+#include <mpi.h>
 
 namespace capsule::wall
 {
@@ -21,9 +22,14 @@ class ShellWall : public WallModel
 public:
   /// @p length_unit ell, for the reported alpha = h / ell and K_b = M_b / (G_s ell^2);
   /// Newton stops at |r| <= @p newton_rtol |r_0| (capsule.shell_newton_rtol).
+  /// @p comm: MPI_COMM_SELF (every rank holds the whole wall and computes the serial
+  /// load bit for bit) or the run's communicator (the wall is partitioned over its
+  /// ranks; MITC3 only; collective). load() and every call with a state are collective
+  /// on @p comm; x and q are whole (every node) on every rank.
   ShellWall(const mesh::SurfaceMesh& reference, double G, double thickness, double nu = 0.5,
             double shear_factor = 5.0 / 6.0, double length_unit = 1.0,
-            ShellTying tying = ShellTying::mitc3, double newton_rtol = 1e-5);
+            ShellTying tying = ShellTying::mitc3, double newton_rtol = 1e-5,
+            MPI_Comm comm = MPI_COMM_SELF);
   ~ShellWall() override;
 
   void load(std::span<const double> x, std::span<double> q) override;

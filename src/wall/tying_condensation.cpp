@@ -10,30 +10,37 @@ namespace capsule::wall
 {
 namespace
 {
-/// Copy of the sequential AIJ matrix @p A without its entries of magnitude
-/// <= tol * max|A| (the structurally present, numerically zero entries).
+/// Copy of the AIJ matrix @p A (sequential or distributed) without its entries of
+/// magnitude <= tol * max|A| (the structurally present, numerically zero entries).
 Mat filtered_copy(Mat A, double tol)
 {
-  PetscInt m, n;
-  MatGetSize(A, &m, &n);
+  PetscInt m, n, r0, r1, c0, c1;
+  MatGetLocalSize(A, &m, &n);
+  MatGetOwnershipRange(A, &r0, &r1);
+  MatGetOwnershipRangeColumn(A, &c0, &c1);
   double amax = 0;
   MatNorm(A, NORM_MAX, &amax);
   const double cut = tol * amax;
-  std::vector<PetscInt> nnz(m, 0);
-  for (PetscInt i = 0; i < m; ++i)
+  std::vector<PetscInt> d_nnz(m, 0), o_nnz(m, 0);
+  for (PetscInt i = r0; i < r1; ++i)
   {
     PetscInt nc;
+    const PetscInt* c;
     const PetscScalar* v;
-    MatGetRow(A, i, &nc, nullptr, &v);
+    MatGetRow(A, i, &nc, &c, &v);
     for (PetscInt k = 0; k < nc; ++k)
-      nnz[i] += std::abs(v[k]) > cut;
-    MatRestoreRow(A, i, &nc, nullptr, &v);
+      if (std::abs(v[k]) > cut)
+        ++(c[k] >= c0 && c[k] < c1 ? d_nnz : o_nnz)[i - r0];
+    MatRestoreRow(A, i, &nc, &c, &v);
   }
+  MPI_Comm comm;
+  PetscObjectGetComm(reinterpret_cast<PetscObject>(A), &comm);
   Mat B;
-  MatCreateSeqAIJ(PETSC_COMM_SELF, m, n, 0, nnz.data(), &B);
+  MatCreateAIJ(comm, m, n, PETSC_DETERMINE, PETSC_DETERMINE, 0, d_nnz.data(), 0, o_nnz.data(),
+               &B);
   std::vector<PetscInt> cols;
   std::vector<PetscScalar> vals;
-  for (PetscInt i = 0; i < m; ++i)
+  for (PetscInt i = r0; i < r1; ++i)
   {
     PetscInt nc;
     const PetscInt* c;
@@ -64,24 +71,44 @@ constexpr double zero_tol = 1e-13;
 
 TyingCondensation::TyingCondensation(std::vector<PetscInt> t, std::vector<PetscInt> g,
                                      std::vector<PetscInt> p)
-    : _t(std::move(t)), _g(std::move(g)), _p(std::move(p))
+    : TyingCondensation(PETSC_COMM_SELF, std::move(t), std::move(g), std::move(p), 0)
+{
+}
+
+TyingCondensation::TyingCondensation(MPI_Comm comm, std::vector<PetscInt> t,
+                                     std::vector<PetscInt> g, std::vector<PetscInt> p,
+                                     PetscInt offset)
+    : _comm(comm), _t(std::move(t)), _g(std::move(g)), _p(std::move(p))
 {
   if (_g.size() != _p.size())
     throw std::invalid_argument("TyingCondensation: one multiplier per tied strain expected");
-  auto make_is = [](const std::vector<PetscInt>& idx, IS* is)
+  auto local = [offset](const std::vector<PetscInt>& idx)
   {
-    ISCreateGeneral(PETSC_COMM_SELF, static_cast<PetscInt>(idx.size()), idx.data(),
-                    PETSC_COPY_VALUES, is);
+    std::vector<PetscInt> l(idx.size());
+    for (std::size_t k = 0; k < idx.size(); ++k)
+      l[k] = idx[k] - offset;
+    return l;
+  };
+  _tl = local(_t), _gl = local(_g), _pl = local(_p);
+  auto make_is = [comm](const std::vector<PetscInt>& idx, IS* is)
+  {
+    ISCreateGeneral(comm, static_cast<PetscInt>(idx.size()), idx.data(), PETSC_COPY_VALUES, is);
   };
   make_is(_t, &_ist);
   make_is(_g, &_isg);
   make_is(_p, &_isp);
-  VecCreateSeq(PETSC_COMM_SELF, static_cast<PetscInt>(_t.size()), &_rt);
+  auto make_vec = [comm](std::size_t n, Vec* v)
+  {
+    VecCreate(comm, v);
+    VecSetSizes(*v, static_cast<PetscInt>(n), PETSC_DETERMINE);
+    VecSetType(*v, VECSTANDARD);
+  };
+  make_vec(_t.size(), &_rt);
   VecDuplicate(_rt, &_dt);
-  VecCreateSeq(PETSC_COMM_SELF, static_cast<PetscInt>(_g.size()), &_wg);
+  make_vec(_g.size(), &_wg);
   VecDuplicate(_wg, &_wg2);
   PC pc;
-  KSPCreate(PETSC_COMM_SELF, &_ksp);
+  KSPCreate(comm, &_ksp);
   KSPSetType(_ksp, KSPPREONLY);
   KSPGetPC(_ksp, &pc);
   PCSetType(pc, PCCHOLESKY);
@@ -164,7 +191,7 @@ void TyingCondensation::factor(Mat J)
   Mat As, CtAC;
   MatDuplicate(_A, MAT_COPY_VALUES, &As);
   Vec dinv;
-  VecCreateSeqWithArray(PETSC_COMM_SELF, 1, static_cast<PetscInt>(_dinv.size()),
+  VecCreateMPIWithArray(_comm, 1, static_cast<PetscInt>(_dinv.size()), PETSC_DETERMINE,
                         _dinv.data(), &dinv);
   MatDiagonalScale(As, dinv, dinv);
   VecDestroy(&dinv);
@@ -200,17 +227,17 @@ void TyingCondensation::solve(Vec r, Vec d)
     PetscScalar *wg, *wg2, *rt;
     VecGetArray(_wg, &wg);
     for (std::size_t k = 0; k < m; ++k)
-      wg[k] = _dinv[k] * ra[_p[k]]; // D^-1 r_p
+      wg[k] = _dinv[k] * ra[_pl[k]]; // D^-1 r_p
     VecRestoreArray(_wg, &wg);
     MatMult(_A, _wg, _wg2); // A D^-1 r_p
     VecGetArray(_wg2, &wg2);
     for (std::size_t k = 0; k < m; ++k)
-      wg2[k] = _dinv[k] * (wg2[k] - ra[_g[k]]);
+      wg2[k] = _dinv[k] * (wg2[k] - ra[_gl[k]]);
     VecRestoreArray(_wg2, &wg2);
     MatMultTranspose(_C, _wg2, _rt);
     VecGetArray(_rt, &rt);
     for (std::size_t k = 0; k < n; ++k)
-      rt[k] += ra[_t[k]];
+      rt[k] += ra[_tl[k]];
     VecRestoreArray(_rt, &rt);
   }
   KSPSolve(_ksp, _rt, _dt);
@@ -220,7 +247,7 @@ void TyingCondensation::solve(Vec r, Vec d)
     const PetscScalar* dt;
     VecGetArrayRead(_dt, &dt);
     for (std::size_t k = 0; k < n; ++k)
-      da[_t[k]] = dt[k];
+      da[_tl[k]] = dt[k];
     VecRestoreArrayRead(_dt, &dt);
   }
   // g = D^-1 (r_p - C t); p = D^-1 (r_g - A g)
@@ -229,15 +256,15 @@ void TyingCondensation::solve(Vec r, Vec d)
   VecGetArray(_wg, &wg);
   for (std::size_t k = 0; k < m; ++k)
   {
-    wg[k] = _dinv[k] * (ra[_p[k]] - wg[k]);
-    da[_g[k]] = wg[k];
+    wg[k] = _dinv[k] * (ra[_pl[k]] - wg[k]);
+    da[_gl[k]] = wg[k];
   }
   VecRestoreArray(_wg, &wg);
   MatMult(_A, _wg, _wg2);
   const PetscScalar* ag;
   VecGetArrayRead(_wg2, &ag);
   for (std::size_t k = 0; k < m; ++k)
-    da[_p[k]] = _dinv[k] * (ra[_g[k]] - ag[k]);
+    da[_pl[k]] = _dinv[k] * (ra[_gl[k]] - ag[k]);
   VecRestoreArrayRead(_wg2, &ag);
   VecRestoreArray(d, &da);
   VecRestoreArrayRead(r, &ra);

@@ -26,18 +26,24 @@ public:
   /// @param g  indices of the tied strain unknowns, one per edge
   /// @param p  indices of the multipliers, p[k] on the same edge as g[k]
   TyingCondensation(std::vector<PetscInt> t, std::vector<PetscInt> g, std::vector<PetscInt> p);
+  /// Distributed over @p comm (collective): @p t, @p g, @p p are the global indices of
+  /// the unknowns this rank owns (its rows of the system), and a system vector's local
+  /// entry k is its global index @p offset + k.
+  TyingCondensation(MPI_Comm comm, std::vector<PetscInt> t, std::vector<PetscInt> g,
+                    std::vector<PetscInt> p, PetscInt offset);
   ~TyingCondensation();
   TyingCondensation(const TyingCondensation&) = delete;
   TyingCondensation& operator=(const TyingCondensation&) = delete;
 
-  /// Condense and factor the Newton matrix @p J (sequential AIJ). Throws if J does not
+  /// Condense and factor the Newton matrix @p J (AIJ on the constructor's communicator). Throws if J does not
   /// have the block structure above (a nonzero t-g or p-p block, a zero in D).
   void factor(Mat J);
 
   /// Solve J d = r with the last factorization (d, r: full system vectors).
   void solve(Vec r, Vec d);
 
-  /// Number of rotation unknowns and the nonzeros of S (after the last factor()).
+  /// Number of rotation unknowns on this rank and the nonzeros of S on this rank (after
+  /// the last factor()).
   PetscInt rotation_unknowns() const { return static_cast<PetscInt>(_t.size()); }
   double s_nonzeros() const { return _s_nnz; }
 
@@ -52,7 +58,9 @@ public:
   Mat condensed_matrix() const { return _S; }
 
 private:
-  std::vector<PetscInt> _t, _g, _p;
+  MPI_Comm _comm = PETSC_COMM_SELF;
+  std::vector<PetscInt> _t, _g, _p; // global indices
+  std::vector<PetscInt> _tl, _gl, _pl; // local indices into a system vector's array
   IS _ist = nullptr, _isg = nullptr, _isp = nullptr;
   Mat _C = nullptr, _A = nullptr, _S = nullptr;
   std::vector<double> _dinv;

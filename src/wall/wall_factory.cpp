@@ -33,8 +33,9 @@ std::unique_ptr<WallModel> make_wall(const io::Scene& sc, const mesh::SurfaceMes
     const double h = *sc.thickness * sc.radius; // wall thickness alpha ell
     const ShellTying tying = sc.shell_tying == "duran_liberman" ? ShellTying::duran_liberman
                                                                 : ShellTying::mitc3;
-    return std::make_unique<ShellWall>(reference, p.G_s / h, h, 0.5, 5.0 / 6.0, sc.radius,
-                                       tying, sc.shell_newton_rtol);
+    return std::make_unique<ShellWall>(
+        reference, p.G_s / h, h, 0.5, 5.0 / 6.0, sc.radius, tying, sc.shell_newton_rtol,
+        sc.shell_layout == "distributed" ? MPI_COMM_WORLD : MPI_COMM_SELF);
   }
   std::optional<MembraneBending> bending;
   if (sc.bending_modulus) // E_b = kappa / (G_s ell^2), c0 given as c0 ell
