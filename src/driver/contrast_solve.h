@@ -35,11 +35,11 @@ namespace capsule::driver
 /// the shape changes little from one evaluation to the next. It stops at
 /// |r| <= rtol min(|rhs|, 3 sqrt(n) velocity_scale) (n entries): relative for velocities
 /// of the flow's size (bit for bit as before in shear), and absolute where they are far
-/// larger (a capsule started away from
-/// its stress-free shape relaxes at ~ell/Ca_s). The time integrators bound the error per
-/// node in the flow's velocity unit, which a relative residual does not: RKC's step
-/// underflowed at t = 0 for a red cell on a spheroidal stress-free shape at lambda = 0.5
-/// (the solve's error, ~rtol |rhs| per node, above the tolerance at any step size). The solution's discrete volume flux (exact for flat
+/// larger (a capsule started away from its stress-free shape relaxes at ~ell/Ca_s). The
+/// time integrators bound the error per node in the flow's velocity unit, which a
+/// relative residual does not: RKC's step underflowed at t = 0 for a red cell on a
+/// spheroidal stress-free shape at lambda = 0.5 (the solve's error, ~rtol |rhs| per node,
+/// above the tolerance at any step size). The solution's discrete volume flux (exact for flat
 /// triangles) is then removed, a rank-one correction of the size of the discretization
 /// error: the inner liquid is incompressible, and without it lambda < 1 amplified the
 /// single layer's flux error (volume -2.9 % by t = 20 at lambda = 0.2, icosphere:1280).

@@ -2,6 +2,7 @@
 
 #include "mesh/mesh_source.h"
 #include "mesh/red_cell.h"
+#include "numerics/vec3.h"
 
 #include <cmath>
 #include <stdexcept>
@@ -41,17 +42,19 @@ double surface_area(const SurfaceMesh& m, const std::vector<double>& x)
   double area = 0;
   const std::vector<std::int32_t> flat = flat_triangles(m.triangles, m.order);
   for (std::size_t t = 0; t < flat.size() / 3; ++t)
-  {
-    const double* a = &x[3 * flat[3 * t]];
-    const double* b = &x[3 * flat[3 * t + 1]];
-    const double* d = &x[3 * flat[3 * t + 2]];
-    const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-    const double w[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
-    const double nx = u[1] * w[2] - u[2] * w[1], ny = u[2] * w[0] - u[0] * w[2],
-                 nz = u[0] * w[1] - u[1] * w[0];
-    area += 0.5 * std::sqrt(nx * nx + ny * ny + nz * nz);
-  }
+    area += 0.5 * numerics::norm(
+        numerics::triangle_normal(x, flat[3 * t], flat[3 * t + 1], flat[3 * t + 2]));
   return area;
+}
+
+/// Scale the positions @p x about their volume centroid by @p k.
+void scale_about_centroid(const SurfaceMesh& m, std::vector<double>& x, double k)
+{
+  double volume = 0, c[3];
+  volume_and_centroid(m, x, volume, c);
+  for (std::size_t i = 0; i < x.size() / 3; ++i)
+    for (int d = 0; d < 3; ++d)
+      x[3 * i + d] = c[d] + k * (x[3 * i + d] - c[d]);
 }
 
 double aspect_ratio(const std::string& spec)
@@ -161,27 +164,13 @@ std::vector<double> initial_positions(const SurfaceMesh& reference, const Initia
     double v_ref = 0, c_ref[3];
     volume_and_centroid(reference, reference.x, v_ref, c_ref);
     volume_and_centroid(reference, x, volume, c);
-    const double k = std::cbrt(v_ref / volume);
-    for (std::size_t i = 0; i < n; ++i)
-      for (int d = 0; d < 3; ++d)
-        x[3 * i + d] = c[d] + k * (x[3 * i + d] - c[d]);
+    scale_about_centroid(reference, x, std::cbrt(v_ref / volume));
   }
-  if (shape.match_area)
-  {
-    // The same flat-triangle measure as the volumes: the shape's area made the reference's.
-    const double k = std::sqrt(surface_area(reference, reference.x) / surface_area(reference, x));
-    volume_and_centroid(reference, x, volume, c);
-    for (std::size_t i = 0; i < n; ++i)
-      for (int d = 0; d < 3; ++d)
-        x[3 * i + d] = c[d] + k * (x[3 * i + d] - c[d]);
-  }
+  if (shape.match_area) // the same flat-triangle measure: the shape's area made the reference's
+    scale_about_centroid(reference, x,
+                         std::sqrt(surface_area(reference, reference.x) / surface_area(reference, x)));
   if (shape.inflation != 1)
-  {
-    volume_and_centroid(reference, x, volume, c);
-    for (std::size_t i = 0; i < n; ++i)
-      for (int k = 0; k < 3; ++k)
-        x[3 * i + k] = c[k] + shape.inflation * (x[3 * i + k] - c[k]);
-  }
+    scale_about_centroid(reference, x, shape.inflation);
   return x;
 }
 
