@@ -2573,17 +2573,20 @@ def check_rkc_strong_load():
 
 
 def check_shell_mpi():
-    """Issue 22: the shell wall under mpirun, both layouts (capsule.shell_layout).
-    Replicated: every rank holds the whole shell (its own DOLFINx mesh on MPI_COMM_SELF,
-    the sequential condensed solve) and the fluid's targets are split: a 2-rank RKC shell
-    run (alpha = 0.02, icosphere:320, to 3) equals the serial run byte for byte in
-    history.csv and in every summary result (the default layout). Distributed: the wall mesh
-    partitioned over the 2 ranks, parallel assembly and MUMPS: every history value and
-    summary result within 1e-10 of the serial run (rounding only: a different summation
-    order), shell_ranks = 2; a distributed run stopped by SIGTERM and continued by
-    `mpirun -n 2 capsule resume` equals the uninterrupted one in every output file
-    (checkpoint parts per rank). Prints the layouts' seconds (not asserted: the machine's
-    load decides)."""
+    """Issue 22: the shell wall under mpirun, both layouts (capsule.shell_layout), on the
+    shell capsule alpha = 0.02, Ca_s = 0.3, icosphere:320, 2 ranks.
+    Replicated (the default): every rank holds the whole shell (its own DOLFINx mesh on
+    MPI_COMM_SELF, the sequential condensed solve) and the fluid's targets are split: an
+    RKC run (tolerance 1e-4, to 3) equals the serial run byte for byte in history.csv and
+    in every summary result, and the same run stopped by SIGTERM and continued by
+    `mpirun -n 2 capsule resume` equals it in every output file (checkpoint parts per rank).
+    Distributed: the wall mesh partitioned over the 2 ranks, parallel assembly and MUMPS:
+    an RKC run within 1e-6 of the serial history (interpolated at the serial times: a
+    step decision can flip on a different rounding); explicit Euler (fixed steps) within
+    1e-10 of the serial run in every history value and summary result, and the same
+    stopped by SIGTERM and resumed within 1e-10 of both the uninterrupted 2-rank run and
+    the serial one. Prints the layouts' seconds (not asserted: the machine's load
+    decides)."""
     import signal
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
     mpi = ["mpirun", "-n", "2", "--oversubscribe"]
@@ -2592,6 +2595,29 @@ def check_shell_mpi():
                 flow__Ca_s=0.3, output__fields_interval=0.25)
     args = base + sets(time__t_end=3.0, time__scheme='"rkc"', time__tolerance=1e-4)
     distributed = sets(capsule__shell_layout='"distributed"')
+
+    def stopped_and_resumed(out_dir, run_args, rows, what):
+        """A 2-rank run stopped by SIGTERM halfway (checkpoints every 0.1) and continued by
+        `mpirun -n 2 capsule resume`."""
+        p = subprocess.Popen([*mpi, CAPSULE, "run", SCENE, "--no-progress", "--out", out_dir,
+                              *run_args, *sets(output__checkpoint_interval=0.1)],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                             env=dict(env, OMP_NUM_THREADS="1"))
+        started = time.monotonic()
+        wait_for_rows(p, os.path.join(out_dir, "history.csv"), rows // 2)
+        # A SIGTERM in mpirun's first second was not passed on to the ranks here (the run
+        # went on to its end, no checkpoint): the signal waits until 1.5 s after the start.
+        time.sleep(max(0.0, 1.5 - (time.monotonic() - started)))
+        p.send_signal(signal.SIGTERM)
+        out, err = p.communicate(timeout=300)
+        ck = os.path.join(out_dir, "checkpoint")
+        parts = sorted(f for f in os.listdir(ck) if f.endswith(".bin")) if os.path.isdir(ck) else []
+        expect(p.returncode != 0 and len(parts) == 2 and "capsule resume" in out + err,
+               f"{what}, SIGTERM under mpirun: exit {p.returncode}, checkpoint parts {parts}")
+        r = subprocess.run([*mpi, CAPSULE, "resume", out_dir, "--no-progress"], capture_output=True,
+                           text=True, env=dict(env, OMP_NUM_THREADS="1"))
+        print(r.stdout[-400:], r.stderr[-400:])
+        expect(r.returncode == 0, f"{what}: mpirun -n 2 capsule resume completes the run")
     def results(s):
         return {k: v for k, v in s.items() if not any(n in k for n in NOT_RESULTS)
                 and k not in ("mpi_ranks", "omp_threads", "shell_ranks")}
@@ -2613,6 +2639,9 @@ def check_shell_mpi():
         expect(same and not diff and s2["mpi_ranks"] == 2 and s2["shell_ranks"] == 1,
                f"replicated, 2 ranks = serial: history.csv byte for byte ({len(history(ser))} rows), "
                "summary results equal" + (f"; differ: {diff}" if diff else ""))
+        rcut = os.path.join(td, "replicated_cut")
+        stopped_and_resumed(rcut, args, len(history(rep)), "replicated")
+        same_outputs(rcut, rep, "2-rank replicated shell, SIGTERM + resume")
         cmd = [*mpi, CAPSULE, "run", SCENE, "--no-progress", "--out", par, *args, *distributed]
         r = subprocess.run(cmd, capture_output=True, text=True, env=dict(env, OMP_NUM_THREADS="1"))
         print("$", " ".join(cmd), "->", r.returncode)
@@ -2663,25 +2692,7 @@ def check_shell_mpi():
         expect(worst <= 1e-10 and not off and summary(epar)["shell_ranks"] == 2,
                f"distributed, 2 ranks, explicit Euler ({n} rows): history within {worst:.1e} of "
                f"serial (<= 1e-10), every summary result within 1e-10" + (f"; off: {off}" if off else ""))
-        p = subprocess.Popen([*mpi, CAPSULE, "run", SCENE, "--no-progress", "--out", ecut, *euler_d,
-                              *sets(output__checkpoint_interval=0.1)],
-                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                             env=dict(env, OMP_NUM_THREADS="1"))
-        started = time.monotonic()
-        wait_for_rows(p, os.path.join(ecut, "history.csv"), n // 2)
-        # A SIGTERM in mpirun's first second was not passed on to the ranks here (the run
-        # went on to its end, no checkpoint): the signal waits until 1.5 s after the start.
-        time.sleep(max(0.0, 1.5 - (time.monotonic() - started)))
-        p.send_signal(signal.SIGTERM)
-        out, err = p.communicate(timeout=300)
-        parts = sorted(f for f in os.listdir(os.path.join(ecut, "checkpoint")) if f.endswith(".bin")) \
-            if os.path.isdir(os.path.join(ecut, "checkpoint")) else []
-        expect(p.returncode != 0 and len(parts) == 2 and "capsule resume" in out + err,
-               f"SIGTERM under mpirun: exit {p.returncode}, checkpoint parts {parts}")
-        r = subprocess.run([*mpi, CAPSULE, "resume", ecut, "--no-progress"], capture_output=True, text=True,
-                           env=dict(env, OMP_NUM_THREADS="1"))
-        print(r.stdout[-400:], r.stderr[-400:])
-        expect(r.returncode == 0, "mpirun -n 2 capsule resume completes the run")
+        stopped_and_resumed(ecut, euler_d, n, "distributed")
         expect(summary(ecut).get("resumed_from_step", 0) > 0, "the run was resumed from a checkpoint")
         for ref, what in ((epar, "the uninterrupted 2-rank run"), (eser, "the serial run")):
             n, worst, off = close(ref, ecut)

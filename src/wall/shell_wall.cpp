@@ -145,11 +145,22 @@ struct ShellWall::Impl
       for (std::size_t k = 0; k < cg.size(); ++k)
         if (!seen[cg[k]] && static_cast<std::size_t>(cg[k]) < n_owned)
         {
+          // An edge's two N1curl dofs sit on the edge: one owner (DOLFINx: a dof's owner
+          // is its entity's).
+          if (static_cast<std::size_t>(cp[k]) >= n_owned)
+            throw std::logic_error("ShellWall: an edge's tied strain is owned here, its "
+                                   "multiplier is not");
           seen[cg[k]] = 1;
           g.push_back(red->reduced(cg[k]));
           p.push_back(red->reduced(cp[k]));
         }
     }
+    // Every owned non-rotation unknown is an edge's strain or multiplier (an owned edge
+    // lies in an owned cell): else solve() would leave some of d unset.
+    if (2 * static_cast<PetscInt>(g.size()) != red->size() - 2 * static_cast<PetscInt>(np))
+      throw std::logic_error("ShellWall: " + std::to_string(g.size()) + " owned edges for "
+                             + std::to_string(red->size() - 2 * static_cast<PetscInt>(np))
+                             + " owned tying unknowns");
     condensed = std::make_unique<TyingCondensation>(comm, t, g, p, red->offset());
   }
 
@@ -699,6 +710,16 @@ void ShellWall::restore_state(const std::map<std::string, std::vector<double>>& 
   const auto& c = get("shell_counters");
   if (c.size() != 15)
     throw std::runtime_error("the checkpoint's shell counters have the wrong size");
+  {
+    // Checked on every rank before the collective rebuild below (a throw on one rank
+    // alone would leave the others waiting).
+    int bad = get("shell_frames").size() != 6 * s.np
+              || get("shell_frame_directors").size() != 3 * s.np;
+    MPI_Allreduce(MPI_IN_PLACE, &bad, 1, MPI_INT, MPI_MAX, s.comm);
+    if (bad)
+      throw std::runtime_error("the checkpoint's shell frames do not fit this wall's "
+                               "director points (another mesh, layout or rank count?)");
+  }
   s.frames = get("shell_frames");
   s.frame_directors = get("shell_frame_directors");
   if (c[0] != 0)

@@ -114,6 +114,15 @@ TyingCondensation::TyingCondensation(MPI_Comm comm, std::vector<PetscInt> t,
   PCSetType(pc, PCCHOLESKY);
   PCFactorSetMatSolverType(pc, MATSOLVERMUMPS);
   KSPSetOptionsPrefix(_ksp, "shell_condensed_");
+  // On more than one rank MUMPS factors a large root front with ScaLAPACK, which does not
+  // count its negative pivots: INFOG(12), the saddle check, is then incomplete. ICNTL(13)
+  // = 1 keeps the root on one rank (PETSc's MatGetInertia for MUMPS demands the same).
+  int size = 1;
+  MPI_Comm_size(comm, &size);
+  PetscBool set = PETSC_FALSE;
+  PetscOptionsHasName(nullptr, nullptr, "-shell_condensed_mat_mumps_icntl_13", &set);
+  if (size > 1 && !set)
+    PetscOptionsSetValue(nullptr, "-shell_condensed_mat_mumps_icntl_13", "1");
   KSPSetFromOptions(_ksp);
 }
 
@@ -177,6 +186,7 @@ void TyingCondensation::factor(Mat J)
     VecDestroy(&neg);
     VecDestroy(&dv);
     MatDestroy(&D);
+    MPI_Allreduce(MPI_IN_PLACE, &dmin, 1, MPI_DOUBLE, MPI_MIN, _comm); // every rank throws or none
     if (!(dmin > 1e-12 * dnorm) || offmax > 1e-10 * dnorm)
       throw std::runtime_error("TyingCondensation: the multiplier-strain block of the "
                                "shell's Newton matrix is not an invertible diagonal");
