@@ -67,6 +67,12 @@ void print_run_header(const RunSetup& s, std::ostream& out)
                        dx / ell, wall.name(), wp.Ca_s, dt, nsteps, sc.t_end);
   if (s.requested.wall == "auto")
     out << fmt::format("capsule: capsule.wall = auto -> {}: {}\n", s.choice.wall, s.choice.reason);
+  if (s.nranks > 1 && wall.name().rfind("shell", 0) == 0)
+    out << fmt::format("capsule: {} MPI ranks share the fluid's targets; the shell is {}\n",
+                       s.nranks, sc.shell_layout == "distributed"
+                                     ? "distributed over them (capsule.shell_layout)"
+                                     : "replicated on each (capsule.shell_layout = "
+                                       "\"distributed\" partitions it)");
   if (s.fopt.far_field == fluid::FarField::treecode)
     out << fmt::format("capsule: far field: {}; its error on this mesh (256 sampled targets, a "
                        "smooth test load) {:.1e}\n",
