@@ -638,12 +638,10 @@ def check_signals():
     args = sets(capsule__mesh="icosphere:320", time__t_end=40)
     for sig, code in ((signal.SIGTERM, 143), (signal.SIGINT, 130)):
         with tempfile.TemporaryDirectory() as d:
+            hold = Hold(after_step=20)  # the signal lands after step 20, on any machine
             p = subprocess.Popen([CAPSULE, "run", SCENE, "--no-progress", "--out", d, *args],
-                                 stdout=subprocess.PIPE, text=True)
-            for _ in range(400):
-                if os.path.exists(os.path.join(d, "history.csv")) and len(open(os.path.join(d, "history.csv")).readlines()) > 20:
-                    break
-                time.sleep(0.05)
+                                 stdout=subprocess.PIPE, text=True, env=hold.env())
+            hold.wait(p)
             p.send_signal(sig)
             out, _ = p.communicate(timeout=60)
             print(out)
@@ -652,18 +650,17 @@ def check_signals():
             expect(s["status"] == "interrupted" and s["signal"] == sig.name and 0 < s["t"] < 40,
                    f"{sig.name}: summary interrupted at t = {s['t']:.3f}")
             rows = open(os.path.join(d, "history.csv")).read().splitlines()
-            expect(all(len(r.split(",")) == 8 for r in rows) and
+            expect(all(len(r.split(",")) == 8 for r in rows) and len(rows) == 22 and
                    abs(float(rows[-1].split(",")[0]) - s["t"]) < 1e-9,
-                   f"{sig.name}: {len(rows) - 1} complete history rows, the last at t reached")
+                   f"{sig.name}: {len(rows) - 1} complete history rows (t = 0 and steps 1-20), "
+                   "the last at t reached")
             expect(os.path.exists(os.path.join(d, "profile_yz.csv")), f"{sig.name}: final profiles")
     with tempfile.TemporaryDirectory() as d:
+        hold = Hold(after_step=20)
         p = subprocess.Popen(["mpirun", "-n", "2", "--oversubscribe", CAPSULE, "run", SCENE,
                               "--no-progress", "--out", d, *args], stdout=subprocess.PIPE,
-                             text=True, env=env)
-        for _ in range(600):
-            if os.path.exists(os.path.join(d, "history.csv")) and len(open(os.path.join(d, "history.csv")).readlines()) > 20:
-                break
-            time.sleep(0.05)
+                             text=True, env=hold.env(env))
+        hold.wait(p)
         p.send_signal(signal.SIGTERM)  # mpirun forwards it to the ranks
         try:
             out, _ = p.communicate(timeout=60)
@@ -671,8 +668,8 @@ def check_signals():
             p.kill()
             expect(False, "mpirun -n 2 stops after SIGTERM")
         s = summary(d)
-        expect(s["status"] == "interrupted" and s["mpi_ranks"] == 2,
-               f"mpirun -n 2: interrupted at t = {s['t']:.3f}, summary by rank 0")
+        expect(s["status"] == "interrupted" and s["mpi_ranks"] == 2 and len(history(d)) == 21,
+               f"mpirun -n 2: interrupted at t = {s['t']:.3f} (step {len(history(d)) - 1}), summary by rank 0")
 
 
 def check_full_disk():
@@ -815,17 +812,49 @@ def same_outputs(a, b, what):
            + (f"; differ: {[(k, sa.get(k), sb.get(k)) for k in diff]}" if diff else ""))
 
 
-def wait_for_rows(p, history_csv, rows, poll=0.005):
-    """Wait until the running process @p p has written more than @p rows lines to
-    @p history_csv (header included), or has ended."""
-    import time
-    while p.poll() is None:
-        try:
-            if len(open(history_csv).readlines()) > rows:
-                return
-        except OSError:
-            pass
-        time.sleep(poll)
+class Hold:
+    """A run that waits at a known point (the fault hooks, src/io/fault_hooks.h and
+    src/driver/time_loop.cpp), so that a test's signal or second run lands there on any
+    machine, fast or loaded (issue 36: a signal sent at a history row raced the run, which
+    could end first). after_step=N: the run waits after step N until a stop signal (or
+    release()); slow_step=N: step N + 1 waits (a first signal does not end it);
+    lock_delay=S: the run waits S seconds between opening DIR/.lock and locking it (or
+    until release()). wait(p) returns once the run (process @p p) is waiting, and fails
+    the check if @p p ended first; only the run writing into @p out_dir holds, if given."""
+
+    def __init__(self, after_step=None, slow_step=None, lock_delay=None, out_dir=None):
+        import atexit
+        import shutil
+        self._dir = tempfile.mkdtemp(prefix="capsule_hold_")
+        atexit.register(shutil.rmtree, self._dir, True)
+        self.marker = os.path.join(self._dir, "waiting")
+        self.release_file = os.path.join(self._dir, "release")
+        self.vars = dict(CAPSULE_FAULT_MARKER=self.marker, CAPSULE_FAULT_RELEASE_FILE=self.release_file)
+        for key, value in (("CAPSULE_FAULT_HOLD_AFTER_STEP", after_step),
+                           ("CAPSULE_FAULT_SLOW_STEP", slow_step),
+                           ("CAPSULE_FAULT_LOCK_DELAY_SECONDS", lock_delay),
+                           ("CAPSULE_FAULT_HOLD_DIR", out_dir)):
+            if value is not None:
+                self.vars[key] = str(value)
+
+    def env(self, base=None):
+        """The environment of the held run: @p base (default os.environ) with the hooks."""
+        return dict(base if base is not None else os.environ, **self.vars)
+
+    def wait(self, p, what="the run"):
+        """Until the run is waiting (its marker exists); False, with a failed check, if
+        @p p ended first."""
+        import time
+        while not os.path.exists(self.marker):
+            if p.poll() is not None:
+                expect(False, f"{what} ended (exit {p.returncode}) before its hold")
+                return False
+            time.sleep(0.005)
+        return True
+
+    def release(self):
+        """Ends the hold (the run goes on)."""
+        open(self.release_file, "w").close()
 
 
 def check_resume():
@@ -855,10 +884,11 @@ def check_resume():
             rows = [i for i, t in enumerate(times) if 0.15 <= t <= 0.85]
             k = rng.choice(rows)
             ck = sets(output__checkpoint_interval=0.1)
+            hold = Hold(after_step=k)  # killed between steps k and k + 1
             p = subprocess.Popen([CAPSULE, "run", SCENE, "--no-progress", "--out", cut,
-                                  *args, *ck], stdout=subprocess.DEVNULL)
+                                  *args, *ck], stdout=subprocess.DEVNULL, env=hold.env())
             hist = os.path.join(cut, "history.csv")
-            wait_for_rows(p, hist, k + 1, poll=0.002)
+            hold.wait(p, name)
             p.send_signal(signal.SIGKILL)
             p.wait()
             n_cut = len(open(hist).readlines()) - 1
@@ -875,9 +905,10 @@ def check_resume():
     with tempfile.TemporaryDirectory() as td:
         ref, cut = os.path.join(td, "ref"), os.path.join(td, "cut")
         expect(run("--out", ref, *args).returncode == 0, "SIGTERM case: reference run")
+        hold = Hold(after_step=20)
         p = subprocess.Popen([CAPSULE, "run", SCENE, "--no-progress", "--out", cut, *args],
-                             stdout=subprocess.PIPE, text=True)
-        wait_for_rows(p, os.path.join(cut, "history.csv"), 20)
+                             stdout=subprocess.PIPE, text=True, env=hold.env())
+        hold.wait(p)
         p.send_signal(signal.SIGTERM)
         out, _ = p.communicate()
         expect(p.returncode == 143 and "capsule resume" in out and
@@ -889,9 +920,10 @@ def check_resume():
         same_outputs(cut, ref, "SIGTERM + capsule resume")
         # Refusals: another scene, a corrupt checkpoint, no checkpoint.
         cut = os.path.join(td, "cut2")
+        hold = Hold(after_step=20)
         p = subprocess.Popen([CAPSULE, "run", SCENE, "--no-progress", "--out", cut, *args],
-                             stdout=subprocess.DEVNULL)
-        wait_for_rows(p, os.path.join(cut, "history.csv"), 20)
+                             stdout=subprocess.DEVNULL, env=hold.env())
+        hold.wait(p)
         p.send_signal(signal.SIGTERM)
         p.wait()
         hist_before = open(os.path.join(cut, "history.csv"), "rb").read()
@@ -920,9 +952,10 @@ def check_resume():
         r = subprocess.run([*mpi, CAPSULE, "run", SCENE, "--no-progress", "--out", ref, *args],
                            capture_output=True, text=True, env=env)
         expect(r.returncode == 0, "mpirun -n 2: reference run")
+        hold = Hold(after_step=40)
         p = subprocess.Popen([*mpi, CAPSULE, "run", SCENE, "--no-progress", "--out", cut, *args],
-                             stdout=subprocess.DEVNULL, env=env)
-        wait_for_rows(p, os.path.join(cut, "history.csv"), 40)
+                             stdout=subprocess.DEVNULL, env=hold.env(env))
+        hold.wait(p)
         p.send_signal(signal.SIGTERM)
         p.wait()
         ck = os.listdir(os.path.join(cut, "checkpoint"))
@@ -1003,7 +1036,7 @@ def check_characterize():
 def check_wrinkle_study_jobs():
     """The wrinkle study's job lists (issue 10): `demos/wrinkles/study jobs` writes one
     independent, resumable command per run; GNU parallel runs them (2 at once); `study
-    list` then reports them done, a second pass skips them in under a second each, the
+    list` then reports them done, a second pass skips them (writes no file), the
     Slurm array script is valid bash with one task per run, and `capsule wrinkles`
     analyses a finished run."""
     import shutil
@@ -1027,10 +1060,18 @@ def check_wrinkle_study_jobs():
                            capture_output=True, text=True, env=env)
         print(r.stdout)
         expect(r.stdout.count(" done ") == 2, "study list: both runs done")
+        # A second pass skips them: every file of the runs untouched (no clock: a loaded
+        # machine is slow, not wrong).
+        def files():
+            return {os.path.join(root, n): (os.stat(os.path.join(root, n)).st_mtime_ns,
+                                            open(os.path.join(root, n), "rb").read())
+                    for root, _, names in os.walk(td) for n in names}
+        before = files()
         t0 = time.time()
         r = subprocess.run(["parallel", "-j", "2"], input="\n".join(jobs) + "\n",
                            capture_output=True, text=True, env=env)
-        expect(r.returncode == 0 and time.time() - t0 < 10, f"a second pass skips them ({time.time() - t0:.1f} s)")
+        expect(r.returncode == 0 and files() == before,
+               f"a second pass skips them: no file written ({time.time() - t0:.1f} s)")
         r = subprocess.run(["bash", "-n", os.path.join(td, "jobs.slurm")], capture_output=True, text=True)
         slurm = open(os.path.join(td, "jobs.slurm")).read()
         expect(r.returncode == 0 and "#SBATCH --array=1-2" in slurm, "jobs.slurm: bash syntax ok, --array=1-2")
@@ -1348,15 +1389,14 @@ def check_output_directory():
     files are kept; under MPI an unwritable --out ends every rank with exit 1 (it hung)."""
     with tempfile.TemporaryDirectory() as d:
         out = os.path.join(d, "run")
+        hold = Hold(after_step=1)  # the first run holds its lock until released
         first = subprocess.Popen([CAPSULE, "run", SCENE, "--no-progress", "--out", out,
-                                  *sets(time__t_end=4)], stdout=subprocess.PIPE, text=True)
-        for _ in range(200):
-            if os.path.exists(os.path.join(out, ".lock")):
-                break
-            import time
-            time.sleep(0.05)
+                                  *sets(time__t_end=4)], stdout=subprocess.PIPE, text=True,
+                                 env=hold.env())
+        hold.wait(first, "the first run")
         r = run("--out", out, *sets(time__t_end=0.1))
         expect(r.returncode == 1 and "another run" in r.stderr, "second run refused, names the lock")
+        hold.release()
         first.wait()
         expect(first.returncode == 0, "the first run finishes")
         h = history(out)
@@ -1402,40 +1442,51 @@ def check_lock_race():
     """Two runs never write into one directory (issue 20, item 1). The old lock read a
     stale PID, then unlinked the lock file: a run B that had read a stale .lock removed
     the live lock of a run A taken in between, and both ran to exit 0 (deterministic with
-    a delay before B's unlink). Here B opens the stale lock and waits 4 s
+    a delay before B's unlink). Here B opens the stale lock and waits
     (CAPSULE_FAULT_LOCK_DELAY_SECONDS, the fault-injection hook of io/directory_lock.cpp)
-    while A starts and takes it: B must be refused, A must finish, and the history must
-    be A's alone. Then three runs started together, five times: exactly one runs."""
-    import time
+    while A starts and takes it (A then holds after its first step): B is released, must
+    be refused, A must finish, and the history must be A's alone (every step ordered by
+    the hooks, none by a clock). Then three runs started together, five times: exactly
+    one runs."""
     args = ["--no-progress", *sets(**SMALL, time__t_end=30, output__fields="false")]
     with tempfile.TemporaryDirectory() as td:
         d = os.path.join(td, "rr")
         os.makedirs(d)
         open(os.path.join(d, ".lock"), "w").write("999999\n")  # stale: no such process
-        env = dict(os.environ, CAPSULE_FAULT_LOCK_DELAY_SECONDS="4")  # A starts 0.5 s later
-        b = subprocess.Popen([CAPSULE, "run", SCENE, *args, "--out", d], env=env,
+        hold_b = Hold(lock_delay=300)  # B waits with the stale lock open until released
+        b = subprocess.Popen([CAPSULE, "run", SCENE, *args, "--out", d], env=hold_b.env(),
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        time.sleep(0.5)
-        # A runs ~10 s (t_end 20 in steps of 0.003): it holds the lock from its start-up
-        # (~0.5 s, 3 s of margin) until well after B wakes.
-        long_args = ["--no-progress", *sets(**SMALL, time__t_end=20, time__dt=0.003,
-                                            stop__max_volume_change=0.9, output__fields="false")]
-        a = subprocess.Popen([CAPSULE, "run", SCENE, *long_args, "--out", d],
+        hold_b.wait(b, "run B")
+        short_args = ["--no-progress", *sets(**SMALL, time__t_end=2, output__fields="false")]
+        hold_a = Hold(after_step=1)  # A holds the lock after its first step until released
+        a = subprocess.Popen([CAPSULE, "run", SCENE, *short_args, "--out", d], env=hold_a.env(),
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        hold_a.wait(a, "run A")
+        hold_b.release()
         bo, be = b.communicate(timeout=300)
+        hold_a.release()
         ao, ae = a.communicate(timeout=300)
         print(ao, ae, bo, be)
         expect(a.returncode == 0 and b.returncode == 1 and "another run" in be,
                f"the delayed run is refused while the other holds the lock (A exit {a.returncode}, B exit {b.returncode})")
         rows = open(os.path.join(d, "history.csv")).read().splitlines()
-        expect(all(len(r.split(",")) == 8 for r in rows) and abs(float(rows[-1].split(",")[0]) - 20) < 1e-9,
-               f"history.csv: {len(rows) - 1} well-formed rows of one run to t = 20")
+        expect(all(len(r.split(",")) == 8 for r in rows) and abs(float(rows[-1].split(",")[0]) - 2) < 1e-9,
+               f"history.csv: {len(rows) - 1} well-formed rows of one run to t = 2")
         expect(not os.path.exists(os.path.join(d, ".lock")), "the lock is released at the end")
+        import time
         for k in range(5):
             d = os.path.join(td, f"race{k}")
-            ps = [subprocess.Popen([CAPSULE, "run", SCENE, *args, "--out", d],
-                                   stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+            # Each holds after its first step until released, so the one that took the
+            # lock still holds it however late the others start.
+            hold = Hold(after_step=1)
+            ps = [subprocess.Popen([CAPSULE, "run", SCENE, *short_args, "--out", d],
+                                   stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                                   env=hold.env())
                   for _ in range(3)]
+            waited = time.monotonic()
+            while sum(p.poll() is not None for p in ps) < 2 and time.monotonic() - waited < 120:
+                time.sleep(0.01)
+            hold.release()
             res = [(p.wait(timeout=300), p.stderr.read()) for p in ps]
             codes = sorted(c for c, _ in res)
             expect(codes == [0, 1, 1] and sum("another run" in e for _, e in res) == 2,
@@ -1451,9 +1502,10 @@ def check_resume_refusals():
     args = sets(**SMALL, time__t_end=20, output__checkpoint_interval=0.2)
     with tempfile.TemporaryDirectory() as td:
         base = os.path.join(td, "base")
+        hold = Hold(after_step=300)
         p = subprocess.Popen([CAPSULE, "run", SCENE, "--no-progress", "--out", base, *args],
-                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        wait_for_rows(p, os.path.join(base, "history.csv"), 300)
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=hold.env())
+        hold.wait(p)
         p.send_signal(signal.SIGTERM)
         p.wait()
         expect(p.returncode == 143 and os.path.exists(os.path.join(base, "checkpoint", "latest")),
@@ -1632,9 +1684,10 @@ def check_viscosity_contrast():
         expect(s["contrast_residual_last"] <= s["contrast_gmres_rtol"] * 1.0001,
                "the last GMRES residual is within its tolerance")
         ck = sets(output__checkpoint_interval=0.05)
+        hold = Hold(after_step=12)
         p = subprocess.Popen([CAPSULE, "run", SCENE, "--no-progress", "--out", cut, *args, *ck],
-                             stdout=subprocess.DEVNULL)
-        wait_for_rows(p, os.path.join(cut, "history.csv"), 12, poll=0.002)
+                             stdout=subprocess.DEVNULL, env=hold.env())
+        hold.wait(p)
         p.send_signal(signal.SIGKILL)
         p.wait()
         r = run("--out", cut, *args, *ck, "--resume")
@@ -1664,9 +1717,10 @@ def check_mpi_resume_refusal():
     args = sets(**SMALL, time__t_end=60, output__checkpoint_interval=0.2)
     with tempfile.TemporaryDirectory() as td:
         base = os.path.join(td, "o")
+        hold = Hold(after_step=200)
         p = subprocess.Popen([*mpi, CAPSULE, "run", SCENE, "--no-progress", "--out", base, *args],
-                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
-        wait_for_rows(p, os.path.join(base, "history.csv"), 200)
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=hold.env(env))
+        hold.wait(p)
         p.send_signal(signal.SIGTERM)
         p.wait(timeout=120)
         cdir = os.path.join(base, "checkpoint")
@@ -1695,30 +1749,44 @@ def check_mpi_resume_refusal():
 def check_second_signal():
     """A second SIGTERM/SIGINT stops a run at once, inside a long step, keeping the last
     checkpoint (issue 20, item 6: on icosphere:327680 one step took over 10 min and every
-    signal waited for it). A P2 icosphere:20480 membrane takes ~2 s a step here:
-    the first signal is taken after the current step, the second ends the process within
-    a second, exit 143, with the checkpoint of the last step kept and whole history rows.
+    signal waited for it). The second step of the run lasts 10 minutes (the fault hook
+    CAPSULE_FAULT_SLOW_STEP: a step longer than any signal's latency, on any machine):
+    the first signal, sent inside it, is taken after the step; the second ends the
+    process long before the step would have (within 60 s, where the step takes 600),
+    exit 143, with the checkpoint of the first step kept and whole history rows.
     A large run says what it will cost before it starts."""
     import signal
     import time
     with tempfile.TemporaryDirectory() as d:
-        args = sets(capsule__mesh="icosphere:20480", capsule__element='"p2"', time__t_end=4,
-                    time__dt=0.002, output__checkpoint_interval=0.002, output__fields="false")
+        args = sets(**SMALL, time__t_end=4, output__checkpoint_interval=0.001,
+                    output__fields="false")
+        hold = Hold(slow_step=1)  # step 2 waits 600 s before its work
         p = subprocess.Popen([CAPSULE, "run", SCENE, "--no-progress", "--out", d, *args],
-                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                             env=hold.env())
         hist = os.path.join(d, "history.csv")
-        wait_for_rows(p, hist, 2, poll=0.05)  # the first step is done and checkpointed
-        time.sleep(0.3)  # inside the next step
+        hold.wait(p)  # the first step is done and checkpointed, the second has begun
         p.send_signal(signal.SIGTERM)
-        time.sleep(0.2)
-        t0 = time.time()
+        # The second signal only once the first was taken (its message on stderr): two
+        # signals sent together can merge into one.
+        first = ""
+        for line in p.stderr:
+            first += line
+            if "stop signal received" in line:
+                break
+        t0 = time.monotonic()
         p.send_signal(signal.SIGTERM)
-        out, err = p.communicate(timeout=120)
-        dt = time.time() - t0
+        try:
+            out, err = p.communicate(timeout=60)
+        except subprocess.TimeoutExpired:
+            p.kill()
+            out, err = p.communicate()
+        dt = time.monotonic() - t0
+        err = first + err
         print(out, err)
-        expect(p.returncode == 143 and "second stop signal" in err and "interrupted by" not in out
-               and dt < 1.0,
-               f"the second SIGTERM stops at once: exit {p.returncode} {dt:.2f} s after it")
+        expect(p.returncode == 143 and "stop signal received" in err and "second stop signal" in err
+               and "interrupted by" not in out and dt < 60,
+               f"the second SIGTERM stops at once, inside the step: exit {p.returncode} {dt:.2f} s after it")
         expect(os.path.exists(os.path.join(d, "checkpoint", "latest")), "the last checkpoint is kept")
         rows = open(hist).read().splitlines()
         expect(all(len(r.split(",")) == 8 for r in rows), f"history.csv: {len(rows) - 1} whole rows")
@@ -1846,10 +1914,12 @@ def check_planned_resume():
     import signal
     goal = os.path.join(ROOT, "demos", "plan", "default_goal.toml")
     with tempfile.TemporaryDirectory() as d:
+        hold = Hold(after_step=5, out_dir=d)  # the run, not its pilots (~20 RKC steps in all)
         p = subprocess.Popen([CAPSULE, "run", goal, "--no-progress", "--out", d,
                               *sets(goal__tolerance=1e-3, output__checkpoint_interval=0.1)],
-                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        wait_for_rows(p, os.path.join(d, "history.csv"), 6, poll=0.02)  # ~20 RKC steps in all
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                             env=hold.env())
+        hold.wait(p)
         p.send_signal(signal.SIGTERM)
         out, err = p.communicate(timeout=300)
         print(out, err)
@@ -2162,15 +2232,11 @@ def check_prestress():
                     time__t_end=2, output__fields_interval=0.5)
         a, b = os.path.join(d, "a"), os.path.join(d, "b")
         expect(run("--out", a, *args).returncode == 0, "the uninterrupted run")
+        hold = Hold(after_step=150)
         p = subprocess.Popen([CAPSULE, "run", SCENE, "--no-progress", "--out", b, *args],
-                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        hist = os.path.join(b, "history.csv")
-        t0 = _time.time()
-        while p.poll() is None and _time.time() - t0 < 60:
-            if os.path.exists(hist) and sum(1 for _ in open(hist)) > 150:
-                p.send_signal(signal.SIGTERM)
-                break
-            _time.sleep(0.02)
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=hold.env())
+        hold.wait(p)
+        p.send_signal(signal.SIGTERM)
         rc = p.wait()
         r = subprocess.run([CAPSULE, "resume", b, "--no-progress"], capture_output=True, text=True)
         same = all(open(os.path.join(a, f), "rb").read() == open(os.path.join(b, f), "rb").read()
@@ -2465,9 +2531,10 @@ def check_default_tolerance():
         import signal
         cut = os.path.join(d, "cut")
         long = [*base, *sets(time__t_end=30, output__checkpoint_interval=0.2)]
+        hold = Hold(after_step=30)
         p = subprocess.Popen([CAPSULE, "run", SCENE, "--no-progress", "--out", cut, *long],
-                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        wait_for_rows(p, os.path.join(cut, "history.csv"), 30)
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=hold.env())
+        hold.wait(p)
         p.send_signal(signal.SIGTERM)
         p.wait()
         r = run("--out", cut, *long, *sets(time__tolerance=1e-4), "--resume")
@@ -2525,9 +2592,10 @@ def check_bending():
         whole, cut = os.path.join(d, "whole"), os.path.join(d, "cut")
         long = [*short, *sets(time__t_end=12.0, output__checkpoint_interval=0.2)]
         expect(run("--out", whole, *long).returncode == 0, "uninterrupted bending run to t = 12")
+        hold = Hold(after_step=40)
         p = subprocess.Popen([CAPSULE, "run", SCENE, "--no-progress", "--out", cut, *long],
-                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        wait_for_rows(p, os.path.join(cut, "history.csv"), 40)
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=hold.env())
+        hold.wait(p)
         p.send_signal(signal.SIGTERM)
         p.wait()
         r = run("--out", cut, *long, "--resume")
@@ -2598,16 +2666,15 @@ def check_shell_mpi():
 
     def stopped_and_resumed(out_dir, run_args, rows, what):
         """A 2-rank run stopped by SIGTERM halfway (checkpoints every 0.1) and continued by
-        `mpirun -n 2 capsule resume`."""
+        `mpirun -n 2 capsule resume`. The ranks hold after step rows // 2 until the signal
+        (the fault hook): it failed 4 times in 5 when the signal was sent at a history row
+        of a 1.7 s run, which ended first."""
+        hold = Hold(after_step=rows // 2)
         p = subprocess.Popen([*mpi, CAPSULE, "run", SCENE, "--no-progress", "--out", out_dir,
                               *run_args, *sets(output__checkpoint_interval=0.1)],
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                             env=dict(env, OMP_NUM_THREADS="1"))
-        started = time.monotonic()
-        wait_for_rows(p, os.path.join(out_dir, "history.csv"), rows // 2)
-        # A SIGTERM in mpirun's first second was not passed on to the ranks here (the run
-        # went on to its end, no checkpoint): the signal waits until 1.5 s after the start.
-        time.sleep(max(0.0, 1.5 - (time.monotonic() - started)))
+                             env=hold.env(dict(env, OMP_NUM_THREADS="1")))
+        hold.wait(p, what)
         p.send_signal(signal.SIGTERM)
         out, err = p.communicate(timeout=300)
         ck = os.path.join(out_dir, "checkpoint")

@@ -1,9 +1,11 @@
 #include "driver/time_loop.h"
 
 #include "io/checkpoint.h"
+#include "io/fault_hooks.h"
 #include "io/progress.h"
 
 #include <csignal>
+#include <filesystem>
 #include <fmt/format.h>
 #include <functional>
 #include <mpi.h>
@@ -55,6 +57,47 @@ struct StopSignals
   }
 };
 
+/// The fault hooks of the time loop (io/fault_hooks.h), read once per run:
+/// - CAPSULE_FAULT_HOLD_AFTER_STEP=N: after step N (its history row written, before its
+///   checkpoint and the stop test) the run waits until a stop signal arrives (or the
+///   release file exists; 10 minutes at most), then goes on as it would have: a test's
+///   signal lands mid-run, at step N.
+/// - CAPSULE_FAULT_SLOW_STEP=N: step N + 1 waits 10 minutes before its work (a first stop
+///   signal does not shorten it; the release file does): a step longer than any signal's
+///   latency, for the second-signal test.
+/// - CAPSULE_FAULT_HOLD_DIR=DIR: both apply only to the run writing into DIR (not to a
+///   planned run's pilots).
+/// No result changes: the hold sits between two steps, the slow step before its work.
+struct FaultHooks
+{
+  long hold_after_step = -1, slow_step = -1;
+
+  explicit FaultHooks(const std::string& out_dir)
+  {
+    if (const char* d = std::getenv("CAPSULE_FAULT_HOLD_DIR"))
+    {
+      std::error_code e1, e2;
+      if (std::filesystem::weakly_canonical(d, e1)
+          != std::filesystem::weakly_canonical(out_dir, e2))
+        return;
+    }
+    hold_after_step = io::fault::env_step("CAPSULE_FAULT_HOLD_AFTER_STEP");
+    slow_step = io::fault::env_step("CAPSULE_FAULT_SLOW_STEP");
+  }
+  /// The hold after step @p step.
+  void after_step(long step) const
+  {
+    if (step == hold_after_step)
+      io::fault::wait(600, [] { return received_signal != 0; });
+  }
+  /// The slow step: called before step @p step + 1 does its work.
+  void before_step(long step) const
+  {
+    if (step == slow_step)
+      io::fault::wait(600);
+  }
+};
+
 using clock = std::chrono::steady_clock;
 double seconds_since(clock::time_point t0)
 {
@@ -91,6 +134,7 @@ LoopOutcome run_time_loop(RunSetup& s, RunState& st, geometry::ShapeMeasures& sh
     ++o.checkpoints_written;
   };
   StopSignals signals;
+  const FaultHooks faults(out_dir);
   io::ProgressBar bar(1000, progress && s.root());
   t_loop0 = clock::now();
   for (;;)
@@ -119,6 +163,7 @@ LoopOutcome run_time_loop(RunSetup& s, RunState& st, geometry::ShapeMeasures& sh
       }
       else
         h = std::min(s.step.dt, sc.t_end - st.t);
+      faults.before_step(static_cast<long>(st.step));
       res = s.integrator->step(h, st.x, st.v0, xn, vn, std::ref(velocity));
     }
     catch (const time::EvaluationFailure& e)
@@ -152,6 +197,7 @@ LoopOutcome run_time_loop(RunSetup& s, RunState& st, geometry::ShapeMeasures& sh
       o.stopped_steady = o.stopped_periodic = true;
     bar.update(static_cast<std::size_t>(1000 * std::min(1.0, st.t / sc.t_end)),
                fmt::format("t={:.3f} D12={:.4f}", st.t, shape.D12));
+    faults.after_step(static_cast<long>(st.step));
     // A stop signal or a failed write ends the run after this step, on every rank at
     // the same step.
     const bool clock_due = sc.checkpoint_minutes > 0

@@ -1,5 +1,6 @@
 #include "io/directory_lock.h"
 
+#include "io/fault_hooks.h"
 #include "io/output.h"
 
 #include <cerrno>
@@ -17,15 +18,16 @@ namespace capsule::io
 namespace
 {
 /// Fault injection for the lock-race test (tests/cli_checks.py, lock_race): seconds to
-/// sleep between opening DIR/.lock and locking it, the window in which a second run
-/// races. Changes no result.
+/// wait between opening DIR/.lock and locking it, the window in which a second run
+/// races (io/fault_hooks.h: the marker says the run is waiting, the release file ends
+/// the wait). Changes no result.
 void test_delay()
 {
   if (const char* s = std::getenv("CAPSULE_FAULT_LOCK_DELAY_SECONDS"))
   {
     const double d = std::atof(s);
-    if (d > 0 && d < 60)
-      ::usleep(static_cast<useconds_t>(d * 1e6));
+    if (d > 0 && d < 600)
+      fault::wait(d);
   }
 }
 } // namespace
