@@ -90,6 +90,9 @@ void check_environment()
   if (!any)
     throw std::invalid_argument("environment OMP_NUM_THREADS is empty: unset it or give a "
                                 "number of threads");
+  if (text.back() == ',')
+    throw std::invalid_argument("environment OMP_NUM_THREADS = '" + text
+                                + "': a list that ends in a comma (an empty number of threads)");
 }
 
 int mesh_info(const std::string& spec, double radius, const std::string& element)

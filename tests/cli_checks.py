@@ -2767,6 +2767,91 @@ def check_shell_mpi():
                    f"distributed, stopped by SIGTERM and resumed: history within {worst:.1e} of "
                    f"{what} (<= 1e-10), summary results within 1e-10" + (f"; off: {off}" if off else ""))
 
+# --- Issue 36: the defects of the third fault-injection round, each with its test. ---
+def check_start_guards():
+    """Starts that cannot be right are refused before step 1, and starts that are right
+    run (issue 36, item 2):
+    - 11: capsule.mesh = "red_cell:1280" with capsule.initial_shape = "red_cell" mapped the
+      cell's nodes through the sphere-to-cell map again (six huge flat triangles, nodes
+      moved by 0.86 ell; every wall stopped at step 1): now the identity, so its first
+      history row equals the reference start's, byte for byte; a start that squashes the
+      mesh ("sphere" on the red-cell mesh: a triangle compressed to 0.22) is refused naming
+      both keys, nothing written; a mirror-image .msh start is refused too (the reader
+      turns its triangles outward, so they are no longer the reference's).
+    - 5: capsule.bending_modulus = 100 (inside its documented range [0, 100]) stopped at
+      step 1 as a run-away ("a node moves at 138 ell*rate") at any time step: the bending
+      relaxation of the discrete sphere moves nodes at ~0.25 (E_b/Ca_s)(ell/dx) ell*rate
+      (measured, icosphere:80-5120). Now RKC runs it to t = 1 on icosphere:320, the volume
+      held to 1e-3.
+    - 4: stop.steady_window = 0.01 stopped "steady" after one step (D12 = 0.010 against
+      ~0.40): a window below one unit of flow time is refused naming the key.
+    - Minor: a range error shows the value as given (20.0000001 was printed as 20);
+      OMP_NUM_THREADS = '1,' is refused."""
+    with tempfile.TemporaryDirectory() as td:
+        short = sets(time__t_end=0.02, output__fields="false")
+        ref, same = os.path.join(td, "ref"), os.path.join(td, "same")
+        r1 = run("--out", ref, *short, *sets(capsule__mesh='"red_cell:1280"'))
+        r2 = run("--out", same, *short, *sets(capsule__mesh='"red_cell:1280"',
+                                              capsule__initial_shape='"red_cell"'))
+        row0 = lambda d: open(os.path.join(d, "history.csv")).read().splitlines()[1]
+        expect(r1.returncode == 0 and r2.returncode == 0 and row0(ref) == row0(same),
+               "red_cell:1280 started as \"red_cell\": the identity (the first history row "
+               "equals the reference start's)")
+        for name, extra, words in (
+                ("sphere on the red cell", sets(capsule__mesh='"red_cell:1280"', capsule__initial_shape='"sphere"'),
+                 ("capsule.initial_shape", "capsule.mesh", "compressed")),):
+            out = os.path.join(td, "bad")
+            r = run("--out", out, *short, *extra)
+            expect(r.returncode == 1 and all(w in r.stderr for w in words) and not os.path.exists(out),
+                   f"{name}: refused before step 1 naming {words}, nothing written")
+        # An inside-out start: the reference mesh mirrored (x -> -x) as a .msh of the same
+        # triangles.
+        mesh = os.path.join(td, "ico80.msh")
+        r = subprocess.run([CAPSULE, "run", SCENE, "--no-progress", "--out", os.path.join(td, "m"),
+                            *sets(capsule__mesh='"icosphere:80"', time__t_end=0.001, time__dt=0.001)],
+                           capture_output=True, text=True)
+        import h5py
+        with h5py.File(os.path.join(td, "m", "fields.h5"), "r") as f:
+            x = f["frame0/position"][:] - f["frame0/displacement"][:]
+            tri = f["topology"][:]
+        with open(mesh, "w") as f:
+            f.write("$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Entities\n0 0 1 0\n1 -2 -2 -2 2 2 2 0 0\n$EndEntities\n")
+            f.write(f"$Nodes\n1 {len(x)} 1 {len(x)}\n2 1 0 {len(x)}\n")
+            f.write("".join(f"{i + 1}\n" for i in range(len(x))))
+            f.write("".join(f"{-p[0]:.17g} {p[1]:.17g} {p[2]:.17g}\n" for p in x))
+            f.write(f"$EndNodes\n$Elements\n1 {len(tri)} 1 {len(tri)}\n2 1 2 {len(tri)}\n")
+            f.write("".join(f"{k + 1} {t[0] + 1} {t[1] + 1} {t[2] + 1}\n" for k, t in enumerate(tri)))
+            f.write("$EndElements\n")
+        out = os.path.join(td, "mirror")
+        r = run("--out", out, *short, *sets(capsule__mesh='"icosphere:80"',
+                                             capsule__initial_shape=f'"{mesh}"'))
+        expect(r.returncode == 1 and "capsule.initial_shape" in r.stderr and not os.path.exists(out),
+               "a mirror-image start: refused naming capsule.initial_shape, nothing written")
+        # 5: a stiff bending energy inside its range
+        out = os.path.join(td, "eb100")
+        r = run("--out", out, *sets(capsule__mesh='"icosphere:320"', capsule__bending_modulus=100,
+                                    time__scheme='"rkc"', time__t_end=1.0, output__fields="false"))
+        s = summary(out) if os.path.exists(os.path.join(out, "summary.json")) else {}
+        expect(r.returncode == 0 and s.get("status") == "ok" and abs(s["volume_rel_change"]) < 1e-3,
+               f"capsule.bending_modulus = 100 (E_b/Ca_s = 167) on icosphere:320, RKC: runs to t = 1 "
+               f"(exit {r.returncode}, volume change {s.get('volume_rel_change', float('nan')):.1e})")
+        # 4: a steady window that proves nothing
+        for w in (0.01, 0.1):
+            out = os.path.join(td, f"w{w}")
+            r = run("--out", out, *sets(capsule__mesh='"icosphere:320"', time__t_end='"steady"',
+                                        stop__steady_window=w))
+            expect(r.returncode == 1 and "stop.steady_window" in r.stderr and not os.path.exists(out),
+                   f"stop.steady_window = {w}: refused naming the key, nothing written")
+        # Minor: the value of a range error as given; OMP_NUM_THREADS = '1,'
+        r = run("--out", os.path.join(td, "vr"), *sets(flow__viscosity_ratio=20.0000001))
+        expect(r.returncode == 1 and "20.0000001" in r.stderr, "a range error shows 20.0000001, not 20")
+        r = run("--out", os.path.join(td, "inf"), *sets(capsule__inflation=1.5000001))
+        expect(r.returncode == 1 and "1.5000001" in r.stderr, "a range error shows 1.5000001, not 1.5")
+        r = subprocess.run([CAPSULE, "run", SCENE, "--out", os.path.join(td, "omp")],
+                           capture_output=True, text=True, env=dict(os.environ, OMP_NUM_THREADS="1,"))
+        expect(r.returncode == 1 and "OMP_NUM_THREADS" in r.stderr, "OMP_NUM_THREADS = '1,': refused")
+
+
 if __name__ == "__main__":
     CAPSULE = os.path.abspath(sys.argv[1])
     globals()["check_" + sys.argv[2]]()

@@ -74,3 +74,36 @@ TEST(PeriodicStop, TumblingRepeatsEveryHalfTurn)
   EXPECT_TRUE(p.tumbling);
   EXPECT_NEAR(2 * p.theta.period, 2 * M_PI * 2.5, 0.01 * 2 * M_PI * 2.5);
 }
+
+// The steady stop (issue 36, item 4): a window holding a few samples proved nothing (a
+// run with stop.steady_window = 0.01 stopped "steady" after one step at D12 = 0.010, the
+// settled value ~0.40). A constant D12 and Theta is steady once the window holds
+// min_steady_samples states, not before; a D12 still rising by 1 % over the window is not.
+TEST(SteadyStop, NeedsEnoughSamplesInTheWindow)
+{
+  io::Scene sc;
+  sc.until_steady = true;
+  sc.steady_tolerance = 1e-3;
+  sc.steady_window = 1;
+  geometry::ShapeMeasures shape;
+  shape.D12 = 0.4, shape.theta = 0.1 * M_PI;
+  // steps of 0.5: the window [t - 1, t] holds 3 states
+  std::deque<std::array<double, 3>> coarse;
+  bool steady = false;
+  for (double t = 0; t <= 4 + 1e-12; t += 0.5)
+    steady = driver::record_and_test_steady(coarse, t, shape, sc);
+  EXPECT_FALSE(steady);
+  // steps of 0.2: 6 states, steady
+  std::deque<std::array<double, 3>> fine;
+  for (double t = 0; t <= 4 + 1e-12; t += 0.2)
+    steady = driver::record_and_test_steady(fine, t, shape, sc);
+  EXPECT_TRUE(steady);
+  // rising by 1 % of D12 per unit time: not steady at tolerance 1e-3
+  std::deque<std::array<double, 3>> rising;
+  for (double t = 0; t <= 4 + 1e-12; t += 0.2)
+  {
+    shape.D12 = 0.4 * (1 + 0.01 * t);
+    steady = driver::record_and_test_steady(rising, t, shape, sc);
+  }
+  EXPECT_FALSE(steady);
+}

@@ -28,7 +28,8 @@ constexpr double kBucklingRoughnessFloor = 1e-4;
 
 StepVerdict check_step(const geometry::ShapeMeasures& sn, const geometry::ShapeMeasures& shape,
                        const geometry::ShapeMeasures& shape0, const CapsuleVelocity& velocity,
-                       const flow::BackgroundFlow& flow, double ell, const io::Scene& sc)
+                       const flow::BackgroundFlow& flow, double ell, double dx,
+                       const io::Scene& sc)
 {
   StepVerdict v;
   const double dv = sn.volume / shape0.volume - 1, ar = sn.area / shape0.area;
@@ -45,6 +46,17 @@ StepVerdict check_step(const geometry::ShapeMeasures& sn, const geometry::ShapeM
     const double elastic = ell / wall::wall_parameters(sc).Ca_s;
     speed_drift = std::max(speed, elastic);
     speed = std::max(speed, elastic / std::min(1.0, sc.viscosity_ratio));
+  }
+  // A Helfrich bending energy relaxes the mesh-scale curvature of the discrete start (no
+  // polyhedron is its discrete equilibrium) at speeds of order kappa / (mu ell dx) =
+  // (E_b / Ca_s) (ell / dx) ell*rate: measured at t = 0 (E_b = 100, Ca_s = 0.6,
+  // icosphere:80 to 5120), 0.23-0.28 times it, growing as 1/dx (issue 36: E_b >= 20 on
+  // icosphere:320 was stopped at step 1 as a run-away, at any time step).
+  if (sc.bending_modulus && *sc.bending_modulus > 0)
+  {
+    const double bending = *sc.bending_modulus / wall::wall_parameters(sc).Ca_s * ell * ell / dx;
+    speed_drift = std::max(speed_drift, bending);
+    speed = std::max(speed, bending / std::min(1.0, sc.viscosity_ratio));
   }
   if (!std::isfinite(sn.volume) || !std::isfinite(sn.area))
     v.failure = "the velocity or positions are no longer finite";
@@ -77,10 +89,15 @@ bool record_and_test_steady(std::deque<std::array<double, 3>>& recent, double t,
   if (sc.steady_tolerance && t >= sc.steady_window && recent.front()[0] <= t - sc.steady_window)
   {
     double dlo = INFINITY, dhi = -INFINITY, tlo = INFINITY, thi = -INFINITY;
+    std::size_t samples = 0;
     for (const auto& r : recent)
       if (r[0] >= t - sc.steady_window - 1e-12)
         dlo = std::min(dlo, r[1]), dhi = std::max(dhi, r[1]), tlo = std::min(tlo, r[2]),
-        thi = std::max(thi, r[2]);
+        thi = std::max(thi, r[2]), ++samples;
+    // A range over a few samples proves nothing (issue 36: large RKC steps stopped a run
+    // "steady" at t = 0.3): judge only a window that holds enough steps.
+    if (samples < min_steady_samples)
+      return false;
     return dhi - dlo <= *sc.steady_tolerance * std::abs(shape.D12)
            && thi - tlo <= *sc.steady_tolerance * M_PI;
   }

@@ -29,16 +29,23 @@ struct StepVerdict
 };
 
 /// Run-away tests of the proposed state @p sn after the step from @p shape (@p shape0 at
-/// t = 0): non-finite, nodes far faster than the flow (@p v's largest speeds), volume
-/// change above stop.max_volume_change, area ratio beyond stop.max_area_ratio.
+/// t = 0): non-finite, nodes far faster than the flow (@p v's largest speeds; a start
+/// away from the stress-free shape and a bending energy relax faster, @p dx the Table I
+/// mesh size), volume change above stop.max_volume_change, area ratio beyond
+/// stop.max_area_ratio.
 StepVerdict check_step(const geometry::ShapeMeasures& sn, const geometry::ShapeMeasures& shape,
                        const geometry::ShapeMeasures& shape0, const CapsuleVelocity& v,
-                       const flow::BackgroundFlow& flow, double ell, const io::Scene& sc);
+                       const flow::BackgroundFlow& flow, double ell, double dx,
+                       const io::Scene& sc);
+
+/// The fewest accepted states in the last stop.steady_window for the steady stop to judge it.
+inline constexpr std::size_t min_steady_samples = 5;
 
 /// Record the accepted state (t, D12, Theta) in @p recent (the last max(1,
-/// stop.steady_window, stop.periodic_window if a periodic stop is asked) of flow time kept) and say whether the run is steady: with
-/// stop.steady_tolerance, D12 and Theta ranged over less than it (times D12 and pi) in
-/// the last stop.steady_window.
+/// stop.steady_window, stop.periodic_window if a periodic stop is asked) of flow time
+/// kept) and say whether the run is steady: with stop.steady_tolerance, D12 and Theta
+/// ranged over less than it (times D12 and pi) in the last stop.steady_window, which
+/// holds at least min_steady_samples states.
 bool record_and_test_steady(std::deque<std::array<double, 3>>& recent, double t,
                             const geometry::ShapeMeasures& shape, const io::Scene& sc);
 

@@ -221,10 +221,12 @@ std::vector<K> make_scene_keys()
                    "mesh's nodes projected on the sphere of its volume) | \"spheroid:R\" "
                    "(the mesh stretched by R^(2/3) along capsule.orientation and R^(-1/3) "
                    "across, the same volume; R in [0.2, 5]) | \"red_cell\" (the Evans-Fung "
-                   "biconcave cell of the mesh's volume, axis along capsule.orientation) | "
+                   "biconcave cell of the mesh's volume, axis along capsule.orientation; on a "
+                   "red_cell:N_E mesh, the mesh itself) | "
                    "a gmsh .geo/.msh path with "
                    "the mesh's nodes and triangles in the same order at other positions. "
-                   "The capsule keeps the initial volume",
+                   "The capsule keeps the initial volume. A start that stretches a triangle by more "
+                   "than 4 or compresses it below 1/4, or folds the surface, is refused",
                    [](TomlReader& r, Scene& s) { r.string("capsule.initial_shape", s.initial_shape); },
                    [](const Scene& s, Settings& m)
                    {
@@ -508,7 +510,7 @@ std::vector<K> make_scene_keys()
                        return;
                      if (s.viscosity_ratio < 0.05 || s.viscosity_ratio > 20)
                        r.fail("flow.viscosity_ratio",
-                              fmt::format("= {:g} is outside the working range [0.05, 20]: the "
+                              fmt::format("= {} is outside the working range [0.05, 20]: the "
                                           "double-layer equation's condition number grows as "
                                           "1/lambda and lambda beyond it (the volume and "
                                           "rigid-body modes), and GMRES without their deflation "
@@ -809,8 +811,11 @@ std::vector<K> make_scene_keys()
                                  "stop before t_end once steady: over the last "
                                  "stop.steady_window the range of D12 is below this times D12 "
                                  "and that of Theta below this times pi"));
-  keys.push_back(then(number("stop.steady_window", &Scene::steady_window, 0, 1e6, true,
-                             "flow time over which steadiness is judged"),
+  keys.push_back(then(number("stop.steady_window", &Scene::steady_window, 1, 1e6, false,
+                             "flow time over which steadiness is judged (at least 1: a "
+                             "capsule's shape relaxes over times of order one flow time, so a "
+                             "shorter window cannot show it settled; the range is judged once "
+                             "the window holds 5 steps)"),
                       [](TomlReader& r, Scene& s)
                       {
                         if (!s.until_steady || s.t_end > s.steady_window)
@@ -821,7 +826,7 @@ std::vector<K> make_scene_keys()
                         const toml::node* te = r.root.at_path("time.t_end").node();
                         const bool t_max = !te || te->is_string();
                         r.fail(t_max ? "time.t_max" : "time.t_end",
-                               fmt::format("= {:g} is not beyond stop.steady_window = {:g}: a "
+                               fmt::format("= {} is not beyond stop.steady_window = {}: a "
                                            "run until steady judges the last window of flow "
                                            "time, so it could never settle; give a bound of "
                                            "several windows (the default time.t_max is 30)",
@@ -849,7 +854,7 @@ std::vector<K> make_scene_keys()
                       {
                         if (s.periodic_tolerance && s.t_end <= s.periodic_window)
                           r.fail(present(r, "time.t_max") ? "time.t_max" : "stop.periodic_window",
-                                 fmt::format("= {:g}: a periodic stop judges the last "
+                                 fmt::format("= {}: a periodic stop judges the last "
                                              "stop.periodic_window = {:g} of flow time, so "
                                              "time.t_max = {:g} must be beyond it",
                                              present(r, "time.t_max") ? s.t_end : s.periodic_window,

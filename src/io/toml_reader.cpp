@@ -1,5 +1,7 @@
 #include "io/toml_reader.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -138,11 +140,11 @@ void TomlReader::number(const std::string& key, double& out, double lo, double h
     fail(key, "must be a number");
   if (!std::isfinite(*v) || *v > hi || (lo_open ? *v <= lo : *v < lo))
   {
-    std::ostringstream s;
-    s << "= " << *v << " is out of range: expected " << (lo_open ? "> " : ">= ") << lo;
+    // The value as given, to the last digit (20.0000001 is not 20).
+    std::string s = fmt::format("= {} is out of range: expected {} {}", *v, lo_open ? ">" : ">=", lo);
     if (std::isfinite(hi))
-      s << " and <= " << hi;
-    fail(key, s.str());
+      s += fmt::format(" and <= {}", hi);
+    fail(key, s);
   }
   out = *v;
 }

@@ -4,7 +4,11 @@
 #include "mesh/red_cell.h"
 #include "numerics/vec3.h"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <fmt/format.h>
+#include <map>
 #include <stdexcept>
 
 namespace capsule::mesh
@@ -124,6 +128,12 @@ std::vector<double> initial_positions(const SurfaceMesh& reference, const Initia
         x[3 * i + k] = c[k] + across * d[k] + (along - across) * p * a[k];
     }
   }
+  else if (shape.shape == "red_cell" && reference.source.rfind("red_cell:", 0) == 0)
+  {
+    // The mesh is the cell already (red_cell:N_E, turned by capsule.orientation like the
+    // map's axis): mapping its nodes again would squash the rim's (issue 36: six huge
+    // flat triangles, nodes moved by 0.86 ell). The identity.
+  }
   else if (shape.shape == "red_cell")
   {
     const double an = std::sqrt(shape.axis[0] * shape.axis[0] + shape.axis[1] * shape.axis[1]
@@ -171,7 +181,82 @@ std::vector<double> initial_positions(const SurfaceMesh& reference, const Initia
                          std::sqrt(surface_area(reference, reference.x) / surface_area(reference, x)));
   if (shape.inflation != 1)
     scale_about_centroid(reference, x, shape.inflation);
+  if (!is_reference_shape(shape.shape))
+    check_start(reference, x, shape.shape);
   return x;
+}
+
+void check_start(const SurfaceMesh& reference, const std::vector<double>& x,
+                 const std::string& what)
+{
+  using numerics::triangle_normal;
+  double volume = 0, c[3];
+  volume_and_centroid(reference, x, volume, c);
+  if (!(volume > 0))
+    throw MeshError(fmt::format(
+        "capsule.initial_shape = \"{}\" on capsule.mesh = \"{}\": the initial shape encloses "
+        "a volume of {:.3g} (its triangles face inwards: a mirror image or an inside-out "
+        "mesh)", what, reference.source, volume));
+  const std::vector<std::int32_t> flat = flat_triangles(reference.triangles, reference.order);
+  const std::size_t nt = flat.size() / 3;
+  std::vector<std::array<double, 3>> normal(nt);
+  for (std::size_t t = 0; t < nt; ++t)
+  {
+    const std::int32_t* v = &flat[3 * t];
+    // Principal stretches of the affine map of the reference triangle onto the initial
+    // one: the singular values of F = e E^+ with E, e the edge matrices (3 x 2).
+    double E[3][2], e[3][2];
+    for (int k = 0; k < 3; ++k)
+      for (int j = 0; j < 2; ++j)
+        E[k][j] = reference.x[3 * v[j + 1] + k] - reference.x[3 * v[0] + k],
+        e[k][j] = x[3 * v[j + 1] + k] - x[3 * v[0] + k];
+    // Metric tensors G = E^T E (reference) and g = e^T e (initial): the squared stretches
+    // are the eigenvalues of G^-1 g.
+    double G[2][2] = {}, g[2][2] = {};
+    for (int a = 0; a < 2; ++a)
+      for (int b = 0; b < 2; ++b)
+        for (int k = 0; k < 3; ++k)
+          G[a][b] += E[k][a] * E[k][b], g[a][b] += e[k][a] * e[k][b];
+    const double detG = G[0][0] * G[1][1] - G[0][1] * G[1][0];
+    const double detg = g[0][0] * g[1][1] - g[0][1] * g[1][0];
+    const double tr = (G[1][1] * g[0][0] - 2 * G[0][1] * g[0][1] + G[0][0] * g[1][1]) / detG;
+    const double det = detg / detG;
+    const double disc = std::sqrt(std::max(0.0, tr * tr / 4 - det));
+    const double l1 = std::sqrt(std::max(0.0, tr / 2 + disc));
+    const double l2 = std::sqrt(std::max(0.0, tr / 2 - disc));
+    if (!(l1 <= kMaxStartStretch && l2 >= 1 / kMaxStartStretch))
+      throw MeshError(fmt::format(
+          "capsule.initial_shape = \"{}\" on capsule.mesh = \"{}\": triangle {} is {} by {:.3g} "
+          "from the stress-free shape (principal stretches {:.3g} and {:.3g}; a start may "
+          "stretch the wall by at most {:g} and compress it to 1/{:g}): the initial shape "
+          "does not fit this mesh (squashed or degenerate triangles); map it from a sphere "
+          "mesh (capsule.mesh = \"icosphere:N_E\") or give a shape closer to the mesh",
+          what, reference.source, t, l1 > kMaxStartStretch ? "stretched" : "compressed",
+          l1 > kMaxStartStretch ? l1 : l2, l1, l2, kMaxStartStretch, kMaxStartStretch));
+    const auto n = triangle_normal(x, v[0], v[1], v[2]);
+    const double nn = numerics::norm(n);
+    normal[t] = {n[0] / nn, n[1] / nn, n[2] / nn};
+  }
+  // A fold: neighbouring triangles whose normals turn by more than 120 degrees (the
+  // ladder meshes and the red cell: 18-34 degrees) is an inverted or folded start.
+  std::map<std::pair<std::int32_t, std::int32_t>, std::size_t> first;
+  for (std::size_t t = 0; t < nt; ++t)
+    for (int i = 0; i < 3; ++i)
+    {
+      const std::int32_t a = flat[3 * t + i], b = flat[3 * t + (i + 1) % 3];
+      const auto key = std::minmax(a, b);
+      const auto [it, fresh] = first.emplace(key, t);
+      if (fresh)
+        continue;
+      const auto& n1 = normal[it->second];
+      const auto& n2 = normal[t];
+      if (n1[0] * n2[0] + n1[1] * n2[1] + n1[2] * n2[2] < -0.5)
+        throw MeshError(fmt::format(
+            "capsule.initial_shape = \"{}\" on capsule.mesh = \"{}\": triangles {} and {} fold "
+            "onto each other (their normals turn by more than 120 degrees across their "
+            "edge): the initial shape is inverted or folded on this mesh",
+            what, reference.source, it->second, t));
+    }
 }
 
 } // namespace capsule::mesh

@@ -19,7 +19,8 @@ struct InitialShape
   /// stretched by the volume-preserving map R^(2/3) along @p axis and R^(-1/3) across it
   /// (a sphere becomes the spheroid of aspect ratio R in [0.2, 5]); "red_cell": its nodes
   /// directions from the centroid mapped on the Evans-Fung biconcave cell of its volume,
-  /// symmetry axis along @p axis (map_to_evans_fung); otherwise a gmsh
+  /// symmetry axis along @p axis (map_to_evans_fung), the identity on a red_cell:N_E
+  /// mesh (already the cell); otherwise a gmsh
   /// .geo/.msh path (relative to the scene's folder) whose mesh has the reference's
   /// nodes and triangles in the same order, at other positions.
   std::string shape;
@@ -39,10 +40,26 @@ struct InitialShape
 /// @p reference (already oriented). The default (shape "" or "reference", inflation 1)
 /// returns reference.x unchanged, bit for bit. A mesh file is loaded with @p radius,
 /// @p base_dir and the reference's element order, turned by @p shape.axis like the
-/// reference, and must have the reference's triangles (the same node indices). Throws
-/// MeshError naming the key and the defect.
+/// reference, and must have the reference's triangles (the same node indices). A start
+/// other than the reference passes check_start. Throws MeshError naming the key and
+/// the defect.
 std::vector<double> initial_positions(const SurfaceMesh& reference, const InitialShape& shape,
                                       double radius, const std::string& base_dir);
+
+/// The largest principal stretch (and 1 / the smallest) of a triangle that check_start
+/// accepts from the stress-free shape: the widest documented starts stay within it
+/// (spheroid:5 on an icosphere 2.92, spheroid:0.2 compresses to 0.342, the red cell on
+/// its spheroid of the same area 1.59, inflation 1.5); the red cell mapped twice reached
+/// 5.7 and 1/17 (issue 36).
+inline constexpr double kMaxStartStretch = 4.0;
+
+/// Refuses a start @p x (positions of @p reference's nodes) that cannot be right: a
+/// triangle stretched beyond kMaxStartStretch or compressed below its inverse from the
+/// reference (degenerate, squashed or inverted: a vanishing or negative area), or two
+/// neighbouring triangles folded onto each other. @p what names the initial shape in the
+/// MeshError, with the mesh.
+void check_start(const SurfaceMesh& reference, const std::vector<double>& x,
+                 const std::string& what);
 
 /// True when @p s names the reference shape itself ("" or "reference").
 inline bool is_reference_shape(const std::string& s) { return s.empty() || s == "reference"; }
