@@ -33,9 +33,29 @@ FIELDS = ("tension1_over_Gs", "tension2_over_Gs", "normal_load_over_Gs", "displa
 VIEWS = ("shear", "oblique", "side")
 
 
-def die(msg):
-    print(f"capsule render: error: {msg}", file=sys.stderr)
-    sys.exit(1)
+def die(msg, code=1):
+    """The error on stderr and exit @p code (1 bad input, 4 an output error)."""
+    print(f"capsule render: {'output error' if code == 4 else 'error'}: {msg}", file=sys.stderr)
+    sys.exit(code)
+
+
+def write_atomically(path, write):
+    """write(tmp) into a file beside @p path, then rename it to @p path: a failed write (a
+    full disk, issue 36: a traceback and a 0-byte PNG) is an output error (exit 4) that
+    leaves no file; a missing folder is bad input (exit 1)."""
+    folder = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(folder):
+        die(f"cannot write '{path}': the folder '{folder}' does not exist")
+    tmp = os.path.join(folder, "." + os.path.basename(path) + ".tmp")
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    except OSError as e:
+        try:
+            os.remove(tmp)
+        except OSError:
+            pass
+        die(f"cannot write '{path}' ({e.strerror or e})", 4)
 
 
 def read_frames(d):
@@ -235,6 +255,12 @@ def main():
     ap.add_argument("--range", default=None, help="colour range lo:hi (default: the field's)")
     ap.add_argument("--dpi", type=int, default=150)
     a = ap.parse_args()
+    if os.environ.get("CAPSULE_FAULT_RENDER_HOLD") == "1" and os.environ.get("CAPSULE_FAULT_MARKER"):
+        # Fault hook for the signal test (tests/cli_checks.py): the renderer says it runs,
+        # then waits to be signalled (10 minutes at most).
+        import time
+        open(os.environ["CAPSULE_FAULT_MARKER"], "w").close()
+        time.sleep(600)
     if a.field not in FIELDS:
         die(f"--field '{a.field}': not a field (one of: {', '.join(FIELDS)})")
     vrange = None
@@ -298,7 +324,7 @@ def main():
         bbox = [float(disp[:, 0].min() * s), float(H - disp[:, 1].max() * s),
                 float(disp[:, 0].max() * s), float(H - disp[:, 1].min() * s)]
         if path:
-            fig.savefig(path, dpi=a.dpi)
+            write_atomically(path, lambda tmp: fig.savefig(tmp, dpi=a.dpi, format="png"))
         plt.close(fig)
         return t, val, lo, hi, bbox
 
@@ -330,11 +356,14 @@ def main():
                 p = os.path.join(td, f"f{i:04d}.png")
                 picture(fr, p)
                 images.append(Image.open(p).convert("P", palette=Image.ADAPTIVE))
-            images[0].save(a.movie, save_all=True, append_images=images[1:], duration=120, loop=0)
+            write_atomically(a.movie, lambda tmp: images[0].save(
+                tmp, format="GIF", save_all=True, append_images=images[1:], duration=120, loop=0))
         meta["movie"] = a.movie
         print(f"wrote {a.movie} ({len(images)} frames)")
-    with open(os.path.splitext(out)[0] + ".json", "w") as f:
-        json.dump(meta, f, indent=2)
+    def write_meta(tmp):
+        with open(tmp, "w") as f:
+            json.dump(meta, f, indent=2)
+    write_atomically(os.path.splitext(out)[0] + ".json", write_meta)
     print(f"wrote {out} (t = {t:g}, {a.field} from {meta['field_min']:.4g} to {meta['field_max']:.4g})")
 
 

@@ -21,6 +21,8 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdio>
+#include <cstring>
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
@@ -93,6 +95,36 @@ void check_environment()
   if (text.back() == ',')
     throw std::invalid_argument("environment OMP_NUM_THREADS = '" + text
                                 + "': a list that ends in a comma (an empty number of threads)");
+}
+
+/// Starts OpenMP's threads now, before any command touches a file (issue 36: with
+/// OMP_STACKSIZE=100G libgomp aborted in the first parallel region of the run, after the
+/// output directory had been cleared). If they cannot start, libgomp ends the process
+/// here ("Thread creation failed"), having changed nothing.
+void start_threads()
+{
+  int threads = 0;
+#pragma omp parallel
+  {
+#pragma omp atomic
+    ++threads;
+  }
+  (void)threads;
+}
+
+/// Flushes standard output and says whether everything written to it arrived (issue
+/// 36: `capsule keys > file` on a full disk exited 0 with an empty file). On failure the
+/// message goes to stderr and the exit code is 4 (an output error).
+int finish_stdout(int code)
+{
+  std::cout.flush();
+  const bool bad = !std::cout.good() || std::fflush(stdout) != 0 || std::ferror(stdout);
+  if (!bad)
+    return code;
+  const int e = errno;
+  std::cerr << "capsule: output error: cannot write to standard output"
+            << (e ? std::string(": ") + std::strerror(e) : std::string()) << "\n";
+  return capsule::driver::ExitCode::output_error;
 }
 
 int mesh_info(const std::string& spec, double radius, const std::string& element)
@@ -315,7 +347,7 @@ int main(int argc, char** argv)
   minfo->add_option("spec", spec, "icosphere:N_E, octasphere:N_E or a .geo/.msh file")
       ->required();
   minfo->add_option("--radius", radius, "Sphere radius ell (1e-6 .. 1e6)")
-      ->check(CLI::Range(1e-6, 1e6));
+      ->check(capsule::analysis::finite_range(1e-6, 1e6));
   std::string m_element = "p1";
   minfo->add_option("--element", m_element, "p1 (flat 3-node triangles) or p2 (curved "
                                             "6-node triangles, as capsule.element)");
@@ -328,12 +360,28 @@ int main(int argc, char** argv)
   {
     // --help and --version exit 0; every command-line error is bad input: exit 1 (not
     // CLI11's own codes 105-114), with CLI11's message.
+    // An unknown command reads as one, not as "A subcommand is required".
+    if (argc > 1 && argv[1][0] != '-' && !app.get_subcommands().size())
+    {
+      bool known = false;
+      std::string names;
+      for (const auto* sub : app.get_subcommands({}))
+        known |= sub->get_name() == argv[1],
+            names += (names.empty() ? "" : ", ") + sub->get_name();
+      if (!known)
+      {
+        std::cerr << "capsule: unknown command '" << argv[1] << "'; the commands are " << names
+                  << " (capsule --help)\n";
+        return capsule::driver::ExitCode::bad_input;
+      }
+    }
     const int code = app.exit(e);
-    return code == 0 ? 0 : capsule::driver::ExitCode::bad_input;
+    return code == 0 ? finish_stdout(0) : capsule::driver::ExitCode::bad_input;
   }
   try
   {
     check_environment();
+    start_threads();
   }
   catch (const std::invalid_argument& e)
   {
@@ -348,7 +396,8 @@ int main(int argc, char** argv)
                    "directory, or leave --out out to use the scene's output.dir\n";
       return capsule::driver::ExitCode::bad_input;
     }
-  try
+  // The command (its exceptions are caught below).
+  auto dispatch = [&]() -> int
   {
     if (laws->parsed())
       return list_laws();
@@ -383,10 +432,21 @@ int main(int argc, char** argv)
     if (plan->parsed())
       return plan_command(plan_path, plan_sets, plan_out, plan_json_out);
     return run_command(scene_path, sets, out_dir, !quiet, resume);
+  };
+  try
+  {
+    return finish_stdout(dispatch());
   }
   catch (const capsule::io::OutputError& e)
   {
     return report_failure(e, true);
+  }
+  catch (const std::bad_alloc&)
+  {
+    std::cerr << "capsule: error: out of memory (the mesh or the far field needs more memory "
+                 "than this machine gives the process; a coarser capsule.mesh, or fewer MPI "
+                 "ranks per node)\n";
+    return capsule::driver::ExitCode::bad_input;
   }
   catch (const std::exception& e)
   {

@@ -2852,6 +2852,246 @@ def check_start_guards():
         expect(r.returncode == 1 and "OMP_NUM_THREADS" in r.stderr, "OMP_NUM_THREADS = '1,': refused")
 
 
+def check_earlier_results_kept():
+    """A new run into a directory never loses the earlier run's results before it has
+    started (issue 36, item 2): the earlier files are set aside (DIR/.replaced) and put
+    back if the run cannot start, deleted once its first step is done.
+    - 2: OMP_STACKSIZE=100G: libgomp could not start its threads after the directory had
+      been cleared (summary, xdmf and profiles lost): the threads now start first.
+    - 1: a disk full at the start (a tmpfs, root only; skipped elsewhere): exit 4 on the
+      lock file, and history.csv, fields.h5, fields.xdmf were gone: now every file stays.
+    - a run killed before its first step: the earlier files are all in DIR or DIR/.replaced,
+      and the next run puts them back before it sets them aside again.
+    - 3: a resume while fields.h5 is held open by a reader (h5py, as ParaView): it said
+      "missing or not HDF5" after deleting summary.json and the profiles: now it says the
+      file is held open and changes nothing.
+    - 10: a resume over a frame dataset of the wrong shape ended 0 with fields.h5 no
+      longer matching fields.xdmf: refused, naming the dataset, nothing changed."""
+    import h5py
+    import shutil
+    import signal
+    small = sets(**SMALL, time__t_end=0.5, output__fields_interval=0.25)
+    with tempfile.TemporaryDirectory() as td:
+        d = os.path.join(td, "run")
+        expect(run("--out", d, *small).returncode == 0, "the earlier run")
+        before = tree_bytes(d)
+        r = subprocess.run([CAPSULE, "run", SCENE, "--no-progress", "--out", d, *small],
+                           capture_output=True, text=True,
+                           env=dict(os.environ, OMP_NUM_THREADS="2", OMP_STACKSIZE="100G"))
+        print(r.stdout, r.stderr)
+        expect(r.returncode != 0 and tree_bytes(d) == before and not os.path.exists(os.path.join(d, ".replaced")),
+               f"OMP_STACKSIZE=100G: the run cannot start (exit {r.returncode}) and every earlier file is as it was")
+        # Killed before its first step (the fault hook holds step 1 back).
+        hold = Hold(slow_step=0)
+        p = subprocess.Popen([CAPSULE, "run", SCENE, "--no-progress", "--out", d, *small],
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=hold.env())
+        hold.wait(p)
+        p.send_signal(signal.SIGKILL)
+        p.wait()
+        aside = os.path.join(d, ".replaced")
+        kept = {**{k: v for k, v in tree_bytes(d).items() if not k.startswith(".replaced")},
+                **tree_bytes(aside)}
+        expect(all(kept.get(k) == v for k, v in before.items()),
+               "killed before its first step: every earlier file is in DIR or DIR/.replaced, unchanged")
+        hold = Hold(slow_step=0)
+        p = subprocess.Popen([CAPSULE, "run", SCENE, "--no-progress", "--out", d, *small],
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=hold.env())
+        hold.wait(p)
+        restored = tree_bytes(aside)
+        p.send_signal(signal.SIGKILL)
+        p.wait()
+        expect(all(restored.get(k) == v for k, v in before.items()),
+               "the next start put them back before setting them aside again")
+        r = run("--out", d, *small, *sets(time__t_end=0.3))
+        expect(r.returncode == 0 and not os.path.exists(aside)
+               and abs(float(history(d)[-1]["t"]) - 0.3) < 1e-9,
+               "a run that starts replaces them (DIR/.replaced removed after its first step)")
+        # A resume while a reader holds fields.h5 open, and over a frame of the wrong shape.
+        stopped = os.path.join(td, "stopped")
+        hold = Hold(after_step=20)
+        p = subprocess.Popen([CAPSULE, "run", SCENE, "--no-progress", "--out", stopped,
+                              *sets(**SMALL, time__t_end=2, output__fields_interval=0.05)],
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=hold.env())
+        hold.wait(p)
+        p.send_signal(signal.SIGTERM)
+        expect(p.wait() == 143, "a stopped run with its checkpoint")
+        before = tree_bytes(stopped)
+        with h5py.File(os.path.join(stopped, "fields.h5"), "r"):
+            r = subprocess.run([CAPSULE, "resume", stopped, "--no-progress"], capture_output=True, text=True)
+        print(r.stdout, r.stderr)
+        expect(r.returncode == 1 and "holds it open" in r.stderr and tree_bytes(stopped) == before,
+               "resume with fields.h5 open in h5py: refused, saying the file is held open; nothing changed")
+        bad = os.path.join(td, "bad_frame")
+        shutil.copytree(stopped, bad)
+        with h5py.File(os.path.join(bad, "fields.h5"), "a") as f:
+            n = f["frame1/load"].shape[0]
+            del f["frame1/load"]
+            f.create_dataset("frame1/load", data=[[0.0, 0.0]] * n)
+        before = tree_bytes(bad)
+        r = subprocess.run([CAPSULE, "resume", bad, "--no-progress"], capture_output=True, text=True)
+        print(r.stdout, r.stderr)
+        expect(r.returncode == 1 and "/frame1/load has shape" in r.stderr and tree_bytes(bad) == before,
+               "resume over a frame dataset of the wrong shape: refused naming it, nothing changed")
+        r = subprocess.run([CAPSULE, "resume", stopped, "--no-progress"], capture_output=True, text=True)
+        expect(r.returncode == 0, "the untouched copy resumes")
+    # A disk full at the start, over a finished run (a tmpfs: root only).
+    with tempfile.TemporaryDirectory() as mnt:
+        m = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=2m", "tmpfs", mnt],
+                           capture_output=True, text=True)
+        if m.returncode != 0:
+            print("SKIPPED (the full-disk part): cannot mount a tmpfs here:", m.stderr)
+            return
+        try:
+            d = os.path.join(mnt, "run")
+            expect(run("--out", d, *small).returncode == 0, "the earlier run on the tmpfs")
+            before = tree_bytes(d)
+            try:
+                with open(os.path.join(mnt, "filler"), "wb") as f:
+                    while True:
+                        f.write(b"\0" * 4096)
+                        f.flush()
+            except OSError:
+                pass
+            r = run("--out", d, *small)
+            expect(r.returncode == 4 and tree_bytes(d) == before,
+                   f"a disk full at the start over a finished run: exit {r.returncode}, every earlier file kept")
+        finally:
+            subprocess.run(["umount", mnt])
+
+
+def running(pid):
+    """Process @p pid exists and is not a zombie (a dead child not yet reaped)."""
+    try:
+        return open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+def check_outputs_and_children():
+    """Failed writes and child processes (issue 36, item 2):
+    - 8: `capsule keys > /dev/full` (also laws, run --help, characterize --json) exited 0
+      with nothing written: now exit 4 with "cannot write to standard output".
+    - 9: `capsule render` on a full disk left a Python traceback and a 0-byte PNG: the PNG
+      is written beside and renamed, so a failed write is exit 4 with a message and no
+      file (a 64 KiB tmpfs; root only, skipped elsewhere); --out into a missing folder is
+      refused without a traceback.
+    - 7: SIGTERM to `capsule render --movie` left capsule_render.py running: the signal
+      reaches it and it ends with capsule; a gmsh reader dies with its parent.
+    - Minor: NaN refused by render --time, wrinkles --window/--surface, motion --tolerance;
+      `capsule frobnicate` names the unknown command; wrinkles on a history without its
+      columns says so (it threw map::at); --out as a dangling symlink says so (it said "File
+      exists"); a .geo with System is refused unless CAPSULE_ALLOW_GEO_COMMANDS=1."""
+    import signal
+    import time
+    for cmd in (["keys"], ["laws"], ["run", "--help"],
+                ["characterize", "--radius", "163e-6", "--Gs", "0.219", "--json"]):
+        with open("/dev/full", "w") as full:
+            r = subprocess.run([CAPSULE, *cmd], stdout=full, stderr=subprocess.PIPE, text=True)
+        expect(r.returncode == 4 and "cannot write to standard output" in r.stderr,
+               f"capsule {' '.join(cmd)} > /dev/full: exit {r.returncode}, says so")
+    r = subprocess.run([CAPSULE, "frobnicate"], capture_output=True, text=True)
+    expect(r.returncode == 1 and "unknown command 'frobnicate'" in r.stderr, "capsule frobnicate: names it")
+    with tempfile.TemporaryDirectory() as td:
+        d = os.path.join(td, "run")
+        expect(run("--out", d, *sets(**SMALL, time__t_end=0.6, output__fields_interval=0.05)).returncode == 0,
+               "a small run with frames")
+        for cmd, opt in ((["render", d, "--time", "nan"], "--time"),
+                         (["wrinkles", d, "--window", "nan"], "--window"),
+                         (["wrinkles", d, "--surface", "nan"], "--surface"),
+                         (["motion", d, "--tolerance", "nan"], "--tolerance")):
+            r = subprocess.run([CAPSULE, *cmd], capture_output=True, text=True)
+            expect(r.returncode == 1 and opt in r.stderr + r.stdout, f"{' '.join(cmd[:1] + cmd[2:])}: refused")
+        r = subprocess.run([CAPSULE, "render", d, "--out", os.path.join(td, "no", "such", "p.png")],
+                           capture_output=True, text=True)
+        expect(r.returncode == 1 and "does not exist" in r.stderr and "Traceback" not in r.stderr,
+               "render --out into a missing folder: refused, no traceback")
+        bad = os.path.join(td, "bad")
+        os.makedirs(bad)
+        for f in ("summary.json",):
+            open(os.path.join(bad, f), "w").write(open(os.path.join(d, f)).read())
+        import shutil
+        shutil.copytree(os.path.join(d, "profiles"), os.path.join(bad, "profiles"))
+        open(os.path.join(bad, "history.csv"), "w").write("t,x\n0,1\n0.5,2\n")
+        r = subprocess.run([CAPSULE, "wrinkles", bad, "--times", "0.5"], capture_output=True, text=True)
+        expect(r.returncode == 1 and "has no theta_over_pi column" in r.stderr and "map::at" not in r.stderr,
+               "wrinkles on a history without its columns: says which")
+        link = os.path.join(td, "dangling")
+        os.symlink(os.path.join(td, "nowhere"), link)
+        r = run("--out", link, *sets(**SMALL, time__t_end=0.01))
+        expect(r.returncode == 1 and "symbolic link" in r.stderr and "does not exist" in r.stderr,
+               "--out a dangling symlink: says so")
+        # A movie stopped by SIGTERM: the renderer ends too.
+        hold = Hold()  # the renderer waits once it runs (CAPSULE_FAULT_RENDER_HOLD)
+        p = subprocess.Popen([CAPSULE, "render", d, "--movie", os.path.join(td, "m.gif")],
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                             env=hold.env(dict(os.environ, CAPSULE_FAULT_RENDER_HOLD="1")))
+        hold.wait(p, "capsule render")
+        out = subprocess.run(["pgrep", "-f", "capsule_render.py " + d], capture_output=True, text=True).stdout
+        kids = [int(x) for x in out.split()]
+        p.send_signal(signal.SIGTERM)
+        code = p.wait(timeout=120)
+        for _ in range(500):  # the renderer's exit after the signal (at most 10 s)
+            if not any(running(k) for k in kids):
+                break
+            time.sleep(0.02)
+        alive = [k for k in kids if running(k)]
+        for k in alive:
+            os.kill(k, signal.SIGKILL)
+        expect(kids and not alive and code == 128 + signal.SIGTERM,
+               f"SIGTERM to capsule render --movie: exit {code}, the renderer ended too (children {kids}, left {alive})")
+        # SIGTERM during a gmsh read: the forked reader dies with capsule (a sphere meshed
+        # at h = 0.002: minutes of meshing, the signal lands inside it).
+        big = os.path.join(td, "big.geo")
+        open(big, "w").write('SetFactory("OpenCASCADE");\nSphere(1) = {0, 0, 0, 1};\n'
+                             'Mesh.MeshSizeMax = 0.002;\nMesh.MeshSizeMin = 0.002;\n')
+        p = subprocess.Popen([CAPSULE, "mesh", big], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        kids = []
+        while not kids and p.poll() is None:
+            try:
+                kids = [int(x) for x in open(f"/proc/{p.pid}/task/{p.pid}/children").read().split()]
+            except OSError:
+                pass
+            time.sleep(0.01)
+        p.send_signal(signal.SIGTERM)
+        p.wait(timeout=60)
+        for _ in range(500):
+            if not any(running(k) for k in kids):
+                break
+            time.sleep(0.02)
+        alive = [k for k in kids if running(k)]
+        for k in alive:
+            try:
+                os.kill(k, signal.SIGKILL)
+            except OSError:
+                pass
+        expect(kids and not alive, f"SIGTERM during a gmsh read: the reader ended too (children {kids}, left {alive})")
+        geo = os.path.join(td, "evil.geo")
+        flag = os.path.join(td, "ran")
+        open(geo, "w").write(f'System "touch {flag}";\nSphere(1) = {{0, 0, 0, 1}};\n')
+        r = subprocess.run([CAPSULE, "mesh", geo], capture_output=True, text=True)
+        expect(r.returncode == 1 and "CAPSULE_ALLOW_GEO_COMMANDS" in r.stderr and not os.path.exists(flag),
+               "a .geo with System: refused, the command not run")
+        r = subprocess.run([CAPSULE, "mesh", geo], capture_output=True, text=True,
+                           env=dict(os.environ, CAPSULE_ALLOW_GEO_COMMANDS="1"))
+        expect(os.path.exists(flag), "with CAPSULE_ALLOW_GEO_COMMANDS=1 it is the user's to run")
+        # A full disk under render (a 64 KiB tmpfs).
+        mnt = os.path.join(td, "mnt")
+        os.makedirs(mnt)
+        m = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64k", "tmpfs", mnt],
+                           capture_output=True, text=True)
+        if m.returncode != 0:
+            print("SKIPPED (the full-disk render): cannot mount a tmpfs here:", m.stderr)
+            return
+        try:
+            png = os.path.join(mnt, "p.png")
+            r = subprocess.run([CAPSULE, "render", d, "--out", png, "--dpi", "300"], capture_output=True, text=True)
+            print(r.stdout, r.stderr)
+            expect(r.returncode == 4 and "Traceback" not in r.stderr and not os.listdir(mnt),
+                   f"render on a full disk: exit {r.returncode}, a message, no file left ({os.listdir(mnt)})")
+        finally:
+            subprocess.run(["umount", mnt])
+
+
 if __name__ == "__main__":
     CAPSULE = os.path.abspath(sys.argv[1])
     globals()["check_" + sys.argv[2]]()

@@ -10,7 +10,9 @@
 
 #include <cmath>
 #include <filesystem>
-#include <spawn.h>
+#include <csignal>
+#include <cstdio>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <cstdlib>
@@ -135,6 +137,20 @@ int run_characterize(const CharacterizeArgs& a, std::ostream& out, std::ostream&
   return 0;
 }
 
+CLI::Validator finite_range(double lo, double hi)
+{
+  return CLI::Validator(
+      [lo, hi](std::string& text)
+      {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        if (end == text.c_str() || *end != '\0' || !std::isfinite(v) || v < lo || v > hi)
+          return fmt::format("Value {} not a finite number in [{} - {}]", text, lo, hi);
+        return std::string();
+      },
+      fmt::format("NUMBER in [{} - {}]", lo, hi));
+}
+
 void add_wrinkles_options(CLI::App& wr, WrinklesArgs& a)
 {
   wr.add_option("dir", a.dir, "Output directory of a run (with field frames)")->required();
@@ -143,10 +159,11 @@ void add_wrinkles_options(CLI::App& wr, WrinklesArgs& a)
       ->capture_default_str();
   wr.add_option("--window", a.window, "Half-width of the window in s/ell")
       ->capture_default_str()
-      ->check(CLI::Range(0.01, 3.2));
+      ->check(finite_range(0.01, 3.2));
   wr.add_option("--surface", a.surface, "Also write DIR/surface_tT.csv (x,y,z,normal load "
                                         "q.n/G_s per node) of the frame nearest this time, "
-                                        "for plots of the wrinkled shape (Fig. 7)");
+                                        "for plots of the wrinkled shape (Fig. 7)")
+      ->check(finite_range(0.0, 1e12));
 }
 
 std::vector<double> parse_times(const std::string& text)
@@ -206,11 +223,11 @@ void add_motion_options(CLI::App& sub, MotionArgs& a)
       ->required();
   sub.add_option("--from", a.from, "Start of the analysed window in flow time (default: the "
                                    "second half of the run)")
-      ->check(CLI::Range(0.0, 1e9));
+      ->check(finite_range(0.0, 1e9));
   sub.add_option("--tolerance", a.tolerance, "Theta/pi (and D12) count as steady when half "
                                              "their range in the window is at most this")
       ->capture_default_str()
-      ->check(CLI::Range(1e-9, 0.5));
+      ->check(finite_range(1e-9, 0.5));
 }
 
 int run_motion(const MotionArgs& a, std::ostream& out, std::ostream& err)
@@ -231,7 +248,7 @@ void add_render_options(CLI::App& sub, RenderArgs& a)
 {
   sub.add_option("dir", a.dir, "Output directory of a run (with field frames)")->required();
   sub.add_option("--time", a.time, "The frame nearest this flow time (default: the last)")
-      ->check(CLI::Range(0.0, 1e12));
+      ->check(finite_range(0.0, 1e12));
   sub.add_option("--field", a.field, "Colour by: tension1_over_Gs, tension2_over_Gs (principal "
                                      "tensions / G_s), normal_load_over_Gs, displacement, load "
                                      "(magnitudes), offset (from the inertia ellipsoid, the "
@@ -250,6 +267,17 @@ void add_render_options(CLI::App& sub, RenderArgs& a)
                                      "field spanning 0 is centred on 0)");
   sub.add_option("--dpi", a.dpi, "Resolution")->capture_default_str()->check(CLI::Range(30, 1200));
 }
+
+namespace
+{
+/// The renderer's PID while capsule waits for it (0 otherwise).
+volatile pid_t renderer_pid = 0;
+extern "C" void forward_to_renderer(int sig)
+{
+  if (renderer_pid > 0)
+    ::kill(renderer_pid, sig);
+}
+} // namespace
 
 int run_render(const RenderArgs& a, std::ostream& err)
 {
@@ -279,16 +307,46 @@ int run_render(const RenderArgs& a, std::ostream& err)
   for (auto& s : args)
     argv.push_back(s.data());
   argv.push_back(nullptr);
-  pid_t pid = 0;
-
-  if (posix_spawn(&pid, python.c_str(), nullptr, nullptr, argv.data(), environ) != 0)
+  // The renderer dies with capsule (issue 36: SIGTERM to `capsule render --movie` left
+  // capsule_render.py running): a stop signal is passed on to it, and it gets SIGTERM
+  // if capsule dies first (PR_SET_PDEATHSIG).
+  std::fflush(nullptr);
+  const pid_t parent = ::getpid();
+  const pid_t pid = ::fork();
+  if (pid < 0)
   {
     err << "capsule render: error: cannot start '" << python << "'\n";
     return 1;
   }
+  if (pid == 0)
+  {
+    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (::getppid() != parent)
+      ::_exit(127);
+    ::execv(python.c_str(), argv.data());
+    ::_exit(127);
+  }
+  renderer_pid = pid;
+  struct sigaction sa{}, old_int{}, old_term{};
+  sa.sa_handler = forward_to_renderer;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, &old_int);
+  sigaction(SIGTERM, &sa, &old_term);
   int status = 0;
   while (waitpid(pid, &status, 0) < 0 && errno == EINTR)
     ;
+  sigaction(SIGINT, &old_int, nullptr);
+  sigaction(SIGTERM, &old_term, nullptr);
+  renderer_pid = 0;
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 127)
+  {
+    err << "capsule render: error: cannot start '" << python << "'\n";
+    return 1;
+  }
+  if (WIFSIGNALED(status))
+    return 128 + WTERMSIG(status);
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 4)
+    return 4; // the renderer's output error (a full disk)
   return WIFEXITED(status) && WEXITSTATUS(status) == 0 ? 0 : 1;
 }
 

@@ -12,6 +12,10 @@
 namespace capsule::analysis
 {
 
+/// A CLI11 check that a number is finite and within [@p lo, @p hi] (CLI::Range lets NaN
+/// through: every comparison with it is false; issue 36).
+CLI::Validator finite_range(double lo, double hi);
+
 /// The arguments of `capsule characterize`, as text (ranges lo:hi allowed).
 struct CharacterizeArgs
 {

@@ -47,7 +47,13 @@ nlohmann::json report_wrinkles(const std::string& dir, const std::vector<double>
   const nlohmann::json summary = read_run_summary(dir);
   const double ell = summary.value("radius", 1.0);
   const auto hist = read_history((d / "history.csv").string());
-  // The frames' profiles by time.
+  // The columns the instants need (issue 36: a history without them ended in map::at).
+  for (const auto& r : hist)
+    for (const char* k : {"t", "theta_over_pi", "L1", "L2", "L3"})
+      if (!r.count(k))
+        throw std::runtime_error("'" + (d / "history.csv").string() + "' has no " + k
+                                 + " column (or a row without it): not a capsule run's "
+                                 "history (t, D12, theta_over_pi, L1, L2, L3, volume, area)");
   std::map<double, fs::path> frames;
   if (fs::is_directory(d / "profiles"))
     for (const auto& e : fs::directory_iterator(d / "profiles"))

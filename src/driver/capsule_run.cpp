@@ -276,6 +276,7 @@ RunResult run_capsule_result(const io::Scene& scene, const std::string& out_dir,
   if (s.root())
     guarded([&]
             { io::write_json_atomically((std::filesystem::path(out_dir) / "summary.json").string(), j); });
+  monitor.started(); // also a run that ended before its first step
   // A completed run needs no checkpoint (a stopped or failed one keeps its last).
   if ((j["status"] == "ok" || j["status"] == "not_steady") && guarded.error.empty())
     io::remove_checkpoint(out_dir);

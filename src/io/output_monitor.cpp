@@ -1,5 +1,7 @@
 #include "io/output_monitor.h"
 
+#include "io/replaced_files.h"
+
 #include "mesh/element.h"
 
 #include "mesh/quadratic_triangle.h"
@@ -54,6 +56,9 @@ OutputMonitor::OutputMonitor(const std::string& out_dir, const mesh::SurfaceMesh
     {
       ok = 0;
       msg = e.what();
+      if (!resume)
+        discard_new_files(); // the earlier run's files back (a constructor that throws
+                             // runs no destructor)
     }
   }
   if (resume && ok)
@@ -87,19 +92,51 @@ OutputMonitor::~OutputMonitor()
 {
   _xdmf.reset();
   _history.reset();
+  // A run that ends (by an exception) before its first step: the earlier run's files
+  // come back.
+  if (_set_aside && !_started)
+  {
+    try
+    {
+      restore_earlier_run(_dir);
+    }
+    catch (const std::exception&)
+    {
+      // they stay in DIR/.replaced: the next run there puts them back
+    }
+  }
   _lock.release();
+}
+
+void OutputMonitor::started()
+{
+  if (_started)
+    return;
+  _started = true;
+  if (_writer && _set_aside)
+    drop_earlier_run(_dir);
 }
 
 void OutputMonitor::discard_new_files()
 {
   _xdmf.reset();
   _history.reset();
+  // Only what this run made: before the earlier run's files were set aside it made
+  // none (issue 36: a full disk at the lock file removed the earlier run's history and
+  // fields by name).
+  if (!_set_aside)
+    return;
   std::error_code ec;
   for (const char* f : {"history.csv", "fields.xdmf", "fields.h5"})
+    std::filesystem::remove(std::filesystem::path(_dir) / f, ec);
+  try
   {
-    const auto p = std::filesystem::path(_dir) / f;
-    std::filesystem::remove(p, ec); // created by this run (an earlier run's were removed)
+    restore_earlier_run(_dir);
   }
+  catch (const std::exception&)
+  {
+  }
+  _set_aside = false;
 }
 
 void OutputMonitor::check_resumable(const nlohmann::json& resume) const
@@ -119,19 +156,27 @@ void OutputMonitor::check_resumable(const nlohmann::json& resume) const
                       "checkpoint: it was changed after the checkpoint, so the run cannot be "
                       "continued; nothing was changed in '" + _dir + "'");
   if (_fields)
-    XdmfWriter::check_resumable(_dir, "fields", resume.at("frames"));
+    XdmfWriter::check_resumable(_dir, "fields", resume.at("frames"), _m.num_triangles(),
+                                _m.num_nodes(), static_cast<int>(_m.nodes_per_triangle()));
 }
 
 void OutputMonitor::open_outputs(const nlohmann::json* resume)
 {
   namespace fs = std::filesystem;
   std::error_code ec;
+  if (fs::is_symlink(_dir, ec) && !fs::exists(_dir, ec))
+    throw std::runtime_error("the output directory '" + _dir + "' is a symbolic link to '"
+                             + fs::read_symlink(_dir, ec).string()
+                             + "', which does not exist: create that directory, or give "
+                               "another --out");
   fs::create_directories(_dir, ec);
   if (ec || !fs::is_directory(_dir))
     throw std::runtime_error("cannot create the output directory '" + _dir + "'"
                              + (ec ? ": " + ec.message() : std::string()));
   // One run per directory: an flock on DIR/.lock (io/directory_lock.h).
   _lock = DirectoryLock(_dir);
+  // A start that died before its first step left the earlier run's files aside.
+  restore_earlier_run(_dir);
   if (resume)
   {
     // Every check first (issue 20): a refused resume leaves the stopped run's files as
@@ -163,23 +208,11 @@ void OutputMonitor::open_outputs(const nlohmann::json* resume)
                                            static_cast<int>(_m.nodes_per_triangle()));
     return;
   }
-  // The files of an earlier run in this directory: none may sit beside the new ones.
-  for (const char* f : {"history.csv", "summary.json", "fields.xdmf", "fields.h5",
-                        "profile_xy.csv", "profile_yz.csv"})
-    fs::remove(fs::path(_dir) / f, ec);
-  const fs::path pdir = fs::path(_dir) / "profiles";
-  if (fs::is_directory(pdir))
-  {
-    for (const auto& e : fs::directory_iterator(pdir, ec))
-    {
-      const std::string n = e.path().filename().string();
-      if (n.rfind("profile_", 0) == 0 && e.path().extension() == ".csv")
-        fs::remove(e.path(), ec);
-    }
-    fs::remove(pdir, ec); // only if now empty
-  }
-  // A checkpoint of an earlier run does not belong to this one.
-  fs::remove_all(fs::path(_dir) / "checkpoint", ec);
+  // The files of an earlier run in this directory (its checkpoint too): none may sit
+  // beside the new ones. They are set aside (DIR/.replaced), put back if this run cannot
+  // start, and deleted once it has (started()).
+  set_aside_earlier_run(_dir);
+  _set_aside = true;
   _history = std::make_unique<HistoryWriter>((fs::path(_dir) / "history.csv").string());
   if (_fields)
     _xdmf = std::make_unique<XdmfWriter>(_dir, "fields", _m.triangles, _m.num_nodes(),

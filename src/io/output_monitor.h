@@ -23,9 +23,10 @@ class OutputMonitor
 public:
   /// Creates @p out_dir, takes its lock (an flock on out_dir/.lock, which holds the PID:
   /// a directory holds one run at a time; the kernel frees the lock of a dead process,
-  /// io/directory_lock.h), removes
-  /// the files an earlier run wrote there (history.csv, summary.json, fields.xdmf/.h5,
-  /// profile_*.csv, profiles/), creates history.csv and (if @p fields) fields.xdmf on
+  /// io/directory_lock.h), sets aside the files an earlier run wrote there
+  /// (history.csv, summary.json, fields.xdmf/.h5, profile_*.csv, profiles/, checkpoint/:
+  /// into DIR/.replaced, io/replaced_files.h, deleted by started(), put back if the run
+  /// fails or ends before it), creates history.csv and (if @p fields) fields.xdmf on
   /// the writer rank. A failure on the writer rank is raised on every MPI rank (no rank
   /// is left waiting in a collective call). @p G_s scales the normal load and tensions
   /// of the frames; frames every @p fields_interval from t = 0.
@@ -38,8 +39,12 @@ public:
   OutputMonitor(const std::string& out_dir, const mesh::SurfaceMesh& reference, double G_s,
                 bool fields, double fields_interval, bool writer,
                 const nlohmann::json* resume = nullptr);
-  /// Releases the lock.
+  /// Releases the lock; before started(), puts the earlier run's files back.
   ~OutputMonitor();
+
+  /// The run has started (its first step is done, or it ended with a summary): the
+  /// earlier run's files set aside are deleted. Idempotent.
+  void started();
   OutputMonitor(const OutputMonitor&) = delete;
   OutputMonitor& operator=(const OutputMonitor&) = delete;
 
@@ -75,7 +80,7 @@ private:
   /// @p resume (history.csv long enough, fields.h5 holding its frames); reads only.
   void check_resumable(const nlohmann::json& resume) const;
   /// After a failed start of a new run: the writers closed, the files they created
-  /// (history.csv, fields.xdmf/.h5) removed.
+  /// (history.csv, fields.xdmf/.h5) removed, the earlier run's put back.
   void discard_new_files();
 
   std::string _dir;
@@ -86,6 +91,8 @@ private:
   std::vector<std::int32_t> _flat;
   double _G_s;
   bool _fields, _writer;
+  bool _set_aside = false; ///< the earlier run's files are in DIR/.replaced
+  bool _started = false;
   double _interval, _next = 0, _last_frame = -1;
   std::unique_ptr<HistoryWriter> _history;
   std::unique_ptr<XdmfWriter> _xdmf;

@@ -80,7 +80,8 @@ XdmfWriter::XdmfWriter(const std::string& dir, const std::string& name,
 }
 
 void XdmfWriter::check_resumable(const std::string& dir, const std::string& name,
-                                 const nlohmann::json& frames)
+                                 const nlohmann::json& frames, std::size_t num_triangles,
+                                 std::size_t num_nodes, int nodes_per_cell)
 {
   const std::string h5path = (std::filesystem::path(dir) / (name + ".h5")).string();
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
@@ -92,23 +93,64 @@ void XdmfWriter::check_resumable(const std::string& dir, const std::string& name
     throw std::runtime_error("'" + h5path + "' is not a readable HDF5 file (truncated or "
                       "overwritten?), so the run cannot be continued; nothing was changed in '"
                       + dir + "'");
-  std::string missing;
+  // Every dataset of the checkpoint's frames, with its shape (issue 36: a frame dataset
+  // of another shape was accepted, and fields.h5 no longer matched fields.xdmf).
+  std::string missing, wrong;
+  auto check = [&](const std::string& ds, hsize_t rows, hsize_t cols)
+  {
+    if (!missing.empty() || !wrong.empty())
+      return;
+    const std::string group = ds.substr(0, ds.rfind('/'));
+    if ((!group.empty() && H5Lexists(f, group.c_str(), H5P_DEFAULT) <= 0)
+        || H5Lexists(f, ds.c_str(), H5P_DEFAULT) <= 0)
+    {
+      missing = ds;
+      return;
+    }
+    const hid_t d = H5Dopen2(f, ds.c_str(), H5P_DEFAULT);
+    const hid_t sp = d < 0 ? -1 : H5Dget_space(d);
+    hsize_t dims[2] = {0, 0};
+    const int rank = sp < 0 ? -1 : H5Sget_simple_extent_ndims(sp);
+    if (rank == 2)
+      H5Sget_simple_extent_dims(sp, dims, nullptr);
+    if (sp >= 0)
+      H5Sclose(sp);
+    if (d >= 0)
+      H5Dclose(d);
+    if (rank != 2 || dims[0] != rows || dims[1] != cols)
+      wrong = fmt::format("{} has shape {} where the run writes {} x {}", ds,
+                          rank == 2 ? fmt::format("{} x {}", dims[0], dims[1])
+                                    : fmt::format("of rank {}", rank),
+                          rows, cols);
+  };
+  check("/topology", num_triangles, hsize_t(nodes_per_cell));
   for (const auto& fr : frames)
   {
-    std::vector<std::string> paths{fr.at("geometry").get<std::string>()};
+    check(fr.at("geometry").get<std::string>(), num_nodes, 3);
     for (const auto& fl : fr.at("fields"))
-      paths.push_back(fl.at("dataset").get<std::string>());
-    for (const auto& ds : paths)
-      if (missing.empty() && H5Lexists(f, ds.substr(0, ds.rfind('/')).c_str(), H5P_DEFAULT) <= 0)
-        missing = ds;
-      else if (missing.empty() && H5Lexists(f, ds.c_str(), H5P_DEFAULT) <= 0)
-        missing = ds;
+      check(fl.at("dataset").get<std::string>(),
+            fl.at("node").get<bool>() ? num_nodes : num_triangles,
+            hsize_t(fl.at("components").get<int>()));
   }
   H5Fclose(f);
   if (!missing.empty())
     throw std::runtime_error("'" + h5path + "' has no " + missing + ": it does not hold the "
                       "checkpoint's frames, so the run cannot be continued; nothing was "
                       "changed in '" + dir + "'");
+  if (!wrong.empty())
+    throw std::runtime_error("'" + h5path + "': " + wrong + ": it was changed after the "
+                      "checkpoint, so the run cannot be continued; nothing was changed in '"
+                      + dir + "'");
+  // The resume appends to it: another program holding it open (ParaView, h5py: HDF5's
+  // file lock) would make that fail after the stopped run's summary and profiles were
+  // removed (issue 36).
+  const hid_t w = H5Fopen(h5path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  if (w < 0)
+    throw std::runtime_error("'" + h5path + "' cannot be opened for writing: another program "
+                      "holds it open (ParaView, h5py or another reader lock the file while "
+                      "they read it) or it is read-only; close it and resume again; nothing "
+                      "was changed in '" + dir + "'");
+  H5Fclose(w);
 }
 
 nlohmann::json XdmfWriter::frames_json() const

@@ -28,11 +28,14 @@ public:
              std::size_t num_nodes, const nlohmann::json& frames, int nodes_per_cell = 3);
   ~XdmfWriter();
   /// Throws std::runtime_error (a refused resume: bad input, not a failed write) unless
-  /// DIR/NAME.h5 opens and holds every dataset of the frames
-  /// @p frames (frames_json() of a checkpoint). Reads only: a resume checks this before
-  /// it changes any file.
+  /// DIR/NAME.h5 opens, holds every dataset of the frames @p frames (frames_json() of a
+  /// checkpoint) and the topology with the shapes the run writes (@p num_triangles cells
+  /// of @p nodes_per_cell nodes, @p num_nodes nodes), and can be opened for writing (no
+  /// other program holds it locked). Changes nothing: a resume checks this before it
+  /// changes any file.
   static void check_resumable(const std::string& dir, const std::string& name,
-                              const nlohmann::json& frames);
+                              const nlohmann::json& frames, std::size_t num_triangles,
+                              std::size_t num_nodes, int nodes_per_cell);
   /// The frames written so far (times and dataset paths), for a checkpoint.
   nlohmann::json frames_json() const;
   XdmfWriter(const XdmfWriter&) = delete;

@@ -1,12 +1,18 @@
 #include "mesh/gmsh_mesh.h"
 
 #include <cerrno>
+#include <cstdlib>
+#include <fmt/format.h>
+#include <fstream>
+#include <regex>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <stdexcept>
 #include <sys/wait.h>
 #include <fcntl.h>
+#include <csignal>
+#include <sys/prctl.h>
 #include <unistd.h>
 #include <gmsh.h>
 #include <unordered_map>
@@ -36,6 +42,40 @@ std::string gmsh_errors()
 } // namespace
 
 /// Read through the gmsh API in this process.
+/// A .geo file is a program: gmsh's System, SystemCall and NonBlockingSystemCall run
+/// shell commands, and a scene from elsewhere may name one (issue 36). Throws MeshError
+/// naming the file, line and command when @p path (or a file it Includes, followed
+/// relative to it, 8 deep at most) has one, unless the user allowed it with
+/// CAPSULE_ALLOW_GEO_COMMANDS=1 in the environment (not a scene key: a scene cannot
+/// allow itself).
+static void refuse_geo_commands(const std::filesystem::path& path, int depth = 0)
+{
+  const char* allow = std::getenv("CAPSULE_ALLOW_GEO_COMMANDS");
+  if ((allow && std::string(allow) == "1") || depth > 8)
+    return;
+  std::ifstream in(path);
+  static const std::regex command(R"(\b(System|SystemCall|NonBlockingSystemCall|OnelabRun)\b)");
+  static const std::regex include(R"re(\bInclude\s*"([^"]+)")re");
+  std::string line;
+  for (int n = 1; std::getline(in, line); ++n)
+  {
+    const std::string code = line.substr(0, line.find("//"));
+    std::smatch mt;
+    if (std::regex_search(code, mt, command))
+      throw MeshError(fmt::format(
+          "mesh file '{}' line {}: '{}' runs a shell command ({}): a .geo file is a program, "
+          "and capsule runs one only if you allow it: check the file, then set "
+          "CAPSULE_ALLOW_GEO_COMMANDS=1 in the environment",
+          path.string(), n, mt[1].str(), line));
+    if (std::regex_search(code, mt, include))
+    {
+      const std::filesystem::path inc = path.parent_path() / mt[1].str();
+      if (std::filesystem::exists(inc))
+        refuse_geo_commands(inc, depth + 1);
+    }
+  }
+}
+
 static SurfaceMesh read_gmsh_in_process(const std::string& path,
                                  const std::map<std::string, double>& parameters, int order)
 {
@@ -47,6 +87,8 @@ static SurfaceMesh read_gmsh_in_process(const std::string& path,
   if (ext != ".geo" && ext != ".msh")
     throw MeshError("mesh file '" + path + "': expected a .geo or .msh file");
 
+  if (ext == ".geo")
+    refuse_geo_commands(path);
   SurfaceMesh m;
   m.source = path;
   gmsh::initialize(0, nullptr, false);
@@ -209,6 +251,7 @@ SurfaceMesh read_gmsh_surface(const std::string& path,
   if (::pipe(fd) != 0)
     return read_gmsh_in_process(path, parameters, order);
   std::fflush(nullptr);
+  const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
   if (pid < 0)
   {
@@ -217,6 +260,11 @@ SurfaceMesh read_gmsh_surface(const std::string& path,
   }
   if (pid == 0)
   {
+    // The reader dies with its parent (issue 36: a SIGTERM during the read left gmsh
+    // meshing on, 370 MB and growing); the parent may have died before this line.
+    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (::getppid() != parent)
+      ::_exit(3);
     ::close(fd[0]);
     // A crash report of gmsh's (glibc's heap check) would reach the user's terminal as
     // noise: the parent reports it. gmsh's own messages go through its logger.
