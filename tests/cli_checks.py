@@ -1709,7 +1709,9 @@ def check_viscosity_contrast():
 def check_mpi_resume_refusal():
     """Under mpirun, a checkpoint part missing or corrupt on one rank is refused on every
     rank, with the message, instead of a silent hang (issue 20, item 5: rank 1 left for
-    PetscFinalize while rank 0 waited in MPI_Allreduce inside create_mesh)."""
+    PetscFinalize while rank 0 waited in MPI_Allreduce inside create_mesh). A part copied
+    over the other rank's (issue 36, item 6: step76.rank0.bin over rank1.bin was accepted,
+    the run went on from rank 0's state on rank 1) is refused the same way."""
     import shutil
     import signal
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
@@ -1727,12 +1729,15 @@ def check_mpi_resume_refusal():
         parts = sorted(f for f in os.listdir(cdir) if f.endswith(".bin"))
         expect(len(parts) == 2, f"a 2-rank checkpoint ({parts})")
         for rank in (1, 0):
-            for damage in ("deleted", "corrupt"):
-                d = os.path.join(td, f"r{rank}_{damage}")
+            for damage in ("deleted", "corrupt", "the other rank's"):
+                d = os.path.join(td, f"r{rank}_{damage.split()[0]}")
                 shutil.copytree(base, d)
                 part = os.path.join(d, "checkpoint", [f for f in parts if f.endswith(f"rank{rank}.bin")][0])
                 if damage == "deleted":
                     os.remove(part)
+                elif damage == "the other rank's":
+                    other = os.path.join(d, "checkpoint", [f for f in parts if f.endswith(f"rank{1 - rank}.bin")][0])
+                    shutil.copyfile(other, part)
                 else:
                     data = open(part, "rb").read()
                     open(part, "wb").write(data[:len(data) // 2])
@@ -3090,6 +3095,43 @@ def check_outputs_and_children():
                    f"render on a full disk: exit {r.returncode}, a message, no file left ({os.listdir(mnt)})")
         finally:
             subprocess.run(["umount", mnt])
+
+
+def check_drop_volume():
+    """A wall with a large isotropic tension keeps its volume (issue 36, item 3): a drop, the
+    law W = G_s Js (forms/laws/surface_tension.py: an interfacial tension gamma = G_s),
+    Ca = mu gamma_dot ell / gamma = 0.05, RKC 1e-3.
+    - P2 icosphere:320: the volume correction held the flat polyhedron's volume while the
+      run measures the curved one; the drop swelled (+4.8 % by t = 3 at lambda = 0.2,
+      +1 % at lambda = 1 with fluid.keep_volume). Now within 1e-3 at lambda = 1 (t = 3) and
+      0.2 (t = 1), and D12 at lambda = 1 within 5 % of Taylor's small-deformation drop,
+      D = Ca (19 lambda + 16) / (16 lambda + 16) = 35/32 Ca (Taylor 1932, Proc. R. Soc. A
+      138; for lambda = 1 also Barthes-Biesel & Acrivos 1973).
+    - P1 icosphere:1280 at lambda = 1: the single layer's discrete flux under the load at
+      rest lost 5 % by t = 2.5 (stopped as unstable): a law with a tension at rest now
+      keeps the volume by default, as a prestressed capsule does; at lambda = 0.2 (the
+      contrast path keeps it always) within 1e-3 too."""
+    drop = sets(capsule__law='"surface_tension"', flow__Ca_s=0.05, time__scheme='"rkc"',
+                time__tolerance=1e-3, output__fields="false")
+    taylor = 0.05 * 35 / 32
+    cases = (("P2 icosphere:320, lambda = 1", sets(capsule__mesh='"icosphere:320"', capsule__element='"p2"',
+                                                   fluid__keep_volume="true", time__t_end=3.0), True),
+             ("P2 icosphere:320, lambda = 0.2", sets(capsule__mesh='"icosphere:320"', capsule__element='"p2"',
+                                                     flow__viscosity_ratio=0.2, time__t_end=1.0), False),
+             ("P1 icosphere:1280, lambda = 1", sets(capsule__mesh='"icosphere:1280"', time__t_end=3.0), False),
+             ("P1 icosphere:1280, lambda = 0.2", sets(capsule__mesh='"icosphere:1280"',
+                                                      flow__viscosity_ratio=0.2, time__t_end=1.0), False))
+    with tempfile.TemporaryDirectory() as td:
+        for k, (name, extra, against_taylor) in enumerate(cases):
+            out = os.path.join(td, f"c{k}")
+            r = run("--out", out, *drop, *extra)
+            s = summary(out) if os.path.exists(os.path.join(out, "summary.json")) else {}
+            dv = s.get("volume_rel_change", float("nan"))
+            expect(r.returncode == 0 and abs(dv) < 1e-3,
+                   f"{name}: exit {r.returncode}, volume change {dv:.2e} (|.| < 1e-3), D12 {s.get('D12', float('nan')):.4f}")
+            if against_taylor:
+                expect(abs(s["D12"] / taylor - 1) < 0.05,
+                       f"{name}: D12 {s['D12']:.4f} against Taylor's {taylor:.4f} ({100 * (s['D12'] / taylor - 1):+.1f} %)")
 
 
 if __name__ == "__main__":

@@ -1,6 +1,7 @@
 // Ellipsoid of inertia (Fig. 2, Eq. 25) of meshed ellipsoids with known axes.
 #include "geometry/inertia_ellipsoid.h"
 #include "geometry/mesh_roughness.h"
+#include "geometry/volume_flux.h"
 #include "mesh/sphere_mesh.h"
 
 #include <cmath>
@@ -120,4 +121,51 @@ TEST(MeshRoughness, SmoothShapesHaveNoneAndNoiseIsMeasuredLinearly)
   EXPECT_GT(r1, 0.5 * 0.01);
   EXPECT_LT(r1, 3 * 0.01);
   EXPECT_NEAR(r2 / r1, 2.0, 0.1);
+}
+
+// The volume flux removed is that of the volume the run measures (issue 36, item 3): on
+// curved six-node triangles the flat rule N_i = (area vectors at i) / 3 gave the
+// vertices a weight their shape functions do not have, so a velocity moving the vertices
+// in and the mid-edge nodes out kept the flat polyhedron's volume and inflated the
+// curved one (a drop's wall swelled 4.8 % by t = 3). After remove_volume_flux the rate
+// of the measured volume, by central differences of inertia_ellipsoid along u, is zero
+// for P1 and P2 alike; the gradient itself matches those differences node by node.
+TEST(VolumeFlux, RemovedFromTheMeasuredVolumeOnFlatAndCurvedTriangles)
+{
+  for (int order : {1, 2})
+  {
+    const auto flat = mesh::icosphere(2);
+    const auto m = order == 2 ? mesh::quadratic_sphere(flat) : flat;
+    const std::size_t n = m.num_nodes(), nv = flat.num_nodes();
+    std::vector<double> u(3 * n, 0.0);
+    for (std::size_t i = 0; i < n; ++i)
+      for (int d = 0; d < 3; ++d) // vertices inwards, mid-edge nodes outwards (P2)
+        u[3 * i + d] = (i < nv ? -1.0 : 0.5) * m.x[3 * i + d] * (1 + 0.3 * std::sin(3.0 * i));
+    auto volume_rate = [&](const std::vector<double>& v)
+    {
+      const double h = 1e-6;
+      std::vector<double> xp = m.x, xm = m.x;
+      for (std::size_t k = 0; k < xp.size(); ++k)
+        xp[k] += h * v[k], xm[k] -= h * v[k];
+      return (geometry::inertia_ellipsoid(xp, m.triangles, order).volume
+              - geometry::inertia_ellipsoid(xm, m.triangles, order).volume) / (2 * h);
+    };
+    const double before = volume_rate(u);
+    // the gradient against central differences of the measured volume, node by node
+    const auto N = geometry::volume_gradient(m.x, m.triangles, order);
+    double worst = 0;
+    for (std::size_t k = 0; k < 3 * n; k += 7)
+    {
+      std::vector<double> e(3 * n, 0.0);
+      e[k] = 1;
+      worst = std::max(worst, std::abs(volume_rate(e) - N[k]));
+    }
+    geometry::remove_volume_flux(m.x, m.triangles, order, u);
+    const double after = volume_rate(u);
+    std::printf("P%d: dV/dt %.3e before, %.3e after; gradient vs differences %.1e\n", order,
+                before, after, worst);
+    EXPECT_GT(std::abs(before), 0.1);
+    EXPECT_LT(std::abs(after), 1e-7);
+    EXPECT_LT(worst, 1e-7);
+  }
 }

@@ -62,7 +62,7 @@ void CapsuleVelocity::operator()(std::span<const double> pos, std::span<double> 
     t_fluid += seconds_since(t0);
   }
   else if (keep_volume)
-    geometry::remove_volume_flux(pos, mesh::flat_triangles(m.triangles, m.order), vel);
+    geometry::remove_volume_flux(pos, m.triangles, m.order, vel);
   ++evaluations;
   bool finite = true;
   for (std::size_t i = 0; i < pos.size() / 3; ++i)

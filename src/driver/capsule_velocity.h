@@ -1,5 +1,7 @@
 // The right-hand side of Eq. 15: node velocities from the wall load (Eq. 22-24a), the
-// Stokeslet integral (Eq. 14) and the undisturbed flow.
+// Stokeslet integral (Eq. 14) and the undisturbed flow, with a viscosity contrast the
+// double-layer equation solved for them (contrast_solve.h), and the volume flux removed
+// where the inner liquid must keep its volume.
 #pragma once
 
 #include "driver/contrast_solve.h"

@@ -107,7 +107,6 @@ void ContrastSolver::solve(std::span<const double> x, std::span<const std::int32
   }
   for (double& w : _weight)
     w /= area;
-  _flat = flat;
   Vec rhs, sol;
   VecCreateSeq(PETSC_COMM_SELF, n, &rhs);
   VecDuplicate(rhs, &sol);
@@ -159,11 +158,11 @@ void ContrastSolver::solve(std::span<const double> x, std::span<const std::int32
     }
   }
   // The volume the capsule keeps: remove the discrete volume flux dV/dt = sum_i N_i . u_i
-  // (N_i = sum over the flat triangles at node i of their area vector / 3, exact for
-  // flat triangles with linear velocities) left by the discretization, u -= F N / |N|^2.
+  // (N = dV/dx of the element's surface: flat triangles, or the curved six-node ones
+  // whose volume the run measures) left by the discretization, u -= F N / |N|^2.
   // A rank-one correction of the size of the discretization error; the exact solution
   // has F = 0 (an incompressible inner liquid).
-  geometry::remove_volume_flux(x, _flat, u);
+  geometry::remove_volume_flux(x, tri, mesh::element_with_nodes(_nodes).order, u);
   VecDestroy(&rhs);
   VecDestroy(&sol);
   ++solves;

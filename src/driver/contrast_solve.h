@@ -90,7 +90,6 @@ private:
   std::vector<double> _k;
   std::unique_ptr<fluid::DoubleLayerOperator> _op; ///< K on the shape of the current solve
   std::vector<double> _normal, _weight; ///< nodal unit normals and area weights (sum 1)
-  std::vector<std::int32_t> _flat;      ///< this shape's flat triangles (the volume flux)
   Mat _A = nullptr;
   KSP _ksp = nullptr;
   PetscInt _n = 0;

@@ -56,6 +56,27 @@ fluid::StokesletOptions fluid_options(const io::Scene& sc, const fluid::FarField
 }
 } // namespace
 
+bool tension_at_rest(const io::Scene& sc)
+{
+  // The law on a small probe mesh (the stress-freeness of a law does not depend on the
+  // mesh), at its reference shape, without bending: its largest principal tension.
+  io::Scene probe = sc;
+  probe.mesh = "icosphere:80", probe.element = "p1";
+  probe.bending_modulus.reset(), probe.spontaneous_curvature = 0;
+  const mesh::SurfaceMesh m = mesh::load_surface_mesh(probe.mesh, probe.radius, ".", 1);
+  auto wall = wall::make_wall(probe, m);
+  std::vector<double> q(m.x.size());
+  wall->load(m.x, q);
+  double t = 0;
+  for (double v : wall->principal_tensions())
+    t = std::max(t, std::abs(v));
+  int mpi = 0;
+  MPI_Initialized(&mpi);
+  if (mpi)
+    MPI_Allreduce(MPI_IN_PLACE, &t, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
+  return t > 1e-6 * wall::wall_parameters(sc).G_s;
+}
+
 RunSetup::RunSetup(const io::Scene& scene)
     : requested(scene), sc(resolve_wall(scene, &choice)),
       m(mesh::oriented(mesh::load_surface_mesh(sc.mesh, sc.radius, sc.base_dir,
@@ -70,9 +91,10 @@ RunSetup::RunSetup(const io::Scene& scene)
       fields_dt(sc.fields_interval ? *sc.fields_interval : sc.t_end / 40),
       far_field(far_field_choice(sc, m)), fopt(fluid_options(sc, far_field)), velocity{m, *wall, *flow, fopt, 1, mu, {}}
 {
-  // MPI: every rank holds the whole surface and time loop; the wall is assembled on
-  // the distributed DOLFINx mesh, the Stokeslet targets are split into contiguous
-  // blocks and summed. Rank 0 alone writes.
+  // MPI: every rank holds the whole surface and time loop; a membrane is assembled on
+  // the distributed DOLFINx mesh, a shell on every rank whole (capsule.shell_layout =
+  // "replicated", the default) or distributed; the Stokeslet targets are split into
+  // contiguous blocks and summed. Rank 0 alone writes.
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   MPI_Comm_size(MPI_COMM_WORLD, &nranks);
   {
@@ -106,7 +128,8 @@ RunSetup::RunSetup(const io::Scene& scene)
     velocity.contrast = contrast.get();
   }
   velocity.keep_volume = !contrast && (sc.keep_volume || sc.inflation != 1
-                                       || !mesh::is_reference_shape(sc.initial_shape));
+                                       || !mesh::is_reference_shape(sc.initial_shape)
+                                       || (sc.wall == "membrane" && tension_at_rest(sc)));
   step = choose_time_step(*this);
 }
 

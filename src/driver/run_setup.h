@@ -39,6 +39,14 @@ struct TimeStepChoice
 /// time.dt and 0 (the hard switch, every earlier fixed-step result bit for bit) otherwise.
 double default_correction_blend(const io::Scene& sc);
 
+/// True when the membrane law of @p sc is not stress-free at its reference shape (a
+/// tension at rest: a drop's interfacial tension, forms/laws/surface_tension.py): probed
+/// on icosphere:80 without bending, largest principal tension above 1e-6 G_s (collective
+/// under MPI). Such a wall loads the fluid at rest, and the single layer's discrete
+/// volume flux then grows with the load, as for a prestressed capsule, so the run keeps
+/// the volume (issue 36: P1 icosphere:1280 at lambda = 1 lost 5 % by t = 2.5).
+bool tension_at_rest(const io::Scene& sc);
+
 /// Everything a run needs from its scene; every input error is raised while building it.
 /// Not copyable or movable: the velocity holds references into it.
 struct RunSetup

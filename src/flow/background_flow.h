@@ -29,7 +29,7 @@ public:
   /// The reference rate that defines the capillary number and the time unit.
   virtual double rate() const = 0;
 
-  /// Name as in the scene's flow.type ("shear", "planar_extension", "linear").
+  /// Name as in the scene's flow.type ("shear", "planar_extension", "linear", "rest").
   virtual std::string name() const = 0;
 
   /// One line for the log and --help: the flow and the rate Ca_s is defined with.

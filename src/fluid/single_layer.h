@@ -25,8 +25,10 @@ struct SingleLayerKernel
                     const StokesletOptions& opt);
 };
 
-/// Every element kind the fluid module integrates over. A new element order is one
-/// element policy for boundary_sum and one entry here.
+/// Every element kind the fluid module integrates over, one entry per nodes-per-triangle.
+/// A new element order needs an element policy for boundary_sum and an entry here, and
+/// also the double layer's own element code (double_layer.cpp), the wall's forms and
+/// the driver's order-dependent branches (docs/architecture.md lists them).
 const std::vector<SingleLayerKernel>& single_layer_kernels();
 
 /// The kernel for @p nodes_per_triangle; throws std::invalid_argument if there is none.

@@ -283,6 +283,13 @@ CheckpointData read_checkpoint_part(const std::string& dir, int rank, int nranks
     throw CheckpointError(fmt::format("the checkpoint in '{}' was written by a run on {} MPI "
                                       "rank(s); resume it on as many (this run has {})",
                                       dir, h.value("ranks", 0), nranks));
+  // The part must be this rank's, of this step (issue 36: step76.rank0.bin copied over
+  // rank1.bin was accepted, and the run went on from rank 0's state on rank 1).
+  if (h.value("rank", -1) != rank || h.value("step", -1L) != step)
+    throw CheckpointError(fmt::format(
+        "the checkpoint part '{}' holds step {} of MPI rank {}, not step {} of rank {} (a "
+        "part copied or renamed?): each rank resumes from its own part",
+        path, h.value("step", -1L), h.value("rank", -1), step, rank));
   CheckpointData d;
   d.meta = h["meta"];
   std::size_t off = b0;

@@ -1,8 +1,8 @@
 // Key tables: every key of a TOML scene written once - its name, type, range, default,
 // meaning, how it is read (with its checks against the keys read before it) and what it
 // contributes to a run's identity. The reader, --help and the settings echo are all
-// generated from one table (scene_keys.h for `capsule run`, static_keys in static_run.cpp
-// for `capsule static`).
+// generated from one table (scene_keys.h for `capsule run`, make_static_keys in
+// driver/static_scene.cpp for `capsule static`).
 #pragma once
 
 #include "io/toml_reader.h"

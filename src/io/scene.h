@@ -62,7 +62,7 @@ struct Scene
   double spontaneous_curvature = 0; ///< capsule.spontaneous_curvature c0 ell (with bending)
 
   // [flow]
-  std::string flow_type = "shear"; ///< flow.type: shear | planar_extension | linear
+  std::string flow_type = "shear"; ///< flow.type: shear | planar_extension | linear | rest
   std::array<double, 9> gradient{}; ///< flow.gradient (row major; flow.type = "linear")
   double Ca_s = 0.6; ///< flow.Ca_s = mu rate ell / G_s (Eq. 17); unused if Ca_v is given
   /// flow.Ca_v = mu rate / G (Eq. 16), given instead of Ca_s: Ca_s = Ca_v / alpha.
