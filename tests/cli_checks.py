@@ -2780,8 +2780,9 @@ def check_start_guards():
       cell's nodes through the sphere-to-cell map again (six huge flat triangles, nodes
       moved by 0.86 ell; every wall stopped at step 1): now the identity, so its first
       history row equals the reference start's, byte for byte; a start that squashes the
-      mesh ("sphere" on the red-cell mesh: a triangle compressed to 0.22) is refused naming
-      both keys, nothing written; a mirror-image .msh start is refused too (the reader
+      mesh (a .msh start with a node moved 99 % of the way to a neighbour) is refused
+      naming both keys, nothing written, while a wide start that fits (a red_cell mesh
+      started as a sphere) runs; a mirror-image .msh start is refused too (the reader
       turns its triangles outward, so they are no longer the reference's).
     - 5: capsule.bending_modulus = 100 (inside its documented range [0, 100]) stopped at
       step 1 as a run-away ("a node moves at 138 ell*rate") at any time step: the bending
@@ -2802,16 +2803,11 @@ def check_start_guards():
         expect(r1.returncode == 0 and r2.returncode == 0 and row0(ref) == row0(same),
                "red_cell:1280 started as \"red_cell\": the identity (the first history row "
                "equals the reference start's)")
-        for name, extra, words in (
-                ("sphere on the red cell", sets(capsule__mesh='"red_cell:1280"', capsule__initial_shape='"sphere"'),
-                 ("capsule.initial_shape", "capsule.mesh", "compressed")),):
-            out = os.path.join(td, "bad")
-            r = run("--out", out, *short, *extra)
-            expect(r.returncode == 1 and all(w in r.stderr for w in words) and not os.path.exists(out),
-                   f"{name}: refused before step 1 naming {words}, nothing written")
-        # An inside-out start: the reference mesh mirrored (x -> -x) as a .msh of the same
-        # triangles.
-        mesh = os.path.join(td, "ico80.msh")
+        # A wide start that fits (a red_cell mesh started as a sphere: stretches 1.27, 0.096)
+        # runs; one that squashes the mesh is refused.
+        r = run("--out", os.path.join(td, "sph"), *short, *sets(capsule__mesh='"red_cell:1280"',
+                                                                 capsule__initial_shape='"sphere"'))
+        expect(r.returncode == 0, "red_cell:1280 started as a sphere runs")
         r = subprocess.run([CAPSULE, "run", SCENE, "--no-progress", "--out", os.path.join(td, "m"),
                             *sets(capsule__mesh='"icosphere:80"', time__t_end=0.001, time__dt=0.001)],
                            capture_output=True, text=True)
@@ -2819,14 +2815,31 @@ def check_start_guards():
         with h5py.File(os.path.join(td, "m", "fields.h5"), "r") as f:
             x = f["frame0/position"][:] - f["frame0/displacement"][:]
             tri = f["topology"][:]
-        with open(mesh, "w") as f:
-            f.write("$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Entities\n0 0 1 0\n1 -2 -2 -2 2 2 2 0 0\n$EndEntities\n")
-            f.write(f"$Nodes\n1 {len(x)} 1 {len(x)}\n2 1 0 {len(x)}\n")
-            f.write("".join(f"{i + 1}\n" for i in range(len(x))))
-            f.write("".join(f"{-p[0]:.17g} {p[1]:.17g} {p[2]:.17g}\n" for p in x))
-            f.write(f"$EndNodes\n$Elements\n1 {len(tri)} 1 {len(tri)}\n2 1 2 {len(tri)}\n")
-            f.write("".join(f"{k + 1} {t[0] + 1} {t[1] + 1} {t[2] + 1}\n" for k, t in enumerate(tri)))
-            f.write("$EndElements\n")
+
+        def write_msh(path, pts):
+            with open(path, "w") as f:
+                f.write("$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Entities\n0 0 1 0\n1 -2 -2 -2 2 2 2 0 0\n$EndEntities\n")
+                f.write(f"$Nodes\n1 {len(pts)} 1 {len(pts)}\n2 1 0 {len(pts)}\n")
+                f.write("".join(f"{i + 1}\n" for i in range(len(pts))))
+                f.write("".join(f"{p[0]:.17g} {p[1]:.17g} {p[2]:.17g}\n" for p in pts))
+                f.write(f"$EndNodes\n$Elements\n1 {len(tri)} 1 {len(tri)}\n2 1 2 {len(tri)}\n")
+                f.write("".join(f"{k + 1} {t[0] + 1} {t[1] + 1} {t[2] + 1}\n" for k, t in enumerate(tri)))
+                f.write("$EndElements\n")
+        # node 0 moved 99 % of the way to a neighbour: its triangles squashed to ~0.01
+        squashed = x.copy()
+        nb = [int(v) for t in tri if 0 in t for v in t if v != 0][0]
+        squashed[0] = x[0] + 0.99 * (x[nb] - x[0])
+        mesh = os.path.join(td, "squashed.msh")
+        write_msh(mesh, squashed)
+        out = os.path.join(td, "bad")
+        r = run("--out", out, *short, *sets(capsule__mesh='"icosphere:80"', capsule__initial_shape=f'"{mesh}"'))
+        words = ("capsule.initial_shape", "capsule.mesh", "compressed")
+        expect(r.returncode == 1 and all(w in r.stderr for w in words) and not os.path.exists(out),
+               f"a squashed start: refused before step 1 naming {words}, nothing written")
+        # An inside-out start: the reference mirrored (x -> -x) as a .msh of the same
+        # triangles.
+        mesh = os.path.join(td, "mirror.msh")
+        write_msh(mesh, x * [-1, 1, 1])
         out = os.path.join(td, "mirror")
         r = run("--out", out, *short, *sets(capsule__mesh='"icosphere:80"',
                                              capsule__initial_shape=f'"{mesh}"'))

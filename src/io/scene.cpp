@@ -226,7 +226,7 @@ std::vector<K> make_scene_keys()
                    "a gmsh .geo/.msh path with "
                    "the mesh's nodes and triangles in the same order at other positions. "
                    "The capsule keeps the initial volume. A start that stretches a triangle by more "
-                   "than 4 or compresses it below 1/4, or folds the surface, is refused",
+                   "than 5 or compresses it below 0.05, or folds the surface, is refused",
                    [](TomlReader& r, Scene& s) { r.string("capsule.initial_shape", s.initial_shape); },
                    [](const Scene& s, Settings& m)
                    {

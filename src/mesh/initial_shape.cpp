@@ -224,15 +224,15 @@ void check_start(const SurfaceMesh& reference, const std::vector<double>& x,
     const double disc = std::sqrt(std::max(0.0, tr * tr / 4 - det));
     const double l1 = std::sqrt(std::max(0.0, tr / 2 + disc));
     const double l2 = std::sqrt(std::max(0.0, tr / 2 - disc));
-    if (!(l1 <= kMaxStartStretch && l2 >= 1 / kMaxStartStretch))
+    if (!(l1 <= kMaxStartStretch && l2 >= kMinStartStretch))
       throw MeshError(fmt::format(
           "capsule.initial_shape = \"{}\" on capsule.mesh = \"{}\": triangle {} is {} by {:.3g} "
           "from the stress-free shape (principal stretches {:.3g} and {:.3g}; a start may "
-          "stretch the wall by at most {:g} and compress it to 1/{:g}): the initial shape "
+          "stretch the wall by at most {:g} and compress it to {:g}): the initial shape "
           "does not fit this mesh (squashed or degenerate triangles); map it from a sphere "
           "mesh (capsule.mesh = \"icosphere:N_E\") or give a shape closer to the mesh",
           what, reference.source, t, l1 > kMaxStartStretch ? "stretched" : "compressed",
-          l1 > kMaxStartStretch ? l1 : l2, l1, l2, kMaxStartStretch, kMaxStartStretch));
+          l1 > kMaxStartStretch ? l1 : l2, l1, l2, kMaxStartStretch, kMinStartStretch));
     const auto n = triangle_normal(x, v[0], v[1], v[2]);
     const double nn = numerics::norm(n);
     normal[t] = {n[0] / nn, n[1] / nn, n[2] / nn};

@@ -46,16 +46,17 @@ struct InitialShape
 std::vector<double> initial_positions(const SurfaceMesh& reference, const InitialShape& shape,
                                       double radius, const std::string& base_dir);
 
-/// The largest principal stretch (and 1 / the smallest) of a triangle that check_start
-/// accepts from the stress-free shape: the widest documented starts stay within it
-/// (spheroid:5 on an icosphere 2.92, spheroid:0.2 compresses to 0.342, the red cell on
-/// its spheroid of the same area 1.59, inflation 1.5); the red cell mapped twice reached
-/// 5.7 and 1/17 (issue 36).
-inline constexpr double kMaxStartStretch = 4.0;
+/// The largest principal stretch, and the smallest, of a triangle that check_start accepts
+/// from the stress-free shape. The documented starts stay well within them (spheroid:5 on
+/// an icosphere 2.92, spheroid:0.2 compresses to 0.342, the red cell on its spheroid of the
+/// same area 1.59, inflation 1.5); a red_cell mesh started as a sphere (1.27 and 0.096)
+/// runs with a Hooke wall, buckling; the red cell mapped twice reached 5.7 and 0.058
+/// (issue 36: six huge flat triangles, every wall stopped at step 1).
+inline constexpr double kMaxStartStretch = 5.0, kMinStartStretch = 0.05;
 
 /// Refuses a start @p x (positions of @p reference's nodes) that cannot be right: a
-/// triangle stretched beyond kMaxStartStretch or compressed below its inverse from the
-/// reference (degenerate, squashed or inverted: a vanishing or negative area), or two
+/// triangle stretched beyond kMaxStartStretch or compressed below kMinStartStretch from
+/// the reference (squashed or degenerate: a vanishing area), or two
 /// neighbouring triangles folded onto each other. @p what names the initial shape in the
 /// MeshError, with the mesh.
 void check_start(const SurfaceMesh& reference, const std::vector<double>& x,
