@@ -3,11 +3,11 @@
 
 Reads DIR/fields.xdmf and fields.h5 (the frames `capsule run` writes), draws the surface
 in an orthographic view with matplotlib (no display needed): each flat triangle (a
-six-node triangle as 16 flat pieces of its quadratic map) coloured by a field and shaded by its angle
-to the light, back faces culled and the rest painted far to near. A closed capsule seen
-from outside has no face hidden behind another front face except in folds deeper than a
-triangle, so the painter's order is exact for it (a wrinkled 20480-triangle shell is
-drawn correctly; checked by eye, docs/render.md).
+six-node triangle as 16 flat pieces of its quadratic map) coloured by a field and shaded by
+its angle to the light, back faces culled, and the rest rasterized into a depth buffer (a
+z-buffer at twice the picture's resolution, averaged down): every pixel shows the nearest
+face, so concave shapes are right too (issue 36: the painter's order of face centroids
+drew the red cell's far rim over its dimple).
 
 Fields: tension1_over_Gs, tension2_over_Gs (principal tensions / G_s, per triangle),
 normal_load_over_Gs, displacement (its magnitude / ell), load (its magnitude), and
@@ -161,10 +161,61 @@ def view_basis(view):
     return toward, right, up
 
 
-def draw(ax, frame, h5, field, view, vrange, cmap):
-    """Draw one frame; returns (field values drawn, their (lo, hi), pixel-space artists)."""
+def rasterize(uv, depth, tri, colours, lim, size):
+    """The picture of flat triangles by a z-buffer: @p uv (points x 2) the view-plane
+    coordinates in [-lim, lim]^2, @p depth (points) larger = nearer, @p tri (faces x 3),
+    @p colours (faces x 4) RGBA. Returns an RGBA image (size x size, row 0 at the top),
+    white and transparent where no face is, each pixel the nearest face at its centre."""
     import numpy as np
-    from matplotlib.collections import PolyCollection
+    px = (uv + lim) / (2 * lim) * size          # pixel coordinates, pixel centres at k + 0.5
+    a, b, c = px[tri[:, 0]], px[tri[:, 1]], px[tri[:, 2]]
+    za, zb, zc = depth[tri[:, 0]], depth[tri[:, 1]], depth[tri[:, 2]]
+    lo = np.floor(np.minimum(np.minimum(a, b), c) - 0.5).astype(np.int64)
+    hi = np.ceil(np.maximum(np.maximum(a, b), c) - 0.5).astype(np.int64)
+    lo = np.clip(lo, 0, size - 1)
+    hi = np.clip(hi, 0, size - 1)
+    ext = hi - lo + 1
+    det = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (c[:, 0] - a[:, 0]) * (b[:, 1] - a[:, 1])
+    ok = np.abs(det) > 1e-12
+    cand_pix, cand_z, cand_f = [], [], []
+    # Visit every pixel of every face's bounding box, offset by offset, over the faces
+    # whose box is that large (small faces drop out early).
+    order = np.argsort(-(ext[:, 0] * ext[:, 1]))
+    for dy in range(int(ext[:, 1].max()) if len(tri) else 0):
+        rows = order[ext[order, 1] > dy]
+        for dx in range(int(ext[rows, 0].max()) if len(rows) else 0):
+            f = rows[ext[rows, 0] > dx]
+            f = f[ok[f]]
+            if not len(f):
+                continue
+            X = lo[f, 0] + dx + 0.5
+            Y = lo[f, 1] + dy + 0.5
+            l1 = ((X - a[f, 0]) * (c[f, 1] - a[f, 1]) - (c[f, 0] - a[f, 0]) * (Y - a[f, 1])) / det[f]
+            l2 = ((b[f, 0] - a[f, 0]) * (Y - a[f, 1]) - (X - a[f, 0]) * (b[f, 1] - a[f, 1])) / det[f]
+            l0 = 1 - l1 - l2
+            inside = (l0 >= -1e-9) & (l1 >= -1e-9) & (l2 >= -1e-9)
+            if not inside.any():
+                continue
+            f, l0, l1, l2 = f[inside], l0[inside], l1[inside], l2[inside]
+            cand_pix.append((lo[f, 1] + dy) * size + lo[f, 0] + dx)
+            cand_z.append(l0 * za[f] + l1 * zb[f] + l2 * zc[f])
+            cand_f.append(f)
+    img = np.ones((size * size, 4))
+    img[:, 3] = 0
+    if cand_pix:
+        pix, z, f = np.concatenate(cand_pix), np.concatenate(cand_z), np.concatenate(cand_f)
+        o = np.lexsort((-z, pix))               # by pixel, the nearest first
+        pix, f = pix[o], f[o]
+        first = np.ones(len(pix), bool)
+        first[1:] = pix[1:] != pix[:-1]
+        img[pix[first]] = colours[f[first]]
+    return img.reshape(size, size, 4)[::-1]
+
+
+def draw(ax, frame, h5, field, view, vrange, cmap, pixels=540):
+    """Draw one frame into @p ax, @p pixels across (None: only its values and range);
+    returns (t, the field values drawn, their (lo, hi), the view-plane coordinates)."""
+    import numpy as np
     t, data, topo_path, kind = frame
     x0 = np.asarray(h5[data["position"]], dtype=float).reshape(-1, 3)
     tri_all = np.asarray(h5[topo_path], dtype=np.int64)
@@ -193,11 +244,8 @@ def draw(ax, frame, h5, field, view, vrange, cmap):
     n = np.cross(p1 - p0, p2 - p0)
     n /= np.maximum(np.linalg.norm(n, axis=1), 1e-300)[:, None]
     front = n @ toward > 0
-    depth = ((p0 + p1 + p2) / 3) @ toward
-    order = np.argsort(depth[front])
-    idx = np.nonzero(front)[0][order]
+    idx = np.nonzero(front)[0]
     xy = np.stack([x @ right, x @ up], axis=1)
-    polys = xy[tri[idx]]
     lo, hi = vrange if vrange else (float(val.min()), float(val.max()))
     if not vrange and lo < 0 < hi and field != "displacement" and field != "load":
         m = max(-lo, hi)  # signed: white at 0 (compressed zones blue, tension red)
@@ -209,9 +257,12 @@ def draw(ax, frame, h5, field, view, vrange, cmap):
     shade = 0.5 + 0.5 * np.clip(n[idx] @ light, 0, 1)
     colours = cmap((val[idx] - lo) / (hi - lo))
     colours[:, :3] *= shade[:, None]
-    pc = PolyCollection(polys, facecolors=colours, edgecolors=colours, linewidths=0.2)
-    ax.add_collection(pc)
     lim = np.abs(xy).max() * 1.15
+    # The z-buffer at twice the resolution, averaged over 2 x 2 (anti-aliased edges).
+    if pixels:
+        big = rasterize(xy, x @ toward, tri[idx], colours, lim, 2 * pixels)
+        img = big.reshape(pixels, 2, pixels, 2, 4).mean(axis=(1, 3))
+        ax.imshow(img, extent=(-lim, lim, -lim, lim), origin="upper", interpolation="bilinear")
     ax.set_xlim(-lim, lim)
     ax.set_ylim(-lim, lim)
     ax.set_aspect("equal")
@@ -303,7 +354,9 @@ def main():
 
     def picture(fr, path):
         fig, ax = plt.subplots(figsize=(5.2, 4.6))
-        t, val, (lo, hi), xy = draw(ax, fr, h5, a.field, a.view, vrange, cmap)
+        # the capsule's square is ~3.6 in of the figure: one z-buffer pixel a picture pixel
+        t, val, (lo, hi), xy = draw(ax, fr, h5, a.field, a.view, vrange, cmap,
+                                    pixels=int(3.6 * a.dpi))
         lim = ax.get_xlim()[1]
         flow_arrows(ax, a.view, lim)
         axis_note(ax, a.view, lim)
@@ -345,7 +398,7 @@ def main():
             los, his = [], []
             for fr in frames:
                 fig, ax = plt.subplots()
-                _, v, (l1, h1), _ = draw(ax, fr, h5, a.field, a.view, None, cmap)
+                _, v, (l1, h1), _ = draw(ax, fr, h5, a.field, a.view, None, cmap, pixels=None)
                 plt.close(fig)
                 los.append(l1)
                 his.append(h1)

@@ -2036,10 +2036,30 @@ def check_render():
     colour range is the field's range read from fields.h5 here (independently of the
     renderer), the capsule's box in pixels has the aspect of its positions projected on
     the shear plane; six-node triangles render; --movie writes a GIF with one image per
-    frame; bad --range, --time and an unknown field are refused and write no PNG."""
+    frame; bad --range, --time and an unknown field are refused and write no PNG.
+    Depth (issue 36: the painter's order of face centroids drew the red cell's far rim over
+    its dimple): the z-buffer shows the nearest face where a small near triangle lies in
+    front of a large far one whose centroid is nearer, which the painter's order gets
+    wrong."""
     import h5py
+    import importlib.util
     import matplotlib.image as mpimg
     import numpy as np
+    spec = importlib.util.spec_from_file_location("capsule_render", os.path.join(ROOT, "scripts", "capsule_render.py"))
+    cr_mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(cr_mod)
+    # A: large, far at its bottom edge (depth 0) and near at its apex (9): centroid depth 3.
+    # B: small, depth 1 everywhere, centroid depth 1, in front of A's bottom (A ~0.9 there).
+    uv = np.array([[-1, -1], [1, -1], [0, 1], [-0.1, -0.9], [0.1, -0.9], [0, -0.7]], float)
+    depth = np.array([0, 0, 9, 1, 1, 1], float)
+    tri = np.array([[0, 1, 2], [3, 4, 5]])
+    colours = np.array([[1, 0, 0, 1], [0, 0, 1, 1]], float)  # A red, B blue
+    img = cr_mod.rasterize(uv, depth, tri, colours, 1.0, 200)
+    at = lambda u, v: img[int((1 - v) / 2 * 200), int((u + 1) / 2 * 200)]  # row 0 at the top
+    painter_b_hidden = np.argsort([depth[t].mean() for t in tri]).tolist() == [1, 0]
+    expect(painter_b_hidden and at(0, -0.82)[2] == 1 and at(0, 0.5)[0] == 1 and at(0.9, 0.9)[3] == 0,
+           "z-buffer: the near small triangle shows in front of the far large one (the painter's "
+           "centroid order would paint it over), the large one elsewhere, nothing outside")
     with tempfile.TemporaryDirectory() as d:
         r = run("--out", d, *sets(**SMALL, flow__Ca_s=0.6, time__t_end=0.6,
                                   output__fields_interval=0.2))
