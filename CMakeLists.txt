@@ -67,13 +67,22 @@ function(capsule_compile_form src order pypath)
     set(input ${src})
     set(path ${pypath})
     set(order_dep "")
+    if(CAPSULE_FORM_TAIL)
+      # A law file through a wrapper of its own name that appends the forms every law
+      # gets (the tangent K_s), so that the law file stays W alone.
+      set(dir ${FORMS_OUT}/p1)
+      file(MAKE_DIRECTORY ${dir})
+      file(WRITE ${dir}/${name}.py.in "exec(open(r'${src}').read())\n${CAPSULE_FORM_TAIL}")
+      configure_file(${dir}/${name}.py.in ${dir}/${name}.py COPYONLY)
+      set(input ${dir}/${name}.py)
+    endif()
   else()
     set(name ${base}_p${order})
     set(dir ${FORMS_OUT}/p${order})
     file(MAKE_DIRECTORY ${dir})
     file(WRITE ${dir}/capsule_element_order.py.in "ORDER = ${order}\n")
     configure_file(${dir}/capsule_element_order.py.in ${dir}/capsule_element_order.py COPYONLY)
-    file(WRITE ${dir}/${name}.py.in "exec(open(r'${src}').read())\n")
+    file(WRITE ${dir}/${name}.py.in "exec(open(r'${src}').read())\n${CAPSULE_FORM_TAIL}")
     configure_file(${dir}/${name}.py.in ${dir}/${name}.py COPYONLY)
     set(input ${dir}/${name}.py)
     set(path ${dir}:${pypath})
@@ -88,13 +97,15 @@ function(capsule_compile_form src order pypath)
     VERBATIM)
   set(GENERATED_FORMS_C ${GENERATED_FORMS_C} ${FORMS_OUT}/${name}.c PARENT_SCOPE)
 endfunction()
-# Every membrane law on flat P1 and curved P2 triangles.
+# Every membrane law on flat P1 and curved P2 triangles, with its tangent appended.
+set(CAPSULE_FORM_TAIL "K_s = membrane_tangent(R_s)\nforms = forms + [K_s]\n")
 foreach(law_file ${LAW_FILES})
   foreach(order 1 2)
     capsule_compile_form(${law_file} ${order} ${CMAKE_SOURCE_DIR}/forms
                          ${CMAKE_SOURCE_DIR}/forms/membrane_kinematics.py)
   endforeach()
 endforeach()
+unset(CAPSULE_FORM_TAIL)
 add_custom_command(
   OUTPUT ${FORMS_OUT}/membrane_law_registry.cpp
   COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_SOURCE_DIR}/forms

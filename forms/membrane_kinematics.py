@@ -41,6 +41,7 @@ else:
 u = Coefficient(_space)           # mid-surface displacement u_s (P1 or P2)
 v = TestFunction(_space)          # virtual displacement \hat u_s
 q_trial = TrialFunction(_space)   # nodal load q (for the mass matrix, Eq. 22)
+q_load = Coefficient(_space)      # the nodal load of the last load() (for the tangent)
 G_s = Constant(cell)              # small-strain surface shear modulus G_s
 
 N = CellNormal(cell)              # reference normal (per flat cell, pointwise if curved)
@@ -84,3 +85,13 @@ def membrane_forms(W):
     disc = sqrt(ufl.max_value(t_tr ** 2 / 4 - t_det, 0.0))
     tensions = as_vector([t_tr / 2 + disc, t_tr / 2 - disc])
     return R_s, M, tensions
+
+
+def membrane_tangent(R_s):
+    """The load's linearization (issue 37): M q = R_s at every state, so
+    M dq = K_s[du] with K_s = d/du_s [R_s - int q.v dS] at the current u_s and load q
+    (q_load; the mass matrix lives on the deformed surface, dS = Js dS_0, so its own
+    change acts on q). The trial function is the displacement increment du_s. The build
+    appends it to every law file's forms (CMakeLists.txt): a law gets its tangent from
+    its W alone."""
+    return derivative(R_s - inner(q_load, v) * Js * dx_M, u, q_trial)

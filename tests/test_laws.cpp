@@ -239,3 +239,57 @@ TEST(MembraneLawsP2, InflationGivesAnalyticTensionAndLaplaceLoadPointwise)
     EXPECT_LT(err[2], 2e-2) << law;
   }
 }
+
+// The load's tangent (issue 37): for every law, P1 and curved P2, at a deformed state
+// (a stretched, wavy sphere), K dx from MembraneWall::apply_tangent against central
+// differences of load() along dx, (q(x + e dx) - q(x - e dx)) / 2e with e = 1e-5 (its
+// error: e^2 times the third derivative, and the mass CG's 1e-13 over e); and a rigid
+// translation changes no load.
+TEST(MembraneTangent, MatchesFiniteDifferencesOfTheLoad)
+{
+  const mesh::SurfaceMesh meshes[] = {mesh::icosphere(2), mesh::quadratic_sphere(mesh::icosphere(1))};
+  for (const auto& m : meshes)
+    for (const char* law : {"hooke", "neo_hookean", "skalak", "surface_tension"})
+    {
+      const std::size_t n = m.num_nodes();
+      std::vector<double> x(3 * n), dx(3 * n), q(3 * n), qp(3 * n), qm(3 * n), dq(3 * n);
+      for (std::size_t i = 0; i < n; ++i)
+      {
+        const double* p = &m.x[3 * i];
+        const double wave = 0.03 * std::sin(3 * p[0] + 2 * p[1]) * std::cos(2 * p[2]);
+        x[3 * i] = 1.2 * p[0] * (1 + wave), x[3 * i + 1] = 0.9 * p[1] * (1 + wave),
+        x[3 * i + 2] = p[2] / 1.08 * (1 + wave);
+        for (int d = 0; d < 3; ++d)
+          dx[3 * i + d] = std::cos(1.7 * i + d) * (0.5 + p[d] * p[d]);
+      }
+      wall::MembraneWall w(m, law, 2.0);
+      ASSERT_TRUE(w.has_tangent());
+      const double e = 1e-5;
+      std::vector<double> xp = x, xm = x;
+      for (std::size_t k = 0; k < 3 * n; ++k)
+        xp[k] += e * dx[k], xm[k] -= e * dx[k];
+      w.load(xp, qp);
+      w.load(xm, qm);
+      w.load(x, q);
+      w.apply_tangent(dx, dq);
+      double err = 0, ref = 0, qn = 0;
+      for (std::size_t k = 0; k < 3 * n; ++k)
+      {
+        const double fd = (qp[k] - qm[k]) / (2 * e);
+        err = std::max(err, std::abs(dq[k] - fd));
+        ref = std::max(ref, std::abs(fd));
+        qn = std::max(qn, std::abs(q[k]));
+      }
+      std::printf("%s P%d: |K dx - FD| / |FD| = %.2e (|FD| %.3g, |q| %.3g)\n", law, m.order,
+                  err / ref, ref, qn);
+      EXPECT_LT(err / ref, 1e-6) << law << " P" << m.order;
+      std::vector<double> shift(3 * n);
+      for (std::size_t i = 0; i < n; ++i)
+        shift[3 * i] = 1, shift[3 * i + 1] = -0.5, shift[3 * i + 2] = 0.25;
+      w.apply_tangent(shift, dq);
+      double dmax = 0;
+      for (double v : dq)
+        dmax = std::max(dmax, std::abs(v));
+      EXPECT_LT(dmax, 1e-9 * qn) << law << " P" << m.order << ": a translation changed the load";
+    }
+}

@@ -29,6 +29,10 @@ struct MembraneLawInfo
   ufcx_form* (*mass_p2)();
   ufcx_expression* (*tensions_p2)();
   ufcx_function_space* (*function_space_p2)(const char*);
+  /// The load's tangent K_s = d/du_s [R_s - int q.v dS] (M dq = K_s du_s; coefficients u
+  /// and q_load), P1 and P2: membrane_tangent in forms/membrane_kinematics.py.
+  ufcx_form* (*tangent)();
+  ufcx_form* (*tangent_p2)();
 };
 
 /// All laws found in forms/laws/ at build time, sorted by name.

@@ -31,6 +31,20 @@ struct MembraneWall::Impl
   std::shared_ptr<fem::Function<double>> u, q;
   std::map<std::string, std::shared_ptr<const fem::Constant<double>>> constants;
   std::shared_ptr<fem::Form<double>> R, M;
+  // The tangent (built on first use): K_s, its matrix, du and the PETSc vectors.
+  const MembraneLawInfo* info = nullptr;
+  bool p2 = false;
+  std::shared_ptr<fem::Form<double>> K;
+  std::unique_ptr<la::petsc::Matrix> K_mat;
+  std::shared_ptr<fem::Function<double>> du, dq;
+  std::unique_ptr<la::Vector<double>> rhs;
+  Vec du_p = nullptr, dq_p = nullptr, rhs_p = nullptr;
+  ~Impl()
+  {
+    VecDestroy(&du_p);
+    VecDestroy(&dq_p);
+    VecDestroy(&rhs_p);
+  }
   std::shared_ptr<fem::Expression<double>> tensions;
   std::vector<std::int32_t> node_to_dof;  // reference node -> P1 dof (block)
   std::vector<std::int32_t> cell_to_tri;  // DOLFINx cell -> reference triangle
@@ -84,6 +98,8 @@ MembraneWall::MembraneWall(const capsule::mesh::SurfaceMesh& reference,
   _impl = std::make_unique<Impl>();
   Impl& s = *_impl;
   s.law = law_name;
+  s.info = &info;
+  s.p2 = p2;
   s.dmesh = dmesh;
   s.V = V;
   s.num_nodes = reference.num_nodes();
@@ -157,6 +173,49 @@ void MembraneWall::load(std::span<const double> x, std::span<double> q)
   s.iterations = s.load_solver->solve();
   s.q->x()->scatter_fwd(); // ghosts, for the tension expression
   gather_node_vectors(*s.q, s.node_to_dof, q);
+}
+
+bool MembraneWall::has_tangent() const { return !_impl->bending; }
+
+void MembraneWall::apply_tangent(std::span<const double> dx, std::span<double> dq)
+{
+  Impl& s = *_impl;
+  if (s.bending)
+    throw std::logic_error(name() + ": the tangent of the Helfrich energy is not built yet");
+  if (dx.size() != 3 * s.num_nodes || dq.size() != 3 * s.num_nodes)
+    throw std::invalid_argument("MembraneWall::apply_tangent: expected 3 values per node");
+  if (!s.K)
+  {
+    const std::map<std::string, std::shared_ptr<const fem::Function<double>>> coeffs
+        = {{"u", s.u}, {"q_load", s.q}};
+    const std::map<fem::IntegralType, const dolfinx::mesh::MeshTags<int>*> no_subdomains;
+    s.K = std::make_shared<fem::Form<double>>(fem::create_form<double>(
+        s.p2 ? *s.info->tangent_p2() : *s.info->tangent(), {s.V, s.V}, coeffs, s.constants,
+        no_subdomains));
+    s.K_mat = std::make_unique<la::petsc::Matrix>(fem::petsc::create_matrix(*s.K, "baij"), false);
+    s.du = std::make_shared<fem::Function<double>>(s.V);
+    s.dq = std::make_shared<fem::Function<double>>(s.V);
+    s.rhs = std::make_unique<la::Vector<double>>(s.V->dofmap()->index_map,
+                                                  s.V->dofmap()->index_map_bs());
+    s.du_p = la::petsc::create_vector_wrap(*s.du->x());
+    s.dq_p = la::petsc::create_vector_wrap(*s.dq->x());
+    s.rhs_p = la::petsc::create_vector_wrap(*s.rhs);
+  }
+  // K_s at the u and q of the last load(), applied to du (node order -> dofs).
+  std::span<double> da = s.du->x()->mutable_array();
+  for (std::size_t i = 0; i < s.num_nodes; ++i)
+    if (s.node_to_dof[i] >= 0)
+      for (int d = 0; d < 3; ++d)
+        da[3 * s.node_to_dof[i] + d] = dx[3 * i + d];
+  Mat K = s.K_mat->mat();
+  MatZeroEntries(K);
+  fem::assemble_matrix(la::petsc::Matrix::set_block_fn(K, ADD_VALUES), *s.K, {});
+  MatAssemblyBegin(K, MAT_FINAL_ASSEMBLY);
+  MatAssemblyEnd(K, MAT_FINAL_ASSEMBLY);
+  MatMult(K, s.du_p, s.rhs_p);
+  s.load_solver->solve_mass(s.rhs_p, s.dq_p);
+  s.dq->x()->scatter_fwd();
+  gather_node_vectors(*s.dq, s.node_to_dof, dq);
 }
 
 std::vector<double> MembraneWall::principal_tensions()

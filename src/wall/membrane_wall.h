@@ -40,6 +40,10 @@ public:
   ~MembraneWall() override;
 
   void load(std::span<const double> x, std::span<double> q) override;
+  /// The law's tangent from its UFL energy (membrane_tangent: M dq = K_s du, including
+  /// the deformed mass matrix's own change); not with a Helfrich bending energy yet.
+  bool has_tangent() const override;
+  void apply_tangent(std::span<const double> dx, std::span<double> dq) override;
   std::vector<double> principal_tensions() override;
   std::string name() const override;
   std::string law() const override;

@@ -68,6 +68,22 @@ int NodalLoadSolver::solve()
   return static_cast<int>(its);
 }
 
+int NodalLoadSolver::solve_mass(Vec b, Vec x)
+{
+  VecSet(x, 0.0);
+  Mat A = _A.mat();
+  KSPSetOperators(_ksp, A, A);
+  KSPSolve(_ksp, b, x);
+  KSPConvergedReason reason;
+  KSPGetConvergedReason(_ksp, &reason);
+  if (reason < 0)
+    throw std::runtime_error("mass-matrix solve M dq = K du did not converge (PETSc reason "
+                             + std::to_string(reason) + ")");
+  PetscInt its = 0;
+  KSPGetIterationNumber(_ksp, &its);
+  return static_cast<int>(its);
+}
+
 std::vector<double> cell_pairs_by_triangle(const dolfinx::fem::Expression<double>& e,
                                            const std::vector<std::int32_t>& cell_to_tri,
                                            std::size_t num_triangles)

@@ -40,6 +40,11 @@ public:
   /// ghosts, 3 per dof); it must add to the owned dofs only.
   void set_added_force(std::function<void(std::span<double>)> add) { _add = std::move(add); }
 
+  /// Solve M x = @p b with the mass matrix of the last solve() (the state of the last
+  /// load), from x = 0, to the same tolerance; @p b and @p x are PETSc vectors of its
+  /// space. Throws if CG does not converge. Returns the CG iterations.
+  int solve_mass(Vec b, Vec x);
+
   /// Seconds spent so far assembling (R_s and M) and in the CG solve.
   double seconds_assembly() const { return _t_assembly; }
   double seconds_solve() const { return _t_solve; }

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <map>
+#include <stdexcept>
 #include <span>
 #include <string>
 #include <vector>
@@ -29,6 +30,19 @@ public:
   /// @p x (3 per node). q is the traction jump the wall balances; Eq. 14 turns it into
   /// the velocity.
   virtual void load(std::span<const double> x, std::span<double> q) = 0;
+
+  /// True if apply_tangent() is available for this wall.
+  virtual bool has_tangent() const { return false; }
+
+  /// The load's linearization at the state of the last load() call: @p dq = K @p dx
+  /// (3 per node each), the change of q for a small change @p dx of the positions
+  /// (issue 37: the base of implicit time stepping). Throws std::logic_error where the
+  /// wall has none (has_tangent() false).
+  virtual void apply_tangent(std::span<const double> dx, std::span<double> dq)
+  {
+    (void)dx, (void)dq;
+    throw std::logic_error(name() + ": no tangent of the load");
+  }
 
   /// Principal Cauchy tensions (forces per unit deformed length), two per triangle in
   /// the reference mesh order (larger first), at the positions of the last load() call.
