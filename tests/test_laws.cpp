@@ -244,12 +244,14 @@ TEST(MembraneLawsP2, InflationGivesAnalyticTensionAndLaplaceLoadPointwise)
 // (a stretched, wavy sphere), K dx from MembraneWall::apply_tangent against central
 // differences of load() along dx, (q(x + e dx) - q(x - e dx)) / 2e with e = 1e-5 (its
 // error: e^2 times the third derivative, and the mass CG's 1e-13 over e); and a rigid
-// translation changes no load.
+// translation changes no load (to 1e-9 of q; with the Helfrich energy, whose Hessian is
+// central differences of its exact gradient inside the tangent, to 1e-7). The
+// neo-Hookean law with a Helfrich energy too (kappa 0.05, c0 0.5).
 TEST(MembraneTangent, MatchesFiniteDifferencesOfTheLoad)
 {
   const mesh::SurfaceMesh meshes[] = {mesh::icosphere(2), mesh::quadratic_sphere(mesh::icosphere(1))};
   for (const auto& m : meshes)
-    for (const char* law : {"hooke", "neo_hookean", "skalak", "surface_tension"})
+    for (const char* law : {"hooke", "neo_hookean", "skalak", "surface_tension", "neo_hookean+helfrich"})
     {
       const std::size_t n = m.num_nodes();
       std::vector<double> x(3 * n), dx(3 * n), q(3 * n), qp(3 * n), qm(3 * n), dq(3 * n);
@@ -262,7 +264,11 @@ TEST(MembraneTangent, MatchesFiniteDifferencesOfTheLoad)
         for (int d = 0; d < 3; ++d)
           dx[3 * i + d] = std::cos(1.7 * i + d) * (0.5 + p[d] * p[d]);
       }
-      wall::MembraneWall w(m, law, 2.0);
+      const std::string name(law);
+      const bool helfrich = name.find("+helfrich") != std::string::npos;
+      wall::MembraneWall w(m, helfrich ? name.substr(0, name.find('+')) : name, 2.0, {},
+                           helfrich ? std::optional<wall::MembraneBending>({0.05, 0.5})
+                                    : std::nullopt);
       ASSERT_TRUE(w.has_tangent());
       const double e = 1e-5;
       std::vector<double> xp = x, xm = x;
@@ -290,6 +296,7 @@ TEST(MembraneTangent, MatchesFiniteDifferencesOfTheLoad)
       double dmax = 0;
       for (double v : dq)
         dmax = std::max(dmax, std::abs(v));
-      EXPECT_LT(dmax, 1e-9 * qn) << law << " P" << m.order << ": a translation changed the load";
+      // The Helfrich Hessian by differences carries their rounding (measured 1.6e-9 of q)
+      EXPECT_LT(dmax, (helfrich ? 1e-7 : 1e-9) * qn) << law << " P" << m.order << ": a translation changed the load by " << dmax << " of " << qn;
     }
 }

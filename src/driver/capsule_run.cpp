@@ -1,6 +1,6 @@
 #include "driver/capsule_run.h"
 
-#include "driver/plan.h"
+#include "driver/cost_model.h"
 #include "driver/run_checks.h"
 #include "driver/run_identity.h"
 #include "time/integrator_factory.h"

@@ -113,16 +113,6 @@ io::Scene with_setting(const io::Scene& sc, const Setting& s);
 void evaluate_plan(Plan& plan, const io::Scene& sc, const std::vector<Setting>& candidates,
                    const std::function<std::pair<int, double>(const Setting&)>& mesh_size);
 
-/// Predicted seconds of one velocity evaluation (wall load + Stokeslet sum) on this
-/// machine for a @p wall ("membrane" or "shell") of @p element ("p1", "p2") with
-/// @p nodes nodes, from the shipped cost model (data/plan_model.json, N (a + b N), fitted
-/// to bench/step_breakdown; misfit 9-19 %; the b N^2 far sum scaled by the measured
-/// treecode ratio where @p far_field with the far rule @p far_rule ("": the element's
-/// default) resolves to the treecode); NaN if the model has no such family.
-double predicted_seconds_per_evaluation(const std::string& wall, const std::string& element,
-                                        std::size_t nodes, const std::string& far_field = "auto",
-                                        const std::string& far_rule = "");
-
 /// Run the pilots of @p sc in @p dir/pilots/ (one run_capsule each, quiet, no fields),
 /// then evaluate_plan. Prints one line per pilot to @p log. Throws on a failed pilot
 /// (naming it) and io::SceneError for a goal the plan does not model

@@ -52,6 +52,8 @@ struct MembraneWall::Impl
   int iterations = 0;
   std::unique_ptr<HelfrichBending> bending;
   std::vector<double> bending_gradient; // dE_b/dx at the last load(), node order
+  std::vector<double> x_last;           // the positions of the last load()
+  double edge = 1;                      // the reference mesh's mean edge (the tangent's step)
   double bending_energy = 0;
 };
 
@@ -105,6 +107,7 @@ MembraneWall::MembraneWall(const capsule::mesh::SurfaceMesh& reference,
   s.num_nodes = reference.num_nodes();
   s.num_triangles = reference.num_triangles();
   s.X = reference.x;
+  s.edge = capsule::mesh::mean_edge_length(reference);
   s.u = std::make_shared<fem::Function<double>>(V);
   s.q = std::make_shared<fem::Function<double>>(V);
 
@@ -163,6 +166,7 @@ void MembraneWall::load(std::span<const double> x, std::span<double> q)
       for (int d = 0; d < 3; ++d)
         ua[3 * s.node_to_dof[i] + d] = x[3 * i + d] - s.X[3 * i + d];
   s.u->x()->scatter_fwd();
+  s.x_last.assign(x.begin(), x.end());
   if (s.bending)
   {
     std::fill(s.bending_gradient.begin(), s.bending_gradient.end(), 0.0);
@@ -175,13 +179,11 @@ void MembraneWall::load(std::span<const double> x, std::span<double> q)
   gather_node_vectors(*s.q, s.node_to_dof, q);
 }
 
-bool MembraneWall::has_tangent() const { return !_impl->bending; }
+bool MembraneWall::has_tangent() const { return true; }
 
 void MembraneWall::apply_tangent(std::span<const double> dx, std::span<double> dq)
 {
   Impl& s = *_impl;
-  if (s.bending)
-    throw std::logic_error(name() + ": the tangent of the Helfrich energy is not built yet");
   if (dx.size() != 3 * s.num_nodes || dq.size() != 3 * s.num_nodes)
     throw std::invalid_argument("MembraneWall::apply_tangent: expected 3 values per node");
   if (!s.K)
@@ -213,6 +215,33 @@ void MembraneWall::apply_tangent(std::span<const double> dx, std::span<double> d
   MatAssemblyBegin(K, MAT_FINAL_ASSEMBLY);
   MatAssemblyEnd(K, MAT_FINAL_ASSEMBLY);
   MatMult(K, s.du_p, s.rhs_p);
+  if (s.bending)
+  {
+    // The Helfrich energy's Hessian on dx, by central differences of its exact discrete
+    // gradient (a stated approximation: relative error of order e^2, e = 1e-5 of the
+    // mean edge over the largest |dx|), added at the owned dofs as load() adds the
+    // gradient.
+    double dmax = 0;
+    for (double v : dx)
+      dmax = std::max(dmax, std::abs(v));
+    if (dmax > 0)
+    {
+      const double e = 1e-5 * s.edge / dmax;
+      std::vector<double> xp = s.x_last, xm = s.x_last, gp(xp.size(), 0.0), gm(xp.size(), 0.0);
+      for (std::size_t k = 0; k < xp.size(); ++k)
+        xp[k] += e * dx[k], xm[k] -= e * dx[k];
+      s.bending->add_gradient(xp, gp);
+      s.bending->add_gradient(xm, gm);
+      PetscScalar* r = nullptr;
+      VecGetArray(s.rhs_p, &r); // the owned entries (PETSc sees the change)
+      const std::int32_t owned = s.V->dofmap()->index_map->size_local();
+      for (std::size_t i = 0; i < s.num_nodes; ++i)
+        if (const std::int32_t d = s.node_to_dof[i]; d >= 0 && d < owned)
+          for (int k = 0; k < 3; ++k)
+            r[3 * d + k] += (gp[3 * i + k] - gm[3 * i + k]) / (2 * e);
+      VecRestoreArray(s.rhs_p, &r);
+    }
+  }
   s.load_solver->solve_mass(s.rhs_p, s.dq_p);
   s.dq->x()->scatter_fwd();
   gather_node_vectors(*s.dq, s.node_to_dof, dq);

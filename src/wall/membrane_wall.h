@@ -41,7 +41,8 @@ public:
 
   void load(std::span<const double> x, std::span<double> q) override;
   /// The law's tangent from its UFL energy (membrane_tangent: M dq = K_s du, including
-  /// the deformed mass matrix's own change); not with a Helfrich bending energy yet.
+  /// the deformed mass matrix's own change), plus a Helfrich energy's Hessian by central
+  /// differences of its exact gradient.
   bool has_tangent() const override;
   void apply_tangent(std::span<const double> dx, std::span<double> dq) override;
   std::vector<double> principal_tensions() override;
