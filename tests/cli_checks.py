@@ -2973,28 +2973,45 @@ def check_earlier_results_kept():
         r = subprocess.run([CAPSULE, "resume", stopped, "--no-progress"], capture_output=True, text=True)
         expect(r.returncode == 0, "the untouched copy resumes")
     # A disk full at the start, over a finished run (a tmpfs: root only).
-    with tempfile.TemporaryDirectory() as mnt:
-        m = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=2m", "tmpfs", mnt],
-                           capture_output=True, text=True)
-        if m.returncode != 0:
-            print("SKIPPED (the full-disk part): cannot mount a tmpfs here:", m.stderr)
+    with tempfile.TemporaryDirectory() as td, SmallDisk(os.path.join(td, "mnt"), "2m") as mounted:
+        if not mounted:
             return
+        mnt = os.path.join(td, "mnt")
+        d = os.path.join(mnt, "run")
+        expect(run("--out", d, *small).returncode == 0, "the earlier run on the tmpfs")
+        before = tree_bytes(d)
         try:
-            d = os.path.join(mnt, "run")
-            expect(run("--out", d, *small).returncode == 0, "the earlier run on the tmpfs")
-            before = tree_bytes(d)
-            try:
-                with open(os.path.join(mnt, "filler"), "wb") as f:
-                    while True:
-                        f.write(b"\0" * 4096)
-                        f.flush()
-            except OSError:
-                pass
-            r = run("--out", d, *small)
-            expect(r.returncode == 4 and tree_bytes(d) == before,
-                   f"a disk full at the start over a finished run: exit {r.returncode}, every earlier file kept")
-        finally:
-            subprocess.run(["umount", mnt])
+            with open(os.path.join(mnt, "filler"), "wb") as f:
+                while True:
+                    f.write(b"\0" * 4096)
+                    f.flush()
+        except OSError:
+            pass
+        r = run("--out", d, *small)
+        expect(r.returncode == 4 and tree_bytes(d) == before,
+               f"a disk full at the start over a finished run: exit {r.returncode}, every earlier file kept")
+
+
+class SmallDisk:
+    """A tmpfs of @p size mounted on the folder @p mnt for a with-block (root only): its
+    value is True when mounted, False where mount is not permitted (the caller skips)."""
+
+    def __init__(self, mnt, size):
+        self.mnt, self.size, self.mounted = mnt, size, False
+
+    def __enter__(self):
+        os.makedirs(self.mnt, exist_ok=True)
+        m = subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={self.size}", "tmpfs", self.mnt],
+                           capture_output=True, text=True)
+        self.mounted = m.returncode == 0
+        if not self.mounted:
+            print("SKIPPED (the full-disk part): cannot mount a tmpfs here:", m.stderr)
+        return self.mounted
+
+    def __exit__(self, *exc):
+        if self.mounted:
+            subprocess.run(["umount", self.mnt])
+        return False
 
 
 def running(pid):
@@ -3114,20 +3131,14 @@ def check_outputs_and_children():
         expect(os.path.exists(flag), "with CAPSULE_ALLOW_GEO_COMMANDS=1 it is the user's to run")
         # A full disk under render (a 64 KiB tmpfs).
         mnt = os.path.join(td, "mnt")
-        os.makedirs(mnt)
-        m = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64k", "tmpfs", mnt],
-                           capture_output=True, text=True)
-        if m.returncode != 0:
-            print("SKIPPED (the full-disk render): cannot mount a tmpfs here:", m.stderr)
-            return
-        try:
+        with SmallDisk(mnt, "64k") as mounted:
+            if not mounted:
+                return
             png = os.path.join(mnt, "p.png")
             r = subprocess.run([CAPSULE, "render", d, "--out", png, "--dpi", "300"], capture_output=True, text=True)
             print(r.stdout, r.stderr)
             expect(r.returncode == 4 and "Traceback" not in r.stderr and not os.listdir(mnt),
                    f"render on a full disk: exit {r.returncode}, a message, no file left ({os.listdir(mnt)})")
-        finally:
-            subprocess.run(["umount", mnt])
 
 
 def check_drop_volume():

@@ -1,6 +1,7 @@
 #include "driver/capsule_run.h"
 
 #include "driver/cost_model.h"
+#include "wall/wall_kinds.h"
 #include "driver/run_checks.h"
 #include "driver/run_identity.h"
 #include "time/integrator_factory.h"
@@ -109,7 +110,7 @@ void print_run_header(const RunSetup& s, std::ostream& out)
     const double evals_per_step = time::integrator_kind(sc.scheme).evaluations_per_step;
     // Per process, times the ranks on this machine (each holds the surface, the fluid's
     // trees and the shell whole; the membrane wall's share is small).
-    const double mem_gb = s.ranks_on_node * (100e6 + nn * (sc.wall == "shell" ? 23.4e3 : 1.1e3)) / 1e9;
+    const double mem_gb = s.ranks_on_node * (100e6 + nn * wall::wall_kind(sc.wall).bytes_per_node) / 1e9;
     const double ram_gb = double(::sysconf(_SC_PHYS_PAGES)) * double(::sysconf(_SC_PAGESIZE)) / 1e9;
     const double total = adaptive ? NAN : spe * evals_per_step * double(nsteps);
     const bool large = spe > 30 || total > 3600 || mem_gb > 0.5 * ram_gb;

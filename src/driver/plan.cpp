@@ -2,6 +2,7 @@
 
 #include "driver/capsule_run.h"
 #include "driver/cost_model.h"
+#include "wall/wall_kinds.h"
 #include "fluid/far_field_choice.h"
 #include "io/output.h"
 #include "mesh/element.h"
@@ -69,7 +70,8 @@ std::vector<Setting> pilot_settings(const io::Scene& sc)
 {
   const std::string wall = resolved_wall(sc);
   const bool el_fixed = sc.given.count("capsule.element") > 0;
-  const std::string e0 = wall == "shell" ? "p1" : (el_fixed ? sc.element : "p2");
+  const bool p2 = wall::wall_kind(wall).p2; // the family has curved P2 elements
+  const std::string e0 = !p2 ? "p1" : (el_fixed ? sc.element : "p2");
   const std::string m0 = e0 == "p2" ? "icosphere:80" : "icosphere:320";
   const std::string m1 = e0 == "p2" ? "icosphere:320" : "icosphere:1280";
   auto rkc = [](const std::string& el, const std::string& m, double tol) {
@@ -88,7 +90,7 @@ std::vector<Setting> pilot_settings(const io::Scene& sc)
   else
     p.push_back(rkc(e0, m0, 1e-2));
   p.push_back(rkc(e0, m0, 1e-4));
-  if (wall == "membrane" && !el_fixed)
+  if (p2 && !el_fixed)
     p.push_back(rkc("p1", "icosphere:320", 1e-3));
   return p;
 }
@@ -97,7 +99,7 @@ std::vector<Setting> candidate_settings(const io::Scene& sc)
 {
   const std::string wall = resolved_wall(sc);
   std::vector<std::string> elements = {"p1"};
-  if (wall == "membrane")
+  if (wall::wall_kind(wall).p2)
     elements = {"p1", "p2"};
   if (sc.given.count("capsule.element"))
     elements = {sc.element};

@@ -4,6 +4,7 @@
 #include "mesh/initial_shape.h"
 #include "numerics/vec3.h"
 #include "wall/wall_factory.h"
+#include "wall/wall_kinds.h"
 
 #include <algorithm>
 #include <cmath>
@@ -227,7 +228,8 @@ void check_compression(const RunEnd& r, nlohmann::json& j, std::vector<std::stri
       }
       j["compressed_area_fraction"] = comp / area;
       j["min_tension_over_Gs"] = tmin;
-      if (comp > 0.01 * area && sc.wall == "membrane" && sc.bending_modulus)
+      const wall::WallKind& kind = wall::wall_kind(sc.wall);
+      if (comp > 0.01 * area && kind.membrane_law && sc.bending_modulus)
       {
         // A membrane with Helfrich bending wrinkles like a shell of the same K_b:
         // E_b = alpha^2/3, so Eq. 28's lambda_e ~ 2.5 sqrt(alpha) ell with alpha = sqrt(3 E_b).
@@ -241,7 +243,7 @@ void check_compression(const RunEnd& r, nlohmann::json& j, std::vector<std::stri
               "refine the mesh for wrinkle results",
               100 * comp / area, lam / ell, alpha_eq, 4 * dx / ell));
       }
-      else if (comp > 0.01 * area && sc.wall == "membrane")
+      else if (comp > 0.01 * area && kind.membrane_law)
         warnings.push_back(fmt::format(
             "compressive tensions on {:.0f} % of the wall (smallest principal tension {:.2g} "
             "G_s): a membrane has no bending stiffness and buckles there at the mesh scale "
@@ -249,7 +251,7 @@ void check_compression(const RunEnd& r, nlohmann::json& j, std::vector<std::stri
             "with the wall's thickness (its wrinkles have lambda_e ~ 2.5 sqrt(alpha) ell, "
             "Eq. 28)",
             100 * comp / area, tmin));
-      if (comp > 0.01 * area && sc.wall == "shell" && sc.thickness)
+      if (comp > 0.01 * area && kind.thickness && sc.thickness)
       {
         const double lam = 2.5 * std::sqrt(*sc.thickness) * ell; // Eq. 28
         // Measured (docs/wrinkles.md, Fig. 9 series at alpha = 0.01): lambda_e is within
@@ -298,7 +300,7 @@ void check_mesh_roughness(const RunEnd& r, nlohmann::json& j, std::vector<std::s
     j["mesh_roughness"] = r1;
     j["mesh_roughness_t0"] = r0;
     const double r_ref = std::max(r0, kBucklingRoughnessFloor);
-    if (!r.failed && sc.wall == "membrane" && r1 > kBucklingRoughness * r_ref)
+    if (!r.failed && wall::wall_kind(sc.wall).membrane_law && r1 > kBucklingRoughness * r_ref)
       warnings.push_back(fmt::format(
           "mesh-scale buckling: the wall's mesh-scale roughness grew to {:.2g} of the edge "
           "length ({:.1f}x {}, threshold {:g}x): the membrane has "

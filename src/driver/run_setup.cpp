@@ -7,6 +7,7 @@
 #include "time/integrator_factory.h"
 #include "time/spectral_radius.h"
 #include "time/time_step.h"
+#include "wall/wall_kinds.h"
 
 #include <cmath>
 #include <fmt/format.h>
@@ -129,7 +130,8 @@ RunSetup::RunSetup(const io::Scene& scene)
   }
   velocity.keep_volume = !contrast && (sc.keep_volume || sc.inflation != 1
                                        || !mesh::is_reference_shape(sc.initial_shape)
-                                       || (sc.wall == "membrane" && tension_at_rest(sc)));
+                                       || (wall::wall_kind(sc.wall).membrane_law
+                                           && tension_at_rest(sc)));
   step = choose_time_step(*this);
 }
 

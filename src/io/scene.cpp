@@ -12,6 +12,7 @@
 #include "io/toml_reader.h"
 #include "mesh/initial_shape.h"
 #include "time/integrator_factory.h"
+#include "wall/wall_kinds.h"
 
 namespace capsule::io
 {
@@ -258,8 +259,10 @@ std::vector<K> make_scene_keys()
                      + (s.initial_shape.empty() ? std::string("reference") : s.initial_shape)
                      + "\"");
       }));
-  keys.push_back(choice("capsule.wall", &Scene::wall, {"membrane", "shell", "auto"},
-                        "membrane | shell (Reissner-Mindlin MITC3) | auto: the shell when "
+  std::vector<std::string> walls = names_of(wall::wall_kinds());
+  walls.push_back("auto");
+  keys.push_back(choice("capsule.wall", &Scene::wall, walls,
+                        help_of(wall::wall_kinds()) + " | auto: the shell when "
                         "goal.quantity is the wrinkles, when Ca_s is below the law's measured "
                         "buckling limit, or when bending changes D12 by more than "
                         "goal.tolerance/3 (measured relation, docs/plan.md); else the Hooke "
@@ -276,7 +279,7 @@ std::vector<K> make_scene_keys()
                           r.fail("capsule.element",
                                  "= \"p2\" with capsule.wall = \"auto\": the P2 shell is not "
                                  "done; choose capsule.wall = \"membrane\"");
-                        if (s.wall == "shell")
+                        if (!wall::wall_kind(s.wall).p2)
                           r.fail("capsule.element", "= \"p2\" is available for the membrane "
                                                     "wall only (the P2 shell is not done; "
                                                     "docs/accuracy.md)");
@@ -286,7 +289,7 @@ std::vector<K> make_scene_keys()
                                       "by flow.Ca_v)"),
                       [](TomlReader& r, Scene& s)
                       {
-                        if (s.wall == "shell" && !s.thickness)
+                        if (s.wall != "auto" && wall::wall_kind(s.wall).thickness && !s.thickness)
                           r.fail("capsule.wall", "= \"shell\" needs 'capsule.thickness' "
                                                  "(alpha = thickness / ell)");
                       }));
@@ -301,7 +304,7 @@ std::vector<K> make_scene_keys()
                                  "= \"" + s.law + "\" with capsule.wall = \"auto\": auto chooses "
                                  "between the Hooke membrane and the shell (a generalized Hooke "
                                  "material); set capsule.wall = \"membrane\" for another law");
-                        if (s.wall == "shell")
+                        if (s.wall != "auto" && !wall::wall_kind(s.wall).membrane_law)
                           r.fail("capsule.law", "= \"" + s.law + "\" applies to the membrane "
                                  "wall; the shell wall is the generalized Hooke material of "
                                  "forms/shell/shell_kinematics.py");
@@ -323,7 +326,7 @@ std::vector<K> make_scene_keys()
                        s.law_parameters[std::string(k.str())] = *v.value<double>();
                        r.used.insert(key);
                      }
-                     if (s.wall == "shell")
+                     if (s.wall != "auto" && !wall::wall_kind(s.wall).membrane_law)
                        r.fail("capsule.law_parameters", "applies to the membrane wall only");
                    },
                    [](const Scene& s, Settings& m)
@@ -340,7 +343,8 @@ std::vector<K> make_scene_keys()
                                       "its thickness: E_b = alpha^2/3)"),
                       [](TomlReader& r, Scene& s)
                       {
-                        if (s.bending_modulus && s.wall != "membrane")
+                        if (s.bending_modulus
+                            && (s.wall == "auto" || !wall::wall_kind(s.wall).membrane_law))
                           r.fail("capsule.bending_modulus",
                                  "applies to capsule.wall = \"membrane\" (the shell bends by "
                                  "its thickness, K_b of Eq. 18: E_b = alpha^2/3)");

@@ -54,31 +54,28 @@ int NodalLoadSolver::solve()
   MatAssemblyBegin(A, MAT_FINAL_ASSEMBLY);
   MatAssemblyEnd(A, MAT_FINAL_ASSEMBLY);
   const auto t1 = clk::now();
-  KSPSetOperators(_ksp, A, A);
-  KSPSolve(_ksp, _b_p, _q_p);
   _t_assembly += std::chrono::duration<double>(t1 - t0).count();
+  const int its = cg(_b_p, _q_p, "M q = R_s");
   _t_solve += std::chrono::duration<double>(clk::now() - t1).count();
-  KSPConvergedReason reason;
-  KSPGetConvergedReason(_ksp, &reason);
-  if (reason < 0)
-    throw std::runtime_error("mass-matrix solve M q = R_s did not converge (PETSc reason "
-                             + std::to_string(reason) + ")");
-  PetscInt its = 0;
-  KSPGetIterationNumber(_ksp, &its);
-  return static_cast<int>(its);
+  return its;
 }
 
 int NodalLoadSolver::solve_mass(Vec b, Vec x)
 {
   VecSet(x, 0.0);
+  return cg(b, x, "M dq = K du");
+}
+
+int NodalLoadSolver::cg(Vec b, Vec x, const char* what)
+{
   Mat A = _A.mat();
   KSPSetOperators(_ksp, A, A);
   KSPSolve(_ksp, b, x);
   KSPConvergedReason reason;
   KSPGetConvergedReason(_ksp, &reason);
   if (reason < 0)
-    throw std::runtime_error("mass-matrix solve M dq = K du did not converge (PETSc reason "
-                             + std::to_string(reason) + ")");
+    throw std::runtime_error(std::string("mass-matrix solve ") + what
+                             + " did not converge (PETSc reason " + std::to_string(reason) + ")");
   PetscInt its = 0;
   KSPGetIterationNumber(_ksp, &its);
   return static_cast<int>(its);

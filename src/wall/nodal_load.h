@@ -50,6 +50,9 @@ public:
   double seconds_solve() const { return _t_solve; }
 
 private:
+  /// CG on the mass matrix of the last solve(): M x = b from x; throws naming @p what.
+  int cg(Vec b, Vec x, const char* what);
+
   double _t_assembly = 0, _t_solve = 0;
   std::function<void(std::span<double>)> _add;
   std::shared_ptr<const dolfinx::fem::Form<double>> _R, _M;
