@@ -133,6 +133,18 @@ TEST(Scene, FuzzFindings)
     EXPECT_EQ(std::string(e.what()).find("non-ASCII"), std::string::npos) << e.what();
   }
   EXPECT_EQ(load_scene("", {"output.dir=/tmp/r\xC3\xA9sultats"}).out_dir, "/tmp/r\xC3\xA9sultats");
+  // Issue 36 (fuzz.scene with UBSan, corpus_scene/ubsan_quote_after_invalid_value): a quote
+  // inside an invalid value (`x = +e"...`) is no string for toml++, which tested the
+  // U+01C0 after it as whitespace (unreachable code); such a quote opens no string here.
+  EXPECT_NE(error_of("[capsule]\nmesh = +em\"a\xC7\x80b\"\n").find(":2: a non-ASCII"),
+            std::string::npos);
+  // Strings where TOML has them stay free: in arrays (also across lines), inline tables,
+  // quoted and dotted quoted keys.
+  for (const char* ok : {"[output]\ndir = [\"\xC3\xA9\", \"\xC3\xA9\"]\n",
+                         "[output]\ndir = [\n  \"\xC3\xA9\",\n\"\xC3\xA9\"]\n",
+                         "[output]\ndir = { a = \"\xC3\xA9\" }\n",
+                         "[output]\n\"k\xC3\xA9\" = 1\n", "[output]\na.\"k\xC3\xA9\" = 1\n"})
+    EXPECT_EQ(error_of(ok).find("non-ASCII"), std::string::npos) << ok;
 }
 
 

@@ -55,16 +55,24 @@ void check_key_depth(const std::string& text, const std::string& where)
 /// Throw if a non-ASCII byte stands outside a string or a comment. TOML 1.0 allows none
 /// there (bare keys are ASCII), and toml++ 3.3's whitespace test reaches
 /// __builtin_unreachable on code points U+00A1..U+0499 there (undefined behaviour,
-/// found by tests/fuzz with UBSan): such input is refused before it is parsed.
+/// found by tests/fuzz with UBSan): such input is refused before it is parsed. A quote
+/// opens a string only where TOML can have one (at the start of a line, or after '=',
+/// '[', ',', '{' or '.' and blanks): toml++ reads a quote inside an invalid value (`x =
+/// +e"...`) as part of that value and tests what follows as whitespace (a second fuzz
+/// finding, issue 36), so non-ASCII text after such a quote is refused too.
 void check_ascii_outside_strings(const std::string& text, const std::string& where)
 {
   const std::size_t n = text.size();
   int line = 1;
   const std::size_t i0 = text.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0; // UTF-8 BOM
   auto starts = [&](std::size_t i, const char* s) { return text.compare(i, 3, s) == 0; };
+  char prev = '\n'; // the last character before i other than a blank ('\n': a line start)
   for (std::size_t i = i0; i < n; ++i)
   {
     const char c = text[i];
+    const char before = prev;
+    if (c != ' ' && c != '\t')
+      prev = c;
     if (c == '\n')
       ++line;
     else if (c == '#')
@@ -72,7 +80,9 @@ void check_ascii_outside_strings(const std::string& text, const std::string& whe
       while (i + 1 < n && text[i + 1] != '\n')
         ++i;
     }
-    else if (c == '"' || c == '\'')
+    else if ((c == '"' || c == '\'')
+             && (before == '\n' || before == '=' || before == '[' || before == ','
+                 || before == '{' || before == '.'))
     {
       const bool multi = i + 2 < n && starts(i, c == '"' ? "\"\"\"" : "'''");
       const bool escapes = c == '"';
@@ -83,7 +93,10 @@ void check_ascii_outside_strings(const std::string& text, const std::string& whe
         {
           ++line;
           if (!multi)
+          {
+            prev = '\n';
             break; // an unterminated string: toml++ reports it
+          }
         }
         else if (escapes && text[i] == '\\')
         {
