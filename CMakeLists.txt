@@ -144,6 +144,7 @@ target_compile_options(capsule_core PRIVATE -Wall -Wextra -O3 -march=native -fno
 # contraction, as it was compiled inside the driver: results stay bit-for-bit.
 set_source_files_properties(
   src/time/explicit_euler.cpp src/time/heun.cpp src/time/rkc.cpp src/time/spectral_radius.cpp
+  src/time/rosenbrock_w.cpp
   src/flow/simple_shear.cpp src/flow/planar_extension.cpp src/flow/linear_flow.cpp
   src/io/output_monitor.cpp src/geometry/node_normals.cpp
   PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")

@@ -1,9 +1,12 @@
 // Time integrators on ODEs with known solutions: orders, stability intervals, error
 // control and the spectral radius estimate.
+#include "numerics/gmres.h"
 #include "time/explicit_euler.h"
 #include "time/heun.h"
 #include "time/rkc.h"
+#include "time/rosenbrock_w.h"
 
+#include <array>
 #include <cmath>
 #include <complex>
 #include <gtest/gtest.h>
@@ -222,4 +225,200 @@ TEST(Rkc, RejectsAndRecoversFromAFailedEvaluation)
   auto r = rkc.step(0.2, y, v, yn, vn, f);
   EXPECT_LT(r.h, 0.2);
   EXPECT_GE(rkc.statistics().at("rkc_failed_evaluations"), 1);
+}
+
+// ---------------------------------------------------------------------------------------
+// GMRES and the Rosenbrock-W scheme ROS2 (issue 37).
+
+namespace
+{
+/// A dense linear map as a LinearOperator.
+capsule::numerics::LinearOperator dense(const std::vector<double>& A, std::size_t n)
+{
+  return [&A, n](std::span<const double> x, std::span<double> y)
+  {
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      double s = 0;
+      for (std::size_t j = 0; j < n; ++j)
+        s += A[i * n + j] * x[j];
+      y[i] = s;
+    }
+  };
+}
+} // namespace
+
+TEST(Gmres, SolvesANonsymmetricSystemWithRestartsAndAPreconditioner)
+{
+  // A = D + N: a diagonal from 1 to 1000 and a non-symmetric coupling; the solution is
+  // known (b = A x*). Restarted at 10 < n, with and without the Jacobi preconditioner.
+  const std::size_t n = 60;
+  std::vector<double> A(n * n, 0.0), xs(n), b(n);
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    A[i * n + i] = 1 + 999.0 * double(i) / double(n - 1);
+    if (i + 1 < n)
+      A[i * n + i + 1] = 0.7, A[(i + 1) * n + i] = -0.4;
+    xs[i] = std::sin(1.0 + double(i));
+  }
+  dense(A, n)(xs, b);
+  auto jacobi = [&](std::span<const double> r, std::span<double> z)
+  {
+    for (std::size_t i = 0; i < n; ++i)
+      z[i] = r[i] / A[i * n + i];
+  };
+  for (bool pre : {false, true})
+  {
+    std::vector<double> x(n, 0.0);
+    capsule::numerics::GmresOptions o;
+    o.rtol = 1e-12, o.restart = 10, o.max_iterations = 2000;
+    auto r = capsule::numerics::gmres(dense(A, n), pre ? capsule::numerics::LinearOperator(jacobi)
+                                                       : capsule::numerics::LinearOperator{},
+                                      b, x, o);
+    EXPECT_TRUE(r.converged) << pre;
+    double e = 0;
+    for (std::size_t i = 0; i < n; ++i)
+      e = std::max(e, std::abs(x[i] - xs[i]));
+    EXPECT_LT(e, 1e-7) << "preconditioned " << pre;
+    if (pre)
+      EXPECT_LT(r.iterations, 30);
+    else
+      EXPECT_GT(r.iterations, 30); // the spread spectrum needs the restarts
+  }
+}
+
+namespace
+{
+/// y' = -L (y - g(s)), s' = 1 per block of three (y, s, z): a stiff relaxation onto
+/// g(s) = cos s with rate L, plus z' = -z^2 (nonlinear, z = 1/(1 + t)). Exact solution
+/// known; exact Jacobian known.
+struct StiffTrack
+{
+  double L;
+  void f(std::span<const double> x, std::span<double> v) const
+  {
+    v[0] = -L * (x[0] - std::cos(x[1]));
+    v[1] = 1;
+    v[2] = -x[2] * x[2];
+  }
+  std::array<double, 3> exact(double t) const
+  {
+    // y(0) = 1 = cos 0: y = cos t + c1 (sin t - L ...): solve y' + L y = L cos t.
+    const double a = L * L / (1 + L * L), b = L / (1 + L * L);
+    const double y = a * std::cos(t) + b * std::sin(t) + (1 - a) * std::exp(-L * t);
+    return {y, t, 1 / (1 + t)};
+  }
+};
+
+/// The exact Jacobian of StiffTrack at the linearized state, times @p scale (1: exact;
+/// other values: a W-method's approximate J).
+struct TrackLinearization : Linearization
+{
+  const StiffTrack& sys;
+  double scale = 1;
+  std::array<double, 3> x{};
+  TrackLinearization(const StiffTrack& s, double sc) : sys(s), scale(sc) {}
+  void linearize(std::span<const double> xs, std::span<const double>) override
+  {
+    std::copy(xs.begin(), xs.end(), x.begin());
+  }
+  void apply(std::span<const double> w, std::span<double> Jw) override
+  {
+    Jw[0] = scale * (-sys.L * w[0] - sys.L * std::sin(x[1]) * w[1]);
+    Jw[1] = 0;
+    Jw[2] = scale * (-2 * x[2] * w[2]);
+  }
+};
+
+double ros2_error(const StiffTrack& sys, double scale, double h, double t_end,
+                  std::map<std::string, double>* st = nullptr, double tol = 0)
+{
+  RosenbrockOptions o;
+  if (tol > 0)
+    o.tolerance = tol, o.first_step = h;
+  else
+    o.fixed_step = h, o.krylov_rtol = 1e-13;
+  RosenbrockW ros(o);
+  TrackLinearization lin(sys, scale);
+  ros.set_linearization(&lin);
+  VelocityFunction f = [&](std::span<const double> x, std::span<double> v) { sys.f(x, v); };
+  std::vector<double> y{1, 0, 1}, v(3), yn(3), vn(3);
+  double t = 0, hh = h;
+  for (int i = 0; t < t_end * (1 - 1e-12) && i < 100000; ++i)
+  {
+    f(y, v);
+    auto r = ros.step(std::min(hh, t_end - t), y, v, yn, vn, f);
+    y.swap(yn);
+    t += r.h, hh = r.h_next;
+  }
+  const auto ex = sys.exact(t_end);
+  if (st)
+    *st = ros.statistics();
+  return std::max(std::abs(y[0] - ex[0]), std::abs(y[2] - ex[2]));
+}
+} // namespace
+
+TEST(RosenbrockW, SecondOrderWithTheExactAndWithAnApproximateJacobian)
+{
+  // A W-method keeps its order with any J (Verwer et al. 1999): errors at t = 1 for h and
+  // h/2 on a mildly stiff problem (L = 5) with J exact, J/2 and J = 0 (then ROS2 is an
+  // explicit two-stage Runge-Kutta method).
+  StiffTrack sys{5.0};
+  for (double scale : {1.0, 0.5, 0.0})
+  {
+    const double e1 = ros2_error(sys, scale, 0.01, 1.0), e2 = ros2_error(sys, scale, 0.005, 1.0);
+    EXPECT_NEAR(std::log2(e1 / e2), 2.0, 0.15) << "J scaled by " << scale << ": " << e1 << ", " << e2;
+  }
+}
+
+TEST(RosenbrockW, LStableOnAStiffRelaxation)
+{
+  // L = 1e6 and h = 0.1 (h L = 1e5): an explicit method needs h < 2e-6; ROS2 with the
+  // exact J is stable and, L-stable, damps the stiff mode in one step: the solution
+  // follows the slow manifold y ~ cos t to O(1/L + h^2).
+  StiffTrack sys{1e6};
+  EXPECT_LT(ros2_error(sys, 1.0, 0.1, 2.0), 5e-3);
+  // Stiff decay alone: y' = -L y, one step of h L = 1e5 leaves |R| ~ 1/(h L) or less.
+  RosenbrockOptions o;
+  o.fixed_step = 1.0;
+  o.krylov_rtol = 1e-13;
+  RosenbrockW ros(o);
+  struct Decay : Linearization
+  {
+    void linearize(std::span<const double>, std::span<const double>) override {}
+    void apply(std::span<const double> w, std::span<double> Jw) override
+    {
+      for (std::size_t k = 0; k < w.size(); ++k)
+        Jw[k] = -1e5 * w[k];
+    }
+  } lin;
+  ros.set_linearization(&lin);
+  VelocityFunction f = [&](std::span<const double> x, std::span<double> v)
+  {
+    for (std::size_t k = 0; k < x.size(); ++k)
+      v[k] = -1e5 * x[k];
+  };
+  std::vector<double> y{1, 1, 1}, v(3), yn(3), vn(3);
+  f(y, v);
+  ros.step(1.0, y, v, yn, vn, f);
+  EXPECT_LT(std::abs(yn[0]), 1e-4);
+  // R(z) -> 0 as z -> -inf (L-stability): one step at z = -1e5, against the stability
+  // function of ROS2, R(z) = (1 + (1 - 2 g) z + (g^2 - 2 g + 1/2) z^2) / (1 - g z)^2.
+  const double g = RosenbrockW::gamma, z = -1e5;
+  const double R = (1 + (1 - 2 * g) * z + (g * g - 2 * g + 0.5) * z * z) / ((1 - g * z) * (1 - g * z));
+  EXPECT_NEAR(yn[0], R, 1e-9);
+}
+
+TEST(RosenbrockW, AdaptiveStepsMeetTheToleranceAtAStiffnessRkcPaysFor)
+{
+  // L = 1e4: RKC's stages grow as sqrt(h L); ROS2's steps follow the slow solution. The
+  // error at t = 2 stays below tolerance * t; the steps are far fewer than h L = 1 allows.
+  StiffTrack sys{1e4};
+  for (double tol : {1e-3, 1e-5})
+  {
+    std::map<std::string, double> st;
+    const double e = ros2_error(sys, 1.0, 1e-2, 2.0, &st, tol);
+    EXPECT_LT(e, tol * 2) << "tol " << tol;
+    EXPECT_LT(st.at("ros2_accepted_steps") + st.at("ros2_rejected_steps"), tol > 1e-4 ? 200 : 2000);
+  }
 }

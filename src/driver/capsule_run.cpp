@@ -49,7 +49,7 @@ void print_run_header(const RunSetup& s, std::ostream& out)
   const double dx = s.dx, ell = s.ell, dt = s.step.dt, dt19 = s.step.dt19;
   const double rho0 = s.step.rho0, rho_hooke = s.step.rho_hooke;
   const std::size_t nn = s.num_nodes(), nsteps = s.step.nsteps;
-  const bool adaptive = s.adaptive(), rkc = time::integrator_kind(sc.scheme).stabilized;
+  const bool adaptive = s.adaptive(), controlled = time::integrator_kind(sc.scheme).error_controlled;
   if (adaptive)
     out << fmt::format("capsule: {} ({} triangles, {} nodes, dx/ell = {:.4f}), {}, {}, Ca_s = {}, "
                        "{} with time.tolerance = {:.3g}{} (adaptive dt) to t = {}\n",
@@ -95,7 +95,7 @@ void print_run_header(const RunSetup& s, std::ostream& out)
     out << fmt::format("capsule: until steady (stop.steady_tolerance = {:g} over {:g} of flow "
                        "time), at most t = {:g}\n", *sc.steady_tolerance, sc.steady_window,
                        sc.t_end);
-  if (!rkc && !sc.dt && dt < dt19)
+  if (!controlled && !sc.dt && dt < dt19)
     out << fmt::format("capsule: dt = {:.4g}: the Eq. 19 default {:.4g} scaled by the "
                        "spectral radii at t = 0, Hooke membrane {:.4g} / this wall {:.4g}\n",
                        dt, dt19, rho_hooke, rho0);

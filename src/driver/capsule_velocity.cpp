@@ -26,6 +26,7 @@ double seconds_since(clock::time_point t0)
 void CapsuleVelocity::operator()(std::span<const double> pos, std::span<double> vel)
 {
   q.resize(pos.size());
+  x_last.assign(pos.begin(), pos.end());
   auto t0 = clock::now();
   try
   {

@@ -39,12 +39,17 @@ struct CapsuleVelocity
   /// stress-free keeps Eq. 14 as it stands, bit for bit.
   bool keep_volume = false;
   std::vector<double> q;          ///< load of the last evaluation
+  std::vector<double> x_last;     ///< positions of the last evaluation
+  double length_scale = 1;        ///< ell (finite-difference steps of the linearization)
   double vmax = 0, umax = 0;      ///< largest node / undisturbed speed since reset()
   double t_wall = 0, t_fluid = 0; ///< seconds in the wall and in the fluid
   long evaluations = 0;
 
   /// Forget the largest speeds (at the start of a step).
   void reset() { vmax = umax = 0; }
+
+  /// The positions of the last evaluation (the wall's last load()).
+  const std::vector<double>& last_positions() const { return x_last; }
 
   /// @p vel (3 per node) at positions @p pos.
   void operator()(std::span<const double> pos, std::span<double> vel);

@@ -111,6 +111,15 @@ nlohmann::json run_summary(const RunSetup& s, const RunState& st, const LoopOutc
   }
   for (const auto& [k, v] : integrator->statistics())
     j[k] = v;
+  if (s.linearization)
+  {
+    // The linearized velocity J w = L w + M K w of the Krylov solves (issue 37).
+    j["jacobian_applications"] = s.linearization->applications;
+    j["jacobian_seconds_tangent"] = s.linearization->t_tangent;
+    j["jacobian_seconds_fluid"] = s.linearization->t_fluid;
+    j["jacobian_tangent"] = s.linearization->finite_difference_tangent() ? "finite differences"
+                                                                         : "exact";
+  }
   j["evaluations"] = velocity.evaluations;
   j["flow"] = flow->name();
   j["n_elements"] = m.num_triangles();
@@ -219,7 +228,6 @@ int report_end(const RunSetup& s, const RunState& st, const LoopOutcome& o,
   const wall::WallParameters& wp = s.wp;
   const bool rkc = time::integrator_kind(sc.scheme).stabilized;
   const double work = velocity.t_wall + velocity.t_fluid;
-  (void)rkc;
   if (output_failed)
   {
     // Every rank returns the same code; rank 0 has the message.
@@ -249,12 +257,21 @@ int report_end(const RunSetup& s, const RunState& st, const LoopOutcome& o,
                        step + 1, failure);
     if (!saddle_message.empty())
       err << "  Why: " << saddle_message << ".\n";
-    else if (adaptive)
+    else if (adaptive && rkc)
       err << fmt::format("  {} chose its steps for time.tolerance = {:.3g} and its stages for "
                          "the spectral radius {:.4g}.\n  Try a smaller time.tolerance (e.g. "
                          "{:.3g}).\n",
                          time::integrator_kind(sc.scheme).title, s.tolerance.tolerance,
                          integrator->spectral_radius(), s.tolerance.tolerance / 10);
+    else if (adaptive)
+      err << fmt::format("  {} chose its steps for time.tolerance = {:.3g}.\n  Try a smaller "
+                         "time.tolerance (e.g. {:.3g}).\n",
+                         time::integrator_kind(sc.scheme).title, s.tolerance.tolerance,
+                         s.tolerance.tolerance / 10);
+    else if (time::integrator_kind(sc.scheme).linearly_implicit)
+      err << fmt::format("  {} took the fixed time.dt = {:.4g}.\n  Try time.dt = {:.3g} (or "
+                         "leave time.dt unset for error control).\n",
+                         time::integrator_kind(sc.scheme).title, dt, dt / 4);
     else if (rkc)
       err << fmt::format("  {} took the fixed time.dt = {:.4g} with stages for the spectral "
                          "radius {:.4g}.\n  Try time.dt = {:.3g} (or leave time.dt unset "

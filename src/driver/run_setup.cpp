@@ -132,6 +132,12 @@ RunSetup::RunSetup(const io::Scene& scene)
                                        || !mesh::is_reference_shape(sc.initial_shape)
                                        || (wall::wall_kind(sc.wall).membrane_law
                                            && tension_at_rest(sc)));
+  velocity.length_scale = ell;
+  if (integrator->linearly_implicit())
+  {
+    linearization = std::make_unique<CapsuleLinearization>(velocity);
+    integrator->set_linearization(linearization.get());
+  }
   step = choose_time_step(*this);
 }
 
@@ -139,7 +145,8 @@ TimeStepChoice choose_time_step(const RunSetup& s)
 {
   const io::Scene& sc = s.sc;
   const auto& m = s.m;
-  const bool rkc = time::integrator_kind(sc.scheme).stabilized;
+  // Error-controlled schemes (RKC, ROS2) choose their own steps.
+  const bool controlled = time::integrator_kind(sc.scheme).error_controlled;
   TimeStepChoice c;
   // At the node spacing (six-node triangles: the nodes are dx/2 apart).
   c.dt19 = time::default_time_step(s.dx * mesh::element(m.order).node_spacing, s.ell, s.wp.Ca_s, s.g);
@@ -161,7 +168,7 @@ TimeStepChoice choose_time_step(const RunSetup& s)
     probe(x, v);
     return estimator.estimate(x, v, std::ref(probe));
   };
-  if (!sc.dt && !rkc)
+  if (!sc.dt && !controlled)
   {
     c.dt = c.dt19;
     c.source = "Eq. 19 default";

@@ -3,6 +3,7 @@
 // this MPI rank's block of targets, and the time step.
 #pragma once
 
+#include "driver/capsule_linearization.h"
 #include "driver/capsule_velocity.h"
 #include "driver/model_choice.h"
 #include "driver/tolerance_choice.h"
@@ -91,6 +92,8 @@ struct RunSetup
   /// The double-layer solve of flow.viscosity_ratio != 1 (none at lambda = 1).
   std::unique_ptr<ContrastSolver> contrast;
   CapsuleVelocity velocity;
+  /// J = L + M K of the velocity, for a linearly implicit time.scheme (else none).
+  std::unique_ptr<CapsuleLinearization> linearization;
 
   bool root() const { return rank == 0; }
   std::size_t num_nodes() const { return m.num_nodes(); }

@@ -2,6 +2,8 @@
 // callable and keep their own statistics. Each integrator is one class in one file.
 #pragma once
 
+#include "time/linearization.h"
+
 #include <functional>
 #include <map>
 #include <span>
@@ -32,7 +34,8 @@ struct StepResult
   bool end_velocity = false; ///< v_end holds f(x_new) (first-same-as-last reuse)
 };
 
-/// An explicit one-step method for dx/dt = f(x).
+/// A one-step method for dx/dt = f(x) (explicit, or linearly implicit over a
+/// Linearization of f).
 class Integrator
 {
 public:
@@ -62,6 +65,12 @@ public:
                           std::span<double> x_new, std::span<double> v_end,
                           const VelocityFunction& f)
       = 0;
+
+  /// True for a linearly implicit scheme: step() solves with the Linearization given
+  /// by set_linearization().
+  virtual bool linearly_implicit() const { return false; }
+  /// The J a linearly implicit scheme solves with (ignored by the explicit ones).
+  virtual void set_linearization(Linearization* lin) { (void)lin; }
 
   /// Counters and measured quantities (evaluations, stages, rejected steps, ...).
   virtual std::map<std::string, double> statistics() const { return {}; }

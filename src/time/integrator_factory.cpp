@@ -3,6 +3,7 @@
 #include "time/explicit_euler.h"
 #include "time/heun.h"
 #include "time/rkc.h"
+#include "time/rosenbrock_w.h"
 
 #include <stdexcept>
 
@@ -31,6 +32,19 @@ const std::vector<IntegratorKind>& integrator_kinds()
          o.length_scale = in.length_scale;
          return std::make_unique<Rkc>(o);
        }},
+      {"ros2", "ROS2",
+       "2nd-order Rosenbrock-W (linearly implicit, L-stable): two evaluations and two "
+       "Krylov solves over the wall's tangent per step, dt from the error",
+       2, true, false,
+       [](const IntegratorInput& in)
+       {
+         RosenbrockOptions o;
+         o.tolerance = in.tolerance;
+         o.fixed_step = in.dt;
+         o.length_scale = in.length_scale;
+         return std::make_unique<RosenbrockW>(o);
+       },
+       true},
   };
   return kinds;
 }

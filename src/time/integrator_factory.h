@@ -38,6 +38,9 @@ struct IntegratorKind
   bool stabilized = false;
   /// Build it.
   std::function<std::unique_ptr<Integrator>(const IntegratorInput&)> make;
+  /// Solves with the velocity's linearization (the wall's tangent and the fluid's
+  /// operator): needs set_linearization() before its first step.
+  bool linearly_implicit = false;
 };
 
 /// Every scheme, in the order --help lists them. Adding an integrator is its class in

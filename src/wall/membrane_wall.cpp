@@ -36,6 +36,7 @@ struct MembraneWall::Impl
   bool p2 = false;
   std::shared_ptr<fem::Form<double>> K;
   std::unique_ptr<la::petsc::Matrix> K_mat;
+  bool K_current = false; ///< K_mat assembled at the state of the last load()
   std::shared_ptr<fem::Function<double>> du, dq;
   std::unique_ptr<la::Vector<double>> rhs;
   Vec du_p = nullptr, dq_p = nullptr, rhs_p = nullptr;
@@ -167,6 +168,7 @@ void MembraneWall::load(std::span<const double> x, std::span<double> q)
         ua[3 * s.node_to_dof[i] + d] = x[3 * i + d] - s.X[3 * i + d];
   s.u->x()->scatter_fwd();
   s.x_last.assign(x.begin(), x.end());
+  s.K_current = false;
   if (s.bending)
   {
     std::fill(s.bending_gradient.begin(), s.bending_gradient.end(), 0.0);
@@ -181,11 +183,9 @@ void MembraneWall::load(std::span<const double> x, std::span<double> q)
 
 bool MembraneWall::has_tangent() const { return true; }
 
-void MembraneWall::apply_tangent(std::span<const double> dx, std::span<double> dq)
+void MembraneWall::assemble_tangent()
 {
   Impl& s = *_impl;
-  if (dx.size() != 3 * s.num_nodes || dq.size() != 3 * s.num_nodes)
-    throw std::invalid_argument("MembraneWall::apply_tangent: expected 3 values per node");
   if (!s.K)
   {
     const std::map<std::string, std::shared_ptr<const fem::Function<double>>> coeffs
@@ -203,17 +203,70 @@ void MembraneWall::apply_tangent(std::span<const double> dx, std::span<double> d
     s.dq_p = la::petsc::create_vector_wrap(*s.dq->x());
     s.rhs_p = la::petsc::create_vector_wrap(*s.rhs);
   }
+  // Assembled once per load() state: a Krylov solve applies it many times.
+  Mat K = s.K_mat->mat();
+  if (!s.K_current)
+  {
+    MatZeroEntries(K);
+    fem::assemble_matrix(la::petsc::Matrix::set_block_fn(K, ADD_VALUES), *s.K, {});
+    MatAssemblyBegin(K, MAT_FINAL_ASSEMBLY);
+    MatAssemblyEnd(K, MAT_FINAL_ASSEMBLY);
+    s.K_current = true;
+  }
+}
+
+bool MembraneWall::tangent_blocks(std::vector<TangentBlock>& blocks)
+{
+  Impl& s = *_impl;
+  blocks.clear();
+  if (s.p2)
+    return false; // six-node triangles: no positive lumped mass at the vertices
+  int size = 0;
+  MPI_Comm_size(s.dmesh->comm(), &size);
+  if (size > 1)
+    return false; // the distributed matrix: not gathered (yet)
+  assemble_tangent();
+  Mat K = s.K_mat->mat();
+  std::vector<std::int32_t> dof_to_node(s.num_nodes, -1);
+  for (std::size_t i = 0; i < s.num_nodes; ++i)
+    if (s.node_to_dof[i] >= 0)
+      dof_to_node[s.node_to_dof[i]] = static_cast<std::int32_t>(i);
+  std::map<std::pair<std::int32_t, std::int32_t>, std::size_t> where;
+  PetscInt rows = 0;
+  MatGetLocalSize(K, &rows, nullptr);
+  for (PetscInt r = 0; r < rows; ++r)
+  {
+    PetscInt nc = 0;
+    const PetscInt* cols = nullptr;
+    const PetscScalar* vals = nullptr;
+    MatGetRow(K, r, &nc, &cols, &vals);
+    const std::int32_t i = dof_to_node[r / 3];
+    for (PetscInt k = 0; k < nc; ++k)
+    {
+      const std::int32_t j = dof_to_node[cols[k] / 3];
+      auto [it, fresh] = where.try_emplace({i, j}, blocks.size());
+      if (fresh)
+        blocks.push_back({i, j, {}});
+      blocks[it->second].a[3 * (r % 3) + cols[k] % 3] = vals[k];
+    }
+    MatRestoreRow(K, r, &nc, &cols, &vals);
+  }
+  return true;
+}
+
+void MembraneWall::apply_tangent(std::span<const double> dx, std::span<double> dq)
+{
+  Impl& s = *_impl;
+  if (dx.size() != 3 * s.num_nodes || dq.size() != 3 * s.num_nodes)
+    throw std::invalid_argument("MembraneWall::apply_tangent: expected 3 values per node");
+  assemble_tangent();
+  Mat K = s.K_mat->mat();
   // K_s at the u and q of the last load(), applied to du (node order -> dofs).
   std::span<double> da = s.du->x()->mutable_array();
   for (std::size_t i = 0; i < s.num_nodes; ++i)
     if (s.node_to_dof[i] >= 0)
       for (int d = 0; d < 3; ++d)
         da[3 * s.node_to_dof[i] + d] = dx[3 * i + d];
-  Mat K = s.K_mat->mat();
-  MatZeroEntries(K);
-  fem::assemble_matrix(la::petsc::Matrix::set_block_fn(K, ADD_VALUES), *s.K, {});
-  MatAssemblyBegin(K, MAT_FINAL_ASSEMBLY);
-  MatAssemblyEnd(K, MAT_FINAL_ASSEMBLY);
   MatMult(K, s.du_p, s.rhs_p);
   if (s.bending)
   {
@@ -317,6 +370,7 @@ void MembraneWall::restore_state(const std::map<std::string, std::vector<double>
                                + std::to_string(ua.size()));
     std::copy(iu->second.begin(), iu->second.end(), ua.begin());
   }
+  _impl->K_current = false;
 }
 
 } // namespace capsule::wall

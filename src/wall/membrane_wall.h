@@ -45,6 +45,7 @@ public:
   /// differences of its exact gradient.
   bool has_tangent() const override;
   void apply_tangent(std::span<const double> dx, std::span<double> dq) override;
+  bool tangent_blocks(std::vector<TangentBlock>& blocks) override;
   std::vector<double> principal_tensions() override;
   std::string name() const override;
   std::string law() const override;
@@ -60,6 +61,9 @@ public:
   void restore_state(const std::map<std::string, std::vector<double>>& state) override;
 
 private:
+  /// Build the tangent's form and matrix on first use and assemble it at the state of
+  /// the last load() (once per load()).
+  void assemble_tangent();
   struct Impl;
   std::unique_ptr<Impl> _impl;
 };

@@ -1,6 +1,8 @@
 // The interface shared by every wall model: deformed positions in, nodal load out.
 #pragma once
 
+#include <array>
+#include <cstdint>
 #include <map>
 #include <stdexcept>
 #include <span>
@@ -18,6 +20,14 @@ struct WallHealth
   int negative_pivots_max = 0;
   /// Factorizations that found a saddle.
   long saddle_factorizations = 0;
+};
+
+/// One 3x3 block of a sparse matrix over the nodes: a[3 r + c] couples component r of
+/// node i with component c of node j.
+struct TangentBlock
+{
+  std::int32_t i = 0, j = 0;
+  std::array<double, 9> a{};
 };
 
 /// A capsule wall. Node order is the order of the reference SurfaceMesh it was built on.
@@ -42,6 +52,16 @@ public:
   {
     (void)dx, (void)dq;
     throw std::logic_error(name() + ": no tangent of the load");
+  }
+
+  /// The assembled stiffness of the tangent at the last load(), dR = A dx in node
+  /// order (the load is dq = Mass^-1 dR: the driver's preconditioner lumps the mass),
+  /// without the Helfrich bending energy's part. Returns false (and no blocks) where the
+  /// wall has no such matrix (a shell, six-node triangles, a distributed membrane).
+  virtual bool tangent_blocks(std::vector<TangentBlock>& blocks)
+  {
+    blocks.clear();
+    return false;
   }
 
   /// Principal Cauchy tensions (forces per unit deformed length), two per triangle in

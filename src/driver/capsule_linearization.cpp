@@ -1,0 +1,218 @@
+#include "driver/capsule_linearization.h"
+
+#include "fluid/single_layer.h"
+#include "geometry/node_normals.h"
+#include "geometry/volume_flux.h"
+#include "mesh/element.h"
+#include "time/integrator.h"
+
+#include <Eigen/Sparse>
+#include <Eigen/SparseLU>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <mpi.h>
+#include <stdexcept>
+
+namespace capsule::driver
+{
+namespace
+{
+using clock = std::chrono::steady_clock;
+double seconds_since(clock::time_point t0)
+{
+  return std::chrono::duration<double>(clock::now() - t0).count();
+}
+} // namespace
+
+struct CapsuleLinearization::Factorization
+{
+  Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>> lu;
+  Eigen::VectorXd r, z;
+};
+
+CapsuleLinearization::CapsuleLinearization(CapsuleVelocity& v)
+    : _vel(v), _exact_tangent(v.wall.has_tangent())
+{
+}
+
+void CapsuleLinearization::linearize(std::span<const double> x, std::span<const double>)
+{
+  _x.assign(x.begin(), x.end());
+  _q.resize(x.size());
+  // The wall's last load() is normally at x (the time loop evaluated v = f(x)); if not
+  // (a reused end velocity), load it there.
+  if (_vel.last_positions() != _x)
+    _vel.wall.load(_x, _vel.q);
+  _q = _vel.q;
+  _wall_evaluation = _vel.evaluations;
+}
+
+void CapsuleLinearization::wall_at_state()
+{
+  if (_vel.evaluations == _wall_evaluation)
+    return;
+  // A stage evaluated f elsewhere: the wall's tangent is that of its last load().
+  _qp.resize(_x.size());
+  try
+  {
+    _vel.wall.load(_x, _qp);
+  }
+  catch (const std::runtime_error& e)
+  {
+    throw time::EvaluationFailure(std::string("the wall solve failed (") + e.what() + ")");
+  }
+  _wall_evaluation = _vel.evaluations;
+}
+
+void CapsuleLinearization::apply(std::span<const double> w, std::span<double> Jw)
+{
+  const std::size_t n = _x.size();
+  if (w.size() != n || Jw.size() != n)
+    throw std::invalid_argument("CapsuleLinearization::apply: expected 3 values per node");
+  _dq.resize(n);
+  auto t0 = clock::now();
+  if (_exact_tangent)
+  {
+    wall_at_state();
+    _vel.wall.apply_tangent(w, _dq);
+  }
+  else
+  {
+    // dq = (q(x + e w) - q(x)) / e, e = 1e-7 ell / max |w| (a shell's load is smooth
+    // in the positions; the step sits between round-off and curvature errors).
+    double wmax = 0;
+    for (double v : w)
+      wmax = std::max(wmax, std::abs(v));
+    if (wmax == 0)
+      std::fill(_dq.begin(), _dq.end(), 0.0);
+    else
+    {
+      const double e = 1e-7 * _vel.length_scale / wmax;
+      _xp.resize(n), _qp.resize(n);
+      for (std::size_t k = 0; k < n; ++k)
+        _xp[k] = _x[k] + e * w[k];
+      try
+      {
+        _vel.wall.load(_xp, _qp);
+      }
+      catch (const std::runtime_error& err)
+      {
+        throw time::EvaluationFailure(std::string("the wall solve failed (") + err.what() + ")");
+      }
+      _wall_evaluation = -1;
+      for (std::size_t k = 0; k < n; ++k)
+        _dq[k] = (_qp[k] - _q[k]) / e;
+    }
+  }
+  t_tangent += seconds_since(t0);
+  t0 = clock::now();
+  fluid::single_layer_velocity(mesh::element(_vel.m.order).nodes_per_triangle, _x,
+                               _vel.m.triangles, _dq, _vel.mu, Jw, _vel.fopt);
+  if (_vel.nranks > 1)
+    MPI_Allreduce(MPI_IN_PLACE, Jw.data(), static_cast<int>(Jw.size()), MPI_DOUBLE, MPI_SUM,
+                  MPI_COMM_WORLD);
+  // The undisturbed flow's part, L w.
+  const auto L = _vel.flow.gradient();
+  for (std::size_t i = 0; i < n / 3; ++i)
+    for (int a = 0; a < 3; ++a)
+      Jw[3 * i + a] += L[3 * a] * w[3 * i] + L[3 * a + 1] * w[3 * i + 1] + L[3 * a + 2] * w[3 * i + 2];
+  if (_vel.contrast)
+  {
+    _b.assign(Jw.begin(), Jw.end());
+    try
+    {
+      _vel.contrast->solve(_x, _vel.m.triangles, _b, Jw);
+    }
+    catch (const std::runtime_error& e)
+    {
+      throw time::EvaluationFailure(e.what());
+    }
+  }
+  else if (_vel.keep_volume)
+    geometry::remove_volume_flux(_x, _vel.m.triangles, _vel.m.order, Jw);
+  t_fluid += seconds_since(t0);
+  ++applications;
+}
+
+} // namespace capsule::driver
+
+namespace capsule::driver
+{
+
+void CapsuleLinearization::prepare_preconditioner(double c)
+{
+  _have_preconditioner = false;
+  if (!use_preconditioner)
+    return;
+  auto t0 = clock::now();
+  wall_at_state();
+  std::vector<wall::TangentBlock> blocks;
+  if (!_vel.wall.tangent_blocks(blocks))
+    return;
+  const std::size_t nn = _x.size() / 3;
+  const auto& tri = _vel.m.triangles;
+  // Lumped mass: a third of the area of each node's triangles (P1).
+  std::vector<double> m(nn, 0.0);
+  for (std::size_t e = 0; e < tri.size() / 3; ++e)
+  {
+    const std::int32_t* t = &tri[3 * e];
+    double a[3], b[3];
+    for (int d = 0; d < 3; ++d)
+      a[d] = _x[3 * t[1] + d] - _x[3 * t[0] + d], b[d] = _x[3 * t[2] + d] - _x[3 * t[0] + d];
+    const double cx = a[1] * b[2] - a[2] * b[1], cy = a[2] * b[0] - a[0] * b[2],
+                 cz = a[0] * b[1] - a[1] * b[0];
+    const double area = 0.5 * std::sqrt(cx * cx + cy * cy + cz * cz);
+    for (int k = 0; k < 3; ++k)
+      m[t[k]] += area / 3;
+  }
+  const auto nrm = geometry::node_normals(_x, tri);
+  // S_i = D_i / m_i, D_i the self-mobility of node i.
+  std::vector<std::array<double, 9>> S(nn);
+  for (std::size_t i = 0; i < nn; ++i)
+  {
+    const double R = std::sqrt(3 * m[i] / M_PI), f = -R / (8 * _vel.mu * m[i]);
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b)
+        S[i][3 * a + b] = f * ((a == b ? 1.5 : 0.0) - 0.5 * nrm[3 * i + a] * nrm[3 * i + b]);
+  }
+  const auto L = _vel.flow.gradient();
+  std::vector<Eigen::Triplet<double>> trip;
+  trip.reserve(9 * (blocks.size() + nn));
+  for (std::size_t i = 0; i < nn; ++i)
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b)
+        trip.emplace_back(3 * i + a, 3 * i + b, (a == b ? 1.0 : 0.0) - c * L[3 * a + b]);
+  for (const auto& B : blocks)
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b)
+      {
+        double v = 0;
+        for (int k = 0; k < 3; ++k)
+          v += S[B.i][3 * a + k] * B.a[3 * k + b];
+        trip.emplace_back(3 * B.i + a, 3 * B.j + b, -c * v);
+      }
+  Eigen::SparseMatrix<double> P(3 * nn, 3 * nn);
+  P.setFromTriplets(trip.begin(), trip.end());
+  if (!_lu)
+    _lu = std::make_shared<Factorization>();
+  _lu->lu.compute(P);
+  ++factorizations;
+  t_preconditioner += seconds_since(t0);
+  _have_preconditioner = _lu->lu.info() == Eigen::Success;
+}
+
+void CapsuleLinearization::precondition(std::span<const double> r, std::span<double> z)
+{
+  if (!_have_preconditioner)
+  {
+    std::copy(r.begin(), r.end(), z.begin());
+    return;
+  }
+  _lu->r = Eigen::Map<const Eigen::VectorXd>(r.data(), static_cast<Eigen::Index>(r.size()));
+  _lu->z = _lu->lu.solve(_lu->r);
+  std::copy(_lu->z.data(), _lu->z.data() + z.size(), z.begin());
+}
+
+} // namespace capsule::driver

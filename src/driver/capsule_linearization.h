@@ -1,0 +1,63 @@
+// The linearization of Eq. 15's right-hand side that the linearly implicit schemes
+// (time.scheme = "ros2") solve with: J w = L w + M(x) K(x) w, the wall's tangent K
+// (WallModel::apply_tangent, or finite differences of its load where it has none), the
+// single layer M at the frozen positions, the undisturbed flow's gradient L, and the
+// contrast solve or the volume-flux projection where the velocity has them. The change
+// of M with the positions (M'(x) w q) is left out: a W-method keeps its order with it.
+#pragma once
+
+#include "driver/capsule_velocity.h"
+#include "time/linearization.h"
+
+#include <memory>
+#include <span>
+#include <vector>
+
+namespace capsule::driver
+{
+
+/// J = L + M K at the last linearize() state, applied matrix-free.
+class CapsuleLinearization : public time::Linearization
+{
+public:
+  /// Over the velocity @p v (its wall, flow, fluid options, contrast, MPI split).
+  explicit CapsuleLinearization(CapsuleVelocity& v);
+
+  void linearize(std::span<const double> x, std::span<const double> v) override;
+  void apply(std::span<const double> w, std::span<double> Jw) override;
+
+  /// The local preconditioner P = I - c (L + D A / m): the wall's assembled stiffness A
+  /// (WallModel::tangent_blocks) over the lumped mass m, times each node's
+  /// self-mobility D, the single layer of a flat disk of the node's area under a hat
+  /// load, -(R / 8 mu) (3/2 I - 1/2 n n^T), R = sqrt(3 m / pi); factored sparse (Eigen
+  /// SparseLU). It captures the mesh-scale modes that make the system stiff; the far
+  /// field's coupling is left to the Krylov solver. None (identity) where the wall gives
+  /// no blocks, or where use_preconditioner is false.
+  void prepare_preconditioner(double c) override;
+  bool has_preconditioner() const override { return _have_preconditioner; }
+  void precondition(std::span<const double> r, std::span<double> z) override;
+
+  bool use_preconditioner = true;
+  long factorizations = 0;
+  double t_preconditioner = 0; ///< seconds building and factoring it
+
+  /// Applications of J, and seconds in the wall's tangent and in the fluid.
+  long applications = 0;
+  double t_tangent = 0, t_fluid = 0;
+  /// True if the wall's tangent is finite differences of its load.
+  bool finite_difference_tangent() const { return !_exact_tangent; }
+
+private:
+  /// Put the wall back at the linearized state where a stage evaluation moved it.
+  void wall_at_state();
+
+  CapsuleVelocity& _vel;
+  bool _exact_tangent;
+  std::vector<double> _x, _q, _dq, _xp, _qp, _b;
+  long _wall_evaluation = -1; ///< the velocity's evaluation count when the wall was at _x
+  bool _have_preconditioner = false;
+  struct Factorization;
+  std::shared_ptr<Factorization> _lu;
+};
+
+} // namespace capsule::driver
