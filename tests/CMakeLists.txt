@@ -34,7 +34,7 @@ foreach(check bad_input laws_listed unstable_run gmsh_scene volume_conservation 
               viscosity_contrast motion render keys_reference prestress far_field
               reshaped_start_guards default_tolerance
               shell_mpi bending rkc_strong_load contrast_reshaped_start
-              start_guards earlier_results_kept outputs_and_children drop_volume)
+              start_guards earlier_results_kept outputs_and_children drop_volume ros2)
   add_test(NAME cli.${check}
            COMMAND ${PYTHON_FORMS} ${CMAKE_SOURCE_DIR}/tests/cli_checks.py $<TARGET_FILE:capsule> ${check}
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})

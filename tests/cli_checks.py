@@ -758,6 +758,9 @@ RESUME_CASES = [
                                          time__scheme="heun")),
     ("rkc/shell", "icosphere:320", dict(capsule__wall="shell", capsule__thickness=0.02,
                                         time__scheme="rkc", time__tolerance=1e-5)),
+    ("ros2/membrane", "icosphere:1280", dict(time__scheme="ros2", time__tolerance=1e-5)),
+    ("ros2/shell", "icosphere:320", dict(capsule__wall="shell", capsule__thickness=0.02,
+                                         time__scheme="ros2", time__tolerance=1e-5)),
 ]
 # summary.json keys that are not results: timings and the checkpoint bookkeeping.
 NOT_RESULTS = ("seconds", "checkpoints_written", "resumed_from_step", "omp_threads", "memory")
@@ -3176,6 +3179,65 @@ def check_drop_volume():
             if against_taylor:
                 expect(abs(s["D12"] / taylor - 1) < 0.05,
                        f"{name}: D12 {s['D12']:.4f} against Taylor's {taylor:.4f} ({100 * (s['D12'] / taylor - 1):+.1f} %)")
+
+
+def check_ros2():
+    """The linearly implicit scheme time.scheme = "ros2" (issue 37) against independent
+    references: RKC at a tolerance 1e-4 to 1e-3 finer (a different method), its error
+    falling with the tolerance; stable at a step 190x the explicit limit where Euler is
+    not (L-stability); the local preconditioner changes the iterations, not the result;
+    a shell (no assembled tangent: finite differences of its load) agrees with RKC; the
+    preconditioner key is refused for other schemes."""
+    base = dict(capsule__mesh="icosphere:320", output__fields="false", time__t_end=1)
+    D = lambda d: float(history(d)[-1]["D12"])
+    with tempfile.TemporaryDirectory() as td:
+        out = lambda name: os.path.join(td, name)
+        # 1. Ca_s = 0.6 to t = 1: the global error follows the tolerance (measured D12
+        # errors 1.7e-4 and 1.6e-5 at 1e-3 and 1e-4 against RKC at 1e-7).
+        expect(run("--out", out("ref"), *sets(**base, time__scheme="rkc", time__tolerance=1e-7)).returncode == 0,
+               "RKC reference at 1e-7")
+        err = {}
+        for tol in (1e-3, 1e-4):
+            r = run("--out", out(f"r{tol}"), *sets(**base, time__scheme="ros2", time__tolerance=tol))
+            expect(r.returncode == 0 and summary(out(f"r{tol}"))["status"] == "ok", f"ros2 at {tol} runs")
+            err[tol] = abs(D(out(f"r{tol}")) - D(out("ref")))
+            expect(err[tol] < tol, f"ros2 at {tol}: D12 error {err[tol]:.2e} < {tol:g}")
+        expect(err[1e-3] / err[1e-4] > 4, f"the error falls with the tolerance ({err[1e-3] / err[1e-4]:.1f}x for 10x)")
+        # 2. Ca_s = 0.005: Euler's Eq. 19 step is 2.7e-4; ROS2 at a fixed 0.05 is stable and
+        # accurate (D12 within 2 % of RKC at 1e-6; measured 0.7 %), Euler at 0.05 is not.
+        stiff = dict(base, flow__Ca_s=0.005)
+        expect(run("--out", out("sref"), *sets(**stiff, time__scheme="rkc", time__tolerance=1e-6)).returncode == 0,
+               "stiff RKC reference")
+        r = run("--out", out("sfix"), *sets(**stiff, time__scheme="ros2", time__dt=0.05))
+        expect(r.returncode == 0, "ros2 at dt = 0.05 (190x the explicit limit) runs to the end")
+        rel = abs(D(out("sfix")) / D(out("sref")) - 1)
+        expect(rel < 0.02, f"ros2 at dt = 0.05: D12 {D(out('sfix')):.5f} within 2 % of RKC's {D(out('sref')):.5f} ({100 * rel:.2f} %)")
+        r = run("--out", out("seul"), *sets(**stiff, time__scheme="euler", time__dt=0.05))
+        expect(r.returncode == 3, "Euler at the same dt goes unstable (exit 3)")
+        # 3. The preconditioner: the same solution (to the Krylov tolerance), fewer iterations.
+        k = {}
+        for pre in ("local", "none"):
+            expect(run("--out", out(pre), *sets(**stiff, time__scheme="ros2", time__tolerance=1e-3,
+                                                time__preconditioner=f'"{pre}"')).returncode == 0, f"ros2, preconditioner {pre}")
+            sm = summary(out(pre))
+            expect(sm["preconditioner"] == pre, f"summary.json says preconditioner {sm['preconditioner']}")
+            k[pre] = sm["ros2_krylov_per_solve_mean"]
+        expect(abs(D(out("local")) - D(out("none"))) < 1e-5,
+               f"local and no preconditioner: D12 {D(out('local')):.7f} and {D(out('none')):.7f}")
+        expect(k["local"] < k["none"] / 2, f"Krylov iterations per solve {k['local']:.1f} (local) < half of {k['none']:.1f} (none)")
+        # 4. A shell: the tangent by finite differences of its load.
+        sh = dict(base, capsule__wall="shell", capsule__thickness=0.02, time__t_end=0.3)
+        expect(run("--out", out("shref"), *sets(**sh, time__scheme="rkc", time__tolerance=1e-6)).returncode == 0, "shell RKC")
+        expect(run("--out", out("shr"), *sets(**sh, time__scheme="ros2", time__tolerance=1e-3)).returncode == 0, "shell ros2")
+        sm = summary(out("shr"))
+        expect(sm["jacobian_tangent"] == "finite differences" and sm["preconditioner"] == "none",
+               "the shell's tangent: finite differences, no preconditioner")
+        e = abs(D(out("shr")) - D(out("shref")))
+        expect(e < 1e-3, f"shell: ros2 D12 within {e:.1e} of RKC's (< 1e-3)")
+    # 5. The key belongs to ros2.
+    r = run("--out", "/nonexistent/x", *sets(time__scheme="rkc", time__preconditioner='"none"'))
+    expect(r.returncode == 1 and "time.preconditioner" in r.stderr and "ros2" in r.stderr,
+           "time.preconditioner with rkc is refused naming the key")
 
 
 if __name__ == "__main__":

@@ -136,6 +136,7 @@ RunSetup::RunSetup(const io::Scene& scene)
   if (integrator->linearly_implicit())
   {
     linearization = std::make_unique<CapsuleLinearization>(velocity);
+    linearization->use_preconditioner = sc.preconditioner == "local";
     integrator->set_linearization(linearization.get());
   }
   step = choose_time_step(*this);

@@ -47,6 +47,16 @@ io::CheckpointData make_checkpoint(const RunState& st, RunSetup& s, const nlohma
     d.arrays[k] = std::move(v);
   for (auto& [k, v] : s.wall->state())
     d.arrays[k] = std::move(v);
+  if (s.linearization)
+  {
+    // The linearization's counters (its state is rebuilt at every step).
+    const auto& l = *s.linearization;
+    d.meta["linearization"] = {{"applications", l.applications},
+                               {"factorizations", l.factorizations},
+                               {"seconds_tangent", l.t_tangent},
+                               {"seconds_fluid", l.t_fluid},
+                               {"seconds_preconditioner", l.t_preconditioner}};
+  }
   if (s.contrast)
   {
     // The GMRES first guess's basis: with it a resumed run solves from the same guesses.
@@ -91,6 +101,19 @@ void restore_checkpoint(RunState& st, RunSetup& s, const io::CheckpointData& ck,
   st.seconds_before_run = md.value("seconds_run", 0.0);
   s.integrator->restore_state(ck.arrays);
   s.wall->restore_state(ck.arrays);
+  if (s.linearization)
+  {
+    if (!md.contains("linearization"))
+      throw io::CheckpointError("the checkpoint in '" + dir + "' holds no linearization state "
+                                "(was it written by another time.scheme?)");
+    const auto& j = md.at("linearization");
+    auto& l = *s.linearization;
+    l.applications = j.at("applications").get<long>();
+    l.factorizations = j.at("factorizations").get<long>();
+    l.t_tangent = j.at("seconds_tangent").get<double>();
+    l.t_fluid = j.at("seconds_fluid").get<double>();
+    l.t_preconditioner = j.at("seconds_preconditioner").get<double>();
+  }
   if (s.contrast)
   {
     s.contrast->previous_solutions.clear();

@@ -665,8 +665,9 @@ std::vector<K> make_scene_keys()
                    "from the mesh: 1e-2, 3e-3, 1e-3, ... 1e-6, the largest whose measured time "
                    "error is below a third of the mesh's estimated discretization error "
                    "(icosphere:1280 3e-3, 5120 1e-3; p2 icosphere:320 3e-4, 1280 1e-5)",
-                   "error-controlled schemes (rkc): allowed local error in any node position "
-                   "per unit time (in ell; ~ global error at t = 1); summary.json tolerance, "
+                   "error-controlled schemes (rkc, ros2): allowed local error in any node "
+                   "position per unit time (in ell; ~ global error at t = 1; ros2 holds its "
+                   "first-order estimate, ~ h^2, below it per step); summary.json tolerance, "
                    "tolerance_source",
                    [](TomlReader& r, Scene& s)
                    {
@@ -687,6 +688,22 @@ std::vector<K> make_scene_keys()
                                                ? num(s.tolerance)
                                                : std::string("unset");
                    }});
+  {
+    K k = choice("time.preconditioner", &Scene::preconditioner, {"local", "none"},
+                 "ros2: the preconditioner of its Krylov solves, \"local\" (the membrane's "
+                 "assembled tangent times each node's self-mobility, factored; P1 membranes "
+                 "in one process, else none) or \"none\"; summary.json "
+                 "ros2_krylov_per_solve_mean");
+    auto read = k.read;
+    k.read = [read](TomlReader& r, Scene& s)
+    {
+      if (present(r, "time.preconditioner") && !time::integrator_kind(s.scheme).linearly_implicit)
+        r.fail("time.preconditioner", "is used by the linearly implicit time.scheme = \"ros2\" "
+                                      "only");
+      read(r, s);
+    };
+    keys.push_back(k);
+  }
   keys.push_back(integer("time.spectral_refresh", &Scene::spectral_refresh, 1, 1000000,
                          "rkc: steps between spectral radius estimates"));
   keys.push_back(integer("time.max_stages", &Scene::max_stages, 2, 1000, "rkc: largest stage count"));

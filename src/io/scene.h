@@ -75,8 +75,9 @@ struct Scene
   double t_end = 4.0;          ///< time.t_end in 1/gamma_dot
   double max_steps = 1e7;      ///< time.max_steps: refuse runs of more steps
   std::optional<double> dt;    ///< time.dt; unset: Eq. 19 (see default_time_step)
-  std::string scheme = "euler"; ///< time.scheme: euler (Eq. 15) | heun | rkc
-  double tolerance = 1e-4;      ///< time.tolerance: rkc position error per unit time
+  std::string scheme = "euler"; ///< time.scheme: euler (Eq. 15) | heun | rkc | ros2
+  double tolerance = 1e-4;      ///< time.tolerance: rkc, ros2 position error per unit time
+  std::string preconditioner = "local"; ///< time.preconditioner: ros2's Krylov solves
   int spectral_refresh = 25;    ///< time.spectral_refresh: rkc steps between rho estimates
   int max_stages = 200;         ///< time.max_stages: rkc
   int stages = 0;               ///< time.stages: rkc fixed stage count (needs time.dt)

@@ -35,7 +35,7 @@ const std::vector<IntegratorKind>& integrator_kinds()
       {"ros2", "ROS2",
        "2nd-order Rosenbrock-W (linearly implicit, L-stable): two evaluations and two "
        "Krylov solves over the wall's tangent per step, dt from the error",
-       2, true, false,
+       10, true, false,
        [](const IntegratorInput& in)
        {
          RosenbrockOptions o;
