@@ -331,14 +331,15 @@ struct TrackLinearization : Linearization
 };
 
 double ros2_error(const StiffTrack& sys, double scale, double h, double t_end,
-                  std::map<std::string, double>* st = nullptr, double tol = 0)
+                  std::map<std::string, double>* st = nullptr, double tol = 0,
+                  const RosenbrockTableau& tab = RosenbrockTableau::ros2())
 {
   RosenbrockOptions o;
   if (tol > 0)
     o.tolerance = tol, o.first_step = h;
   else
-    o.fixed_step = h, o.krylov_rtol = 1e-13;
-  RosenbrockW ros(o);
+    o.fixed_step = h, o.krylov_rtol = 1e-14;
+  RosenbrockW ros(o, tab);
   TrackLinearization lin(sys, scale);
   ros.set_linearization(&lin);
   VelocityFunction f = [&](std::span<const double> x, std::span<double> v) { sys.f(x, v); };
@@ -420,5 +421,44 @@ TEST(RosenbrockW, AdaptiveStepsMeetTheToleranceAtAStiffnessRkcPaysFor)
     const double e = ros2_error(sys, 1.0, 1e-2, 2.0, &st, tol);
     EXPECT_LT(e, tol * 2) << "tol " << tol;
     EXPECT_LT(st.at("ros2_accepted_steps") + st.at("ros2_rejected_steps"), tol > 1e-4 ? 200 : 2000);
+  }
+}
+
+TEST(RosenbrockW, Ros34pw2IsThirdOrderWithAnyJacobianAndStiffAccurate)
+{
+  // Rang & Angermann 2005: a W-method of order 3. Errors at t = 1 for h and h/2 (L = 5)
+  // with J exact and J/2; then the stiff relaxation (L = 1e6, h = 0.1) that ROS2 follows
+  // to 5e-3, and the adaptive run (per unit time, as RKC) on L = 1e4.
+  StiffTrack sys{5.0};
+  const auto tab = RosenbrockTableau::ros34pw2();
+  EXPECT_EQ(tab.order, 3);
+  // Consistency after the transformation (k = Gamma K / g): with J = 0 the stages are
+  // k_i = e_i f, e_i = 1 + sum_j c_ij e_j, and both solutions advance by h f.
+  std::vector<double> e(tab.stages);
+  double sum_b = 0, sum_bh = 0;
+  for (int i = 0; i < tab.stages; ++i)
+  {
+    e[i] = 1;
+    for (int j = 0; j < i; ++j)
+      e[i] += tab.c[i * tab.stages + j] * e[j];
+    sum_b += tab.b[i] * e[i], sum_bh += tab.b_hat[i] * e[i];
+  }
+  EXPECT_NEAR(sum_b, 1.0, 1e-12);
+  EXPECT_NEAR(sum_bh, 1.0, 1e-12);
+  for (double scale : {1.0, 0.5})
+  {
+    const double e1 = ros2_error(sys, scale, 0.02, 1.0, nullptr, 0, tab),
+                 e2 = ros2_error(sys, scale, 0.01, 1.0, nullptr, 0, tab);
+    EXPECT_NEAR(std::log2(e1 / e2), 3.0, 0.25) << "J scaled by " << scale << ": " << e1 << ", " << e2;
+  }
+  StiffTrack stiff{1e6};
+  EXPECT_LT(ros2_error(stiff, 1.0, 0.1, 2.0, nullptr, 0, tab), 5e-3);
+  StiffTrack mid{1e4};
+  for (double tol : {1e-3, 1e-5})
+  {
+    std::map<std::string, double> st;
+    const double e = ros2_error(mid, 1.0, 1e-2, 2.0, &st, tol, tab);
+    EXPECT_LT(e, tol * 2) << "tol " << tol;
+    EXPECT_LT(st.at("ros34pw2_accepted_steps") + st.at("ros34pw2_rejected_steps"), tol > 1e-4 ? 200 : 2000);
   }
 }

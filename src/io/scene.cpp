@@ -640,7 +640,7 @@ std::vector<K> make_scene_keys()
   keys.push_back(K{"time.dt", "number", "(0, time.t_end]", "",
                    "time step; unset: euler/heun take half the measured Eq. 19 bound, 0.5 * "
                    "0.36 dx Ca_s / (ell (1 + Ca_s)), or less if the wall's estimated spectral "
-                   "radius rho asks for it (stiff laws); rkc chooses dt by error control. "
+                   "radius rho asks for it (stiff laws); rkc, ros2 and ros34pw2 choose dt by error control. "
                    "Given: fixed (rkc: stages from rho)",
                    [](TomlReader& r, Scene& s)
                    {
@@ -665,9 +665,9 @@ std::vector<K> make_scene_keys()
                    "from the mesh: 1e-2, 3e-3, 1e-3, ... 1e-6, the largest whose measured time "
                    "error is below a third of the mesh's estimated discretization error "
                    "(icosphere:1280 3e-3, 5120 1e-3; p2 icosphere:320 3e-4, 1280 1e-5)",
-                   "error-controlled schemes (rkc, ros2): allowed local error in any node "
-                   "position per unit time (in ell; ~ global error at t = 1; ros2 holds its "
-                   "first-order estimate, ~ h^2, below it per step); summary.json tolerance, "
+                   "error-controlled schemes (rkc, ros2, ros34pw2): allowed local error in any "
+                   "node position per unit time (in ell; ~ global error at t = 1; ros2 holds "
+                   "its first-order estimate, ~ h^2, below it per step); summary.json tolerance, "
                    "tolerance_source",
                    [](TomlReader& r, Scene& s)
                    {
@@ -690,16 +690,16 @@ std::vector<K> make_scene_keys()
                    }});
   {
     K k = choice("time.preconditioner", &Scene::preconditioner, {"local", "none"},
-                 "ros2: the preconditioner of its Krylov solves, \"local\" (the membrane's "
+                 "ros2, ros34pw2: the preconditioner of their Krylov solves, \"local\" (the membrane's "
                  "assembled tangent times each node's self-mobility, factored; P1 membranes "
                  "in one process, else none) or \"none\"; summary.json "
-                 "ros2_krylov_per_solve_mean");
+                 "preconditioner, SCHEME_krylov_per_solve_mean");
     auto read = k.read;
     k.read = [read](TomlReader& r, Scene& s)
     {
       if (present(r, "time.preconditioner") && !time::integrator_kind(s.scheme).linearly_implicit)
-        r.fail("time.preconditioner", "is used by the linearly implicit time.scheme = \"ros2\" "
-                                      "only");
+        r.fail("time.preconditioner", "is used by the linearly implicit time.scheme = "
+                                      "\"ros2\" | \"ros34pw2\" only");
       read(r, s);
     };
     keys.push_back(k);

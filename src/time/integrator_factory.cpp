@@ -42,7 +42,20 @@ const std::vector<IntegratorKind>& integrator_kinds()
          o.tolerance = in.tolerance;
          o.fixed_step = in.dt;
          o.length_scale = in.length_scale;
-         return std::make_unique<RosenbrockW>(o);
+         return std::make_unique<RosenbrockW>(o, RosenbrockTableau::ros2());
+       },
+       true},
+      {"ros34pw2", "ROS34PW2",
+       "3rd-order Rosenbrock-W (Rang & Angermann 2005; linearly implicit, stiffly "
+       "accurate): three evaluations and four Krylov solves per step, dt from the error",
+       20, true, false,
+       [](const IntegratorInput& in)
+       {
+         RosenbrockOptions o;
+         o.tolerance = in.tolerance;
+         o.fixed_step = in.dt;
+         o.length_scale = in.length_scale;
+         return std::make_unique<RosenbrockW>(o, RosenbrockTableau::ros34pw2());
        },
        true},
   };
