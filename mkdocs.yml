@@ -25,6 +25,7 @@ nav:
       - Membrane: membrane.md
       - Thin shell: shell.md
       - Time integration: time_integration.md
+      - Linearly implicit schemes: implicit.md
       - Euler's stable step (Eq. 19): stability.md
       - Curved P2 elements: accuracy.md
       - Viscosity contrast: viscosity_contrast.md

@@ -3186,7 +3186,8 @@ def check_ros2():
     references: RKC at a tolerance 1e-4 to 1e-3 finer (a different method), its error
     falling with the tolerance; stable at 190x Euler's default step, where Euler at that step is
     not (L-stability); the local preconditioner changes the iterations, not the result;
-    a shell (no assembled tangent: finite differences of its load) agrees with RKC; the
+    a shell (no assembled tangent: finite differences of its load, preconditioned by the
+    Hooke membrane of its in-plane modulus) agrees with RKC; the
     preconditioner key is refused for other schemes."""
     base = dict(capsule__mesh="icosphere:320", output__fields="false", time__t_end=1)
     D = lambda d: float(history(d)[-1]["D12"])
@@ -3236,8 +3237,8 @@ def check_ros2():
         expect(run("--out", out("shref"), *sets(**sh, time__scheme="rkc", time__tolerance=1e-6)).returncode == 0, "shell RKC")
         expect(run("--out", out("shr"), *sets(**sh, time__scheme="ros2", time__tolerance=1e-3)).returncode == 0, "shell ros2")
         sm = summary(out("shr"))
-        expect(sm["jacobian_tangent"] == "finite differences" and sm["preconditioner"] == "none",
-               "the shell's tangent: finite differences, no preconditioner")
+        expect(sm["jacobian_tangent"] == "finite differences" and sm["preconditioner"] == "local",
+               "the shell's tangent: finite differences; preconditioned by the Hooke membrane's")
         e = abs(D(out("shr")) - D(out("shref")))
         expect(e < 1e-3, f"shell: ros2 D12 within {e:.1e} of RKC's (< 1e-3)")
     # 5. The key belongs to ros2.

@@ -150,7 +150,21 @@ void CapsuleLinearization::prepare_preconditioner(double c)
   wall_at_state();
   std::vector<wall::TangentBlock> blocks;
   if (!_vel.wall.tangent_blocks(blocks))
-    return;
+  {
+    if (!preconditioner_wall)
+      return;
+    _qp.resize(_x.size());
+    try
+    {
+      preconditioner_wall->load(_x, _qp);
+    }
+    catch (const std::runtime_error&)
+    {
+      return; // no preconditioner for this step rather than no step
+    }
+    if (!preconditioner_wall->tangent_blocks(blocks))
+      return;
+  }
   const std::size_t nn = _x.size() / 3;
   const auto& tri = _vel.m.triangles;
   // Lumped mass: a third of the area of each node's triangles (P1).

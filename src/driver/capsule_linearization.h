@@ -32,12 +32,16 @@ public:
   /// load, -(R / 8 mu) (3/2 I - 1/2 n n^T), R = sqrt(3 m / pi); factored sparse (Eigen
   /// SparseLU). It captures the mesh-scale modes that make the system stiff; the far
   /// field's coupling is left to the Krylov solver. None (identity) where the wall gives
-  /// no blocks, or where use_preconditioner is false.
+  /// no blocks (and there is no preconditioner_wall), or where use_preconditioner is false.
   void prepare_preconditioner(double c) override;
   bool has_preconditioner() const override { return _have_preconditioner; }
   void precondition(std::span<const double> r, std::span<double> z) override;
 
   bool use_preconditioner = true;
+  /// A wall whose assembled tangent stands in for the run's wall in the preconditioner
+  /// where the run's wall has none (a shell: the Hooke membrane of the same in-plane
+  /// modulus, loaded at the linearized state), or null.
+  wall::WallModel* preconditioner_wall = nullptr;
   long factorizations = 0;
   double t_preconditioner = 0; ///< seconds building and factoring it
 

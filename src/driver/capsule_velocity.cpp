@@ -66,6 +66,8 @@ void CapsuleVelocity::operator()(std::span<const double> pos, std::span<double> 
     geometry::remove_volume_flux(pos, m.triangles, m.order, vel);
   ++evaluations;
   bool finite = true;
+  if (last_evaluation_only)
+    vmax = umax = 0;
   for (std::size_t i = 0; i < pos.size() / 3; ++i)
   {
     double s2 = vel[3 * i] * vel[3 * i] + vel[3 * i + 1] * vel[3 * i + 1]

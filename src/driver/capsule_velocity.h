@@ -42,6 +42,11 @@ struct CapsuleVelocity
   std::vector<double> x_last;     ///< positions of the last evaluation
   double length_scale = 1;        ///< ell (finite-difference steps of the linearization)
   double vmax = 0, umax = 0;      ///< largest node / undisturbed speed since reset()
+  /// vmax and umax of the last evaluation only, not the largest since reset(): a linearly
+  /// implicit scheme evaluates at stage states of rejected attempts (far off the solution
+  /// where a growing mode made I - h gamma J nearly singular) and ends each step with
+  /// f(x_new), the state the run checks judge.
+  bool last_evaluation_only = false;
   double t_wall = 0, t_fluid = 0; ///< seconds in the wall and in the fluid
   long evaluations = 0;
 

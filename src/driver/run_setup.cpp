@@ -136,7 +136,21 @@ RunSetup::RunSetup(const io::Scene& scene)
   if (integrator->linearly_implicit())
   {
     linearization = std::make_unique<CapsuleLinearization>(velocity);
+    velocity.last_evaluation_only = true;
     linearization->use_preconditioner = sc.preconditioner == "local";
+    if (linearization->use_preconditioner && !wall::wall_kind(sc.wall).membrane_law)
+    {
+      // A shell's in-plane stiffness is that of the Hooke membrane of G_s = G h (nu = 1/2),
+      // which dominates its mesh-scale stiffness for thin walls (bending ~ alpha^2 / dx^2
+      // relative): that membrane's assembled tangent preconditions it.
+      io::Scene hooke = sc;
+      hooke.wall = "membrane", hooke.law = "hooke", hooke.law_parameters.clear();
+      hooke.bending_modulus.reset(), hooke.spontaneous_curvature = 0;
+      hooke.Ca_s = wp.Ca_s, hooke.Ca_v.reset();
+      hooke.inflation = 1, hooke.initial_shape.clear();
+      preconditioner_wall = wall::make_wall(hooke, m);
+      linearization->preconditioner_wall = preconditioner_wall.get();
+    }
     integrator->set_linearization(linearization.get());
   }
   step = choose_time_step(*this);

@@ -94,6 +94,9 @@ struct RunSetup
   CapsuleVelocity velocity;
   /// J = L + M K of the velocity, for a linearly implicit time.scheme (else none).
   std::unique_ptr<CapsuleLinearization> linearization;
+  /// The Hooke membrane of the wall's in-plane modulus whose tangent preconditions a
+  /// linearly implicit scheme over a wall that has no assembled tangent (a shell).
+  std::unique_ptr<wall::WallModel> preconditioner_wall;
 
   bool root() const { return rank == 0; }
   std::size_t num_nodes() const { return m.num_nodes(); }

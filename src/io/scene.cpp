@@ -691,8 +691,8 @@ std::vector<K> make_scene_keys()
   {
     K k = choice("time.preconditioner", &Scene::preconditioner, {"local", "none"},
                  "ros2, ros34pw2: the preconditioner of their Krylov solves, \"local\" (the membrane's "
-                 "assembled tangent times each node's self-mobility, factored; P1 membranes "
-                 "in one process, else none) or \"none\"; summary.json "
+                 "assembled tangent times each node's self-mobility, factored; P1 only; a "
+                 "shell uses the Hooke membrane of its in-plane modulus) or \"none\"; summary.json "
                  "preconditioner, SCHEME_krylov_per_solve_mean");
     auto read = k.read;
     k.read = [read](TomlReader& r, Scene& s)

@@ -176,7 +176,8 @@ bool RosenbrockW::rosenbrock_step(double h, std::span<const double> x,
 }
 
 StepResult RosenbrockW::step(double h, std::span<const double> x, std::span<const double> v0,
-                             std::span<double> x_new, std::span<double>, const VelocityFunction& f)
+                             std::span<double> x_new, std::span<double> v_end,
+                             const VelocityFunction& f)
 {
   if (!_lin)
     throw std::logic_error(_tab.name + ": no linearization given (set_linearization)");
@@ -191,7 +192,9 @@ StepResult RosenbrockW::step(double h, std::span<const double> x, std::span<cons
                               + std::to_string(_opt.krylov_max_iterations)
                               + " iterations at the fixed step (smaller time.dt?)");
     ++_accepted;
-    return {h, h, false};
+    f(x_new, v_end); // the next step's f(x), and the state the caller's checks judge
+    ++_evaluations;
+    return {h, h, true};
   }
   // ROS2's estimate (~h^2) is held below the tolerance per step, a higher embedded order's
   // (~h^3) per unit time: err ~ h^2 either way, exponent 1/2.
@@ -231,12 +234,31 @@ StepResult RosenbrockW::step(double h, std::span<const double> x, std::span<cons
     }
     if (err <= 1)
     {
+      // The next step's f(x), and the state the caller's checks judge; a failure there
+      // rejects the step like a failure at a stage.
+      try
+      {
+        f(x_new, v_end);
+        ++_evaluations;
+      }
+      catch (const EvaluationFailure&)
+      {
+        ++_failed_evaluations;
+        if (++failures > 8)
+          throw;
+        _lin->linearize(x, v0);
+        _prepared_c = 0;
+        err = INFINITY;
+      }
+    }
+    if (err <= 1)
+    {
       double fac = std::clamp(0.8 / std::sqrt(std::max(err, 1e-10)), 0.2, 5.0);
       if (_last_rejected)
         fac = std::min(fac, 1.0);
       _last_rejected = false;
       ++_accepted;
-      return {h, h * fac, false};
+      return {h, h * fac, true};
     }
     ++_rejected;
     _last_rejected = true;

@@ -65,9 +65,9 @@ struct RosenbrockOptions
   int krylov_max_iterations = 300; ///< per solve; more rejects the step (h / 4)
 };
 
-/// A Rosenbrock-W integrator of a given tableau: stages - 1 new evaluations of f per step
-/// (the first is f(x), given) and one linear solve per stage, all with one
-/// preconditioner.
+/// A Rosenbrock-W integrator of a given tableau: per step, stages - 1 evaluations of f at
+/// stage states (the first stage uses f(x), given), one linear solve per stage with one
+/// preconditioner, and f(x_new) for the next step (returned as v_end).
 class RosenbrockW : public Integrator
 {
 public:

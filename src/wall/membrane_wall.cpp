@@ -221,35 +221,76 @@ bool MembraneWall::tangent_blocks(std::vector<TangentBlock>& blocks)
   blocks.clear();
   if (s.p2)
     return false; // six-node triangles: no positive lumped mass at the vertices
-  int size = 0;
-  MPI_Comm_size(s.dmesh->comm(), &size);
-  if (size > 1)
-    return false; // the distributed matrix: not gathered (yet)
   assemble_tangent();
   Mat K = s.K_mat->mat();
-  std::vector<std::int32_t> dof_to_node(s.num_nodes, -1);
+  // Global dof (block) -> reference node, for the owned and ghost dofs of this rank.
+  const auto& imap = *s.V->dofmap()->index_map;
+  const std::int32_t nlocal = imap.size_local() + imap.num_ghosts();
+  std::vector<std::int32_t> local(nlocal);
+  for (std::int32_t k = 0; k < nlocal; ++k)
+    local[k] = k;
+  std::vector<std::int64_t> global(nlocal);
+  imap.local_to_global(local, global);
+  std::map<std::int64_t, std::int32_t> global_to_node;
   for (std::size_t i = 0; i < s.num_nodes; ++i)
-    if (s.node_to_dof[i] >= 0)
-      dof_to_node[s.node_to_dof[i]] = static_cast<std::int32_t>(i);
+    if (const std::int32_t d = s.node_to_dof[i]; d >= 0)
+      global_to_node[global[d]] = static_cast<std::int32_t>(i);
+  auto node_of = [&](PetscInt dof)
+  {
+    auto it = global_to_node.find(dof / 3);
+    if (it == global_to_node.end())
+      throw std::logic_error("MembraneWall::tangent_blocks: a column outside this rank's dofs");
+    return it->second;
+  };
+  // This rank's rows (owned dofs), 3x3 blocks in node order.
   std::map<std::pair<std::int32_t, std::int32_t>, std::size_t> where;
-  PetscInt rows = 0;
-  MatGetLocalSize(K, &rows, nullptr);
-  for (PetscInt r = 0; r < rows; ++r)
+  PetscInt r0 = 0, r1 = 0;
+  MatGetOwnershipRange(K, &r0, &r1);
+  for (PetscInt r = r0; r < r1; ++r)
   {
     PetscInt nc = 0;
     const PetscInt* cols = nullptr;
     const PetscScalar* vals = nullptr;
     MatGetRow(K, r, &nc, &cols, &vals);
-    const std::int32_t i = dof_to_node[r / 3];
+    const std::int32_t i = node_of(r);
     for (PetscInt k = 0; k < nc; ++k)
     {
-      const std::int32_t j = dof_to_node[cols[k] / 3];
+      const std::int32_t j = node_of(cols[k]);
       auto [it, fresh] = where.try_emplace({i, j}, blocks.size());
       if (fresh)
         blocks.push_back({i, j, {}});
       blocks[it->second].a[3 * (r % 3) + cols[k] % 3] = vals[k];
     }
     MatRestoreRow(K, r, &nc, &cols, &vals);
+  }
+  // Distributed: every rank gets every rank's rows (each row lives on one rank only).
+  int size = 1;
+  MPI_Comm comm = s.dmesh->comm();
+  MPI_Comm_size(comm, &size);
+  if (size > 1)
+  {
+    std::vector<double> mine;
+    mine.reserve(11 * blocks.size());
+    for (const auto& B : blocks)
+    {
+      mine.push_back(B.i), mine.push_back(B.j);
+      mine.insert(mine.end(), B.a.begin(), B.a.end());
+    }
+    int n = static_cast<int>(mine.size());
+    std::vector<int> counts(size), offsets(size, 0);
+    MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, comm);
+    for (int k = 1; k < size; ++k)
+      offsets[k] = offsets[k - 1] + counts[k - 1];
+    std::vector<double> all(offsets[size - 1] + counts[size - 1]);
+    MPI_Allgatherv(mine.data(), n, MPI_DOUBLE, all.data(), counts.data(), offsets.data(),
+                   MPI_DOUBLE, comm);
+    blocks.clear();
+    for (std::size_t k = 0; k + 11 <= all.size(); k += 11)
+    {
+      TangentBlock B{static_cast<std::int32_t>(all[k]), static_cast<std::int32_t>(all[k + 1]), {}};
+      std::copy(all.begin() + k + 2, all.begin() + k + 11, B.a.begin());
+      blocks.push_back(B);
+    }
   }
   return true;
 }

@@ -57,7 +57,8 @@ public:
   /// The assembled stiffness of the tangent at the last load(), dR = A dx in node
   /// order (the load is dq = Mass^-1 dR: the driver's preconditioner lumps the mass),
   /// without the Helfrich bending energy's part. Returns false (and no blocks) where the
-  /// wall has no such matrix (a shell, six-node triangles, a distributed membrane).
+  /// wall has no such matrix (a shell, six-node triangles). Collective under MPI (a
+  /// distributed membrane gathers every rank's rows on every rank).
   virtual bool tangent_blocks(std::vector<TangentBlock>& blocks)
   {
     blocks.clear();
