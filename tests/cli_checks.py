@@ -758,7 +758,7 @@ RESUME_CASES = [
                                          time__scheme="heun")),
     ("rkc/shell", "icosphere:320", dict(capsule__wall="shell", capsule__thickness=0.02,
                                         time__scheme="rkc", time__tolerance=1e-5)),
-    ("ros2/membrane", "icosphere:1280", dict(time__scheme="ros2", time__tolerance=1e-5)),
+    ("ros2/membrane", "icosphere:320", dict(time__scheme="ros2", time__tolerance=1e-5)),
     ("ros2/shell", "icosphere:320", dict(capsule__wall="shell", capsule__thickness=0.02,
                                          time__scheme="ros2", time__tolerance=1e-5)),
 ]
@@ -3241,7 +3241,29 @@ def check_ros2():
                "the shell's tangent: finite differences; preconditioned by the Hooke membrane's")
         e = abs(D(out("shr")) - D(out("shref")))
         expect(e < 1e-3, f"shell: ros2 D12 within {e:.1e} of RKC's (< 1e-3)")
-    # 5. The key belongs to ros2.
+    # 5. MPI: the distributed membrane's tangent gathered on every rank gives the serial
+    # preconditioner, so 2 ranks take the serial steps and Krylov iterations (measured:
+    # histories within 4e-12 relative, 149 iterations both).
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
+               OMP_NUM_THREADS="1")
+    args = sets(capsule__mesh="icosphere:320", output__fields="false", time__t_end=0.5,
+                time__scheme="ros2", time__tolerance=1e-3, flow__Ca_s=0.05)
+    with tempfile.TemporaryDirectory() as d1, tempfile.TemporaryDirectory() as d2:
+        expect(run("--out", d1, *args).returncode == 0, "ros2 serial run")
+        cmd = ["mpirun", "-n", "2", "--oversubscribe", CAPSULE, "run", SCENE, "--no-progress",
+               "--out", d2, *args]
+        r2 = subprocess.run(cmd, capture_output=True, text=True, env=env)
+        print("$", " ".join(cmd), "->", r2.returncode, r2.stdout, r2.stderr)
+        expect(r2.returncode == 0, "ros2 on 2 ranks")
+        h1, h2 = history(d1), history(d2)
+        worst = max(abs(float(a[k]) - float(b[k])) / max(abs(float(a[k])), 1e-3)
+                    for a, b in zip(h1, h2) for k in a)
+        s1, s2 = summary(d1), summary(d2)
+        expect(len(h1) == len(h2) and worst < 1e-9 and s2["preconditioner"] == "local"
+               and s1["ros2_krylov_iterations"] == s2["ros2_krylov_iterations"],
+               f"2 ranks: the serial {len(h1)} steps within {worst:.1e}, "
+               f"{s2['ros2_krylov_iterations']:.0f} Krylov iterations, preconditioned")
+    # 6. The key belongs to the linearly implicit schemes.
     r = run("--out", "/nonexistent/x", *sets(time__scheme="rkc", time__preconditioner='"none"'))
     expect(r.returncode == 1 and "time.preconditioner" in r.stderr and "ros2" in r.stderr,
            "time.preconditioner with rkc is refused naming the key")

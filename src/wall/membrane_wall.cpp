@@ -235,6 +235,28 @@ bool MembraneWall::tangent_blocks(std::vector<TangentBlock>& blocks)
   for (std::size_t i = 0; i < s.num_nodes; ++i)
     if (const std::int32_t d = s.node_to_dof[i]; d >= 0)
       global_to_node[global[d]] = static_cast<std::int32_t>(i);
+  int size = 1;
+  MPI_Comm comm = s.dmesh->comm();
+  MPI_Comm_size(comm, &size);
+  if (size > 1)
+  {
+    // An owned row couples to dofs of cells on other ranks (added there, sent by the
+    // assembly): every rank's (global dof, node) pairs of its owned dofs, on every rank.
+    std::vector<std::int64_t> mine;
+    for (std::size_t i = 0; i < s.num_nodes; ++i)
+      if (const std::int32_t d = s.node_to_dof[i]; d >= 0 && d < imap.size_local())
+        mine.push_back(global[d]), mine.push_back(static_cast<std::int64_t>(i));
+    int n = static_cast<int>(mine.size());
+    std::vector<int> counts(size), offsets(size, 0);
+    MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, comm);
+    for (int k = 1; k < size; ++k)
+      offsets[k] = offsets[k - 1] + counts[k - 1];
+    std::vector<std::int64_t> all(offsets[size - 1] + counts[size - 1]);
+    MPI_Allgatherv(mine.data(), n, MPI_INT64_T, all.data(), counts.data(), offsets.data(),
+                   MPI_INT64_T, comm);
+    for (std::size_t k = 0; k + 1 < all.size(); k += 2)
+      global_to_node[all[k]] = static_cast<std::int32_t>(all[k + 1]);
+  }
   auto node_of = [&](PetscInt dof)
   {
     auto it = global_to_node.find(dof / 3);
@@ -264,9 +286,6 @@ bool MembraneWall::tangent_blocks(std::vector<TangentBlock>& blocks)
     MatRestoreRow(K, r, &nc, &cols, &vals);
   }
   // Distributed: every rank gets every rank's rows (each row lives on one rank only).
-  int size = 1;
-  MPI_Comm comm = s.dmesh->comm();
-  MPI_Comm_size(comm, &size);
   if (size > 1)
   {
     std::vector<double> mine;
