@@ -147,7 +147,8 @@ void CapsuleLinearization::prepare_preconditioner(double c)
   if (!use_preconditioner)
     return;
   auto t0 = clock::now();
-  wall_at_state();
+  if (_exact_tangent)
+    wall_at_state(); // its assembled tangent is that of its last load()
   std::vector<wall::TangentBlock> blocks;
   if (!_vel.wall.tangent_blocks(blocks))
   {
@@ -156,6 +157,12 @@ void CapsuleLinearization::prepare_preconditioner(double c)
     _qp.resize(_x.size());
     try
     {
+      // From a zero start each time (the wall's warm start cleared): its load, and so the
+      // preconditioner, is a function of x alone, as a resumed run rebuilds it.
+      auto st = preconditioner_wall->state();
+      for (auto& [k, v] : st)
+        std::fill(v.begin(), v.end(), 0.0);
+      preconditioner_wall->restore_state(st);
       preconditioner_wall->load(_x, _qp);
     }
     catch (const std::runtime_error&)

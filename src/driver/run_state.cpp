@@ -96,6 +96,11 @@ void restore_checkpoint(RunState& st, RunSetup& s, const io::CheckpointData& ck,
   if (st.have_v0)
     st.v0 = arr("driver_v0");
   s.velocity.q = arr("driver_q");
+  // The last evaluation was f(x) when the run holds it (the wall's state is that of x):
+  // a linearly implicit step then linearizes without loading the wall again, as the run
+  // that never stopped did.
+  if (st.have_v0)
+    s.velocity.x_last = st.x;
   // Timings of the parts before: a resumed run's summary adds them up (issue 20).
   st.seconds_before_loop = md.value("seconds_loop", 0.0);
   st.seconds_before_run = md.value("seconds_run", 0.0);

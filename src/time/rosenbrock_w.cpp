@@ -207,6 +207,17 @@ StepResult RosenbrockW::step(double h, std::span<const double> x, std::span<cons
                                           "repeated rejections");
     h = std::min(h, _opt.max_step);
     double err = INFINITY;
+    // A failed evaluation (at a stage, or at x_new) rejects the step; the linearization's
+    // state goes back to x.
+    auto failed = [&]
+    {
+      ++_failed_evaluations;
+      if (++failures > 8)
+        throw;
+      _lin->linearize(x, v0);
+      _prepared_c = 0;
+      err = INFINITY;
+    };
     try
     {
       if (rosenbrock_step(h, x, v0, x_new, _est, f))
@@ -222,34 +233,16 @@ StepResult RosenbrockW::step(double h, std::span<const double> x, std::span<cons
         if (!std::isfinite(err))
           err = INFINITY;
       }
-    }
-    catch (const EvaluationFailure&)
-    {
-      ++_failed_evaluations;
-      if (++failures > 8)
-        throw;
-      // The linearization's state is that of x (the failure was at a stage).
-      _lin->linearize(x, v0);
-      _prepared_c = 0;
-    }
-    if (err <= 1)
-    {
-      // The next step's f(x), and the state the caller's checks judge; a failure there
-      // rejects the step like a failure at a stage.
-      try
+      // The next step's f(x), and the state the caller's checks judge.
+      if (err <= 1)
       {
         f(x_new, v_end);
         ++_evaluations;
       }
-      catch (const EvaluationFailure&)
-      {
-        ++_failed_evaluations;
-        if (++failures > 8)
-          throw;
-        _lin->linearize(x, v0);
-        _prepared_c = 0;
-        err = INFINITY;
-      }
+    }
+    catch (const EvaluationFailure&)
+    {
+      failed();
     }
     if (err <= 1)
     {

@@ -429,6 +429,17 @@ void MembraneWall::restore_state(const std::map<std::string, std::vector<double>
                                + std::to_string(iu->second.size()) + " values, this mesh needs "
                                + std::to_string(ua.size()));
     std::copy(iu->second.begin(), iu->second.end(), ua.begin());
+    // The state of that load(): its positions (the Helfrich Hessian's base point) and
+    // its mass matrix (the tangent solves with it), as the run that never stopped had.
+    Impl& s = *_impl;
+    s.u->x()->scatter_fwd();
+    s.q->x()->scatter_fwd();
+    s.x_last.assign(3 * s.num_nodes, 0.0);
+    for (std::size_t i = 0; i < s.num_nodes; ++i)
+      if (s.node_to_dof[i] >= 0)
+        for (int d = 0; d < 3; ++d)
+          s.x_last[3 * i + d] = s.X[3 * i + d] + ua[3 * s.node_to_dof[i] + d];
+    s.load_solver->assemble_mass();
   }
   _impl->K_current = false;
 }

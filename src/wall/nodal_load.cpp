@@ -47,17 +47,22 @@ int NodalLoadSolver::solve()
   _b.scatter_rev(std::plus<double>());
   if (_add)
     _add(ba);
+  assemble_mass();
+  const auto t1 = clk::now();
+  _t_assembly += std::chrono::duration<double>(t1 - t0).count();
+  const int its = cg(_b_p, _q_p, "M q = R_s");
+  _t_solve += std::chrono::duration<double>(clk::now() - t1).count();
+  return its;
+}
+
+void NodalLoadSolver::assemble_mass()
+{
   Mat A = _A.mat();
   MatZeroEntries(A);
   dolfinx::fem::assemble_matrix(dolfinx::la::petsc::Matrix::set_block_fn(A, ADD_VALUES), *_M,
                                 {});
   MatAssemblyBegin(A, MAT_FINAL_ASSEMBLY);
   MatAssemblyEnd(A, MAT_FINAL_ASSEMBLY);
-  const auto t1 = clk::now();
-  _t_assembly += std::chrono::duration<double>(t1 - t0).count();
-  const int its = cg(_b_p, _q_p, "M q = R_s");
-  _t_solve += std::chrono::duration<double>(clk::now() - t1).count();
-  return its;
 }
 
 int NodalLoadSolver::solve_mass(Vec b, Vec x)

@@ -40,6 +40,10 @@ public:
   /// ghosts, 3 per dof); it must add to the owned dofs only.
   void set_added_force(std::function<void(std::span<double>)> add) { _add = std::move(add); }
 
+  /// Assemble the mass matrix at the current displacement without solving (a wall
+  /// restored from a checkpoint, whose tangent solves with it). Collective.
+  void assemble_mass();
+
   /// Solve M x = @p b with the mass matrix of the last solve() (the state of the last
   /// load), from x = 0, to the same tolerance; @p b and @p x are PETSc vectors of its
   /// space. Throws if CG does not converge. Returns the CG iterations.
