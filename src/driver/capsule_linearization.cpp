@@ -44,7 +44,16 @@ void CapsuleLinearization::linearize(std::span<const double> x, std::span<const 
   // The wall's last load() is normally at x (the time loop evaluated v = f(x)); if not
   // (a reused end velocity), load it there.
   if (_vel.last_positions() != _x)
-    _vel.wall.load(_x, _vel.q);
+  {
+    try
+    {
+      _vel.wall.load(_x, _vel.q);
+    }
+    catch (const std::runtime_error& e)
+    {
+      throw time::EvaluationFailure(std::string("the wall solve failed (") + e.what() + ")");
+    }
+  }
   _q = _vel.q;
   _wall_evaluation = _vel.evaluations;
 }

@@ -86,8 +86,15 @@ GmresResult gmres(const LinearOperator& A, const LinearOperator& precondition,
         h(i, j) = t;
       }
       const double r = std::hypot(h(j, j), h(j + 1, j));
-      cs[j] = r > 0 ? h(j, j) / r : 1.0;
-      sn[j] = r > 0 ? h(j + 1, j) / r : 0.0;
+      if (r == 0)
+      {
+        // A singular Hessenberg column (the new direction lies in the old ones and adds
+        // nothing): the cycle ends with the columns before it, not converged.
+        res.residual = std::abs(g[j]);
+        break;
+      }
+      cs[j] = h(j, j) / r;
+      sn[j] = h(j + 1, j) / r;
       h(j, j) = r;
       h(j + 1, j) = 0;
       g[j + 1] = -sn[j] * g[j];

@@ -19,7 +19,9 @@ struct GmresOptions
   double rtol = 1e-8;
   double atol = 0;
   int restart = 40;         ///< Krylov vectors kept before a restart
-  int max_iterations = 400; ///< operator applications at most
+  /// Krylov iterations at most (each applies the operator and the preconditioner once;
+  /// every cycle also applies the operator once for its true residual).
+  int max_iterations = 400;
 };
 
 /// What gmres() did.

@@ -405,8 +405,11 @@ std::map<std::string, std::vector<double>> MembraneWall::state() const
   // after a resume come from it (issue 20: without it an RKC resume, whose first step
   // reuses the last velocity, wrote zero tensions).
   auto ua = _impl->u->x()->array();
+  // The positions of the last load(), every node on every rank (the Helfrich Hessian's
+  // base point; the displacement above holds this rank's nodes only).
   return {{"membrane_q", std::vector<double>(qa.begin(), qa.end())},
-          {"membrane_u", std::vector<double>(ua.begin(), ua.end())}};
+          {"membrane_u", std::vector<double>(ua.begin(), ua.end())},
+          {"membrane_x", _impl->x_last}};
 }
 
 void MembraneWall::restore_state(const std::map<std::string, std::vector<double>>& st)
@@ -434,11 +437,8 @@ void MembraneWall::restore_state(const std::map<std::string, std::vector<double>
     Impl& s = *_impl;
     s.u->x()->scatter_fwd();
     s.q->x()->scatter_fwd();
-    s.x_last.assign(3 * s.num_nodes, 0.0);
-    for (std::size_t i = 0; i < s.num_nodes; ++i)
-      if (s.node_to_dof[i] >= 0)
-        for (int d = 0; d < 3; ++d)
-          s.x_last[3 * i + d] = s.X[3 * i + d] + ua[3 * s.node_to_dof[i] + d];
+    if (auto ix = st.find("membrane_x"); ix != st.end() && ix->second.size() == 3 * s.num_nodes)
+      s.x_last = ix->second;
     s.load_solver->assemble_mass();
   }
   _impl->K_current = false;
