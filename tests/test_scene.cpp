@@ -138,6 +138,18 @@ TEST(Scene, FuzzFindings)
   // U+01C0 after it as whitespace (unreachable code); such a quote opens no string here.
   EXPECT_NE(error_of("[capsule]\nmesh = +em\"a\xC7\x80b\"\n").find(":2: a non-ASCII"),
             std::string::npos);
+  // Issue 37's session (fuzz.scene with UBSan, corpus_scene/ubsan_escaped_non_ascii): toml++
+  // tests the character after a backslash in a multi-line string as whitespace, and the
+  // first one after a line-ending backslash: non-ASCII there reached unreachable code.
+  EXPECT_NE(error_of("[flow]\ntype = \"\"\"a\\\xC2\xA6b\"\"\"\n").find(":2: a backslash before a non-ASCII"),
+            std::string::npos);
+  EXPECT_NE(error_of("[flow]\ntype = \"\"\"a \\  \n  \xC2\xA6b\"\"\"\n").find("right after a line-ending backslash"),
+            std::string::npos);
+  EXPECT_NE(error_of("[flow]\ntype = \"a\\\xC2\xA6\"\n").find("a backslash before a non-ASCII"),
+            std::string::npos);
+  // A line-ending backslash followed by ASCII text, and non-ASCII text elsewhere, stay valid.
+  EXPECT_EQ(error_of("[flow]\ntype = \"\"\"a \\\n  b\xC2\xA6\"\"\"\n").find("backslash"),
+            std::string::npos);
   // Strings where TOML has them stay free: in arrays (also across lines), inline tables,
   // quoted and dotted quoted keys.
   for (const char* ok : {"[output]\ndir = [\"\xC3\xA9\", \"\xC3\xA9\"]\n",

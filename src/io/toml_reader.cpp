@@ -100,6 +100,34 @@ void check_ascii_outside_strings(const std::string& text, const std::string& whe
         }
         else if (escapes && text[i] == '\\')
         {
+          // toml++ tests the character after a backslash, and in a multi-line string the
+          // blanks and line breaks after a line-ending backslash and the first character
+          // after them, as whitespace: a non-ASCII one there reaches the same unreachable
+          // code (fuzz finding of issue 37's session, corpus_scene/ubsan_escaped_non_ascii).
+          // TOML has no escape of a non-ASCII character; after a line-ending backslash
+          // the text must go on with an ASCII character.
+          auto non_ascii = [&](std::size_t k) { return k < n && static_cast<unsigned char>(text[k]) >= 0x80; };
+          std::size_t k = i + 1;
+          bool after_line_end = false;
+          if (multi)
+          {
+            while (k < n && (text[k] == ' ' || text[k] == '\t'))
+              ++k;
+            if (k < n && (text[k] == '\n' || text[k] == '\r'))
+            {
+              after_line_end = true;
+              while (k < n && (text[k] == ' ' || text[k] == '\t' || text[k] == '\n' || text[k] == '\r'))
+                ++k;
+            }
+          }
+          if (non_ascii(i + 1) || non_ascii(k))
+            throw SceneError(where + ":" + std::to_string(line)
+                             + (after_line_end
+                                    ? ": a non-ASCII character right after a line-ending "
+                                      "backslash in a string (start the continued text with "
+                                      "an ASCII character)"
+                                    : ": a backslash before a non-ASCII character in a string "
+                                      "(TOML has no such escape)"));
           if (i + 1 < n && text[i + 1] == '\n')
             ++line;
           ++i;
