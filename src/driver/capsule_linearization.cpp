@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <mpi.h>
 #include <stdexcept>
 
@@ -30,6 +31,9 @@ struct CapsuleLinearization::Factorization
 {
   Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>> lu;
   Eigen::VectorXd r, z;
+  /// The pattern the ordering was computed for (COLAMD depends on the pattern only, so
+  /// a factorization over the same pattern reuses it with the same result).
+  std::vector<int> outer, inner;
 };
 
 CapsuleLinearization::CapsuleLinearization(CapsuleVelocity& v)
@@ -56,6 +60,70 @@ void CapsuleLinearization::linearize(std::span<const double> x, std::span<const 
   }
   _q = _vel.q;
   _wall_evaluation = _vel.evaluations;
+}
+
+void CapsuleLinearization::rebuild_operator_at(std::span<const double> x)
+{
+  _M.reset();
+  _x_operator.assign(x.begin(), x.end());
+}
+
+void CapsuleLinearization::apply_single_layer(std::span<const double> dq, std::span<double> v)
+{
+  const std::size_t npt = mesh::element(_vel.m.order).nodes_per_triangle;
+  if (!use_operator)
+  {
+    fluid::single_layer_velocity(npt, _x, _vel.m.triangles, dq, _vel.mu, v, _vel.fopt);
+    return;
+  }
+  auto build = [&](bool counted)
+  {
+    const auto t0 = clock::now();
+    auto opt = jacobian_fopt;
+    opt.target_begin = _vel.fopt.target_begin, opt.target_end = _vel.fopt.target_end;
+    _M.reset();
+    _M = std::make_unique<fluid::SingleLayerOperator>(npt, _x_operator, _vel.m.triangles,
+                                                      _vel.mu, opt);
+    // The shortest node spacing: vertex edges over the element order.
+    const auto& tri = _vel.m.triangles;
+    double h2 = std::numeric_limits<double>::infinity();
+    for (std::size_t e = 0; e < tri.size() / npt; ++e)
+      for (int k = 0; k < 3; ++k)
+      {
+        const std::int32_t a = tri[npt * e + k], b = tri[npt * e + (k + 1) % 3];
+        double r2 = 0;
+        for (int d = 0; d < 3; ++d)
+          r2 += (_x_operator[3 * a + d] - _x_operator[3 * b + d])
+                * (_x_operator[3 * a + d] - _x_operator[3 * b + d]);
+        h2 = std::min(h2, r2);
+      }
+    _operator_spacing = std::sqrt(h2) / _vel.m.order;
+    operator_builds += counted;
+    t_operator += seconds_since(t0);
+  };
+  // The first build at x, or at the positions of a resumed run's last build; then a
+  // rebuild once a node has moved by more than jacobian_refresh node spacings.
+  if (!_M)
+  {
+    // A resumed run's rebuild of the build it restored is not another build.
+    const bool restored = _x_operator.size() == _x.size();
+    if (!restored)
+      _x_operator = _x;
+    build(!restored);
+  }
+  double d2 = 0;
+  for (std::size_t i = 0; i < _x.size(); i += 3)
+  {
+    const double dx = _x[i] - _x_operator[i], dy = _x[i + 1] - _x_operator[i + 1],
+                 dz = _x[i + 2] - _x_operator[i + 2];
+    d2 = std::max(d2, dx * dx + dy * dy + dz * dz);
+  }
+  if (std::sqrt(d2) > jacobian_refresh * _operator_spacing)
+  {
+    _x_operator = _x;
+    build(true);
+  }
+  _M->apply(dq, v);
 }
 
 void CapsuleLinearization::wall_at_state()
@@ -117,8 +185,7 @@ void CapsuleLinearization::apply(std::span<const double> w, std::span<double> Jw
   }
   t_tangent += seconds_since(t0);
   t0 = clock::now();
-  fluid::single_layer_velocity(mesh::element(_vel.m.order).nodes_per_triangle, _x,
-                               _vel.m.triangles, _dq, _vel.mu, Jw, _vel.fopt);
+  apply_single_layer(_dq, Jw);
   if (_vel.nranks > 1)
     MPI_Allreduce(MPI_IN_PLACE, Jw.data(), static_cast<int>(Jw.size()), MPI_DOUBLE, MPI_SUM,
                   MPI_COMM_WORLD);
@@ -227,7 +294,15 @@ void CapsuleLinearization::prepare_preconditioner(double c)
   P.setFromTriplets(trip.begin(), trip.end());
   if (!_lu)
     _lu = std::make_shared<Factorization>();
-  _lu->lu.compute(P);
+  P.makeCompressed();
+  const std::vector<int> outer(P.outerIndexPtr(), P.outerIndexPtr() + P.outerSize() + 1),
+      inner(P.innerIndexPtr(), P.innerIndexPtr() + P.nonZeros());
+  if (outer != _lu->outer || inner != _lu->inner)
+  {
+    _lu->lu.analyzePattern(P);
+    _lu->outer = outer, _lu->inner = inner;
+  }
+  _lu->lu.factorize(P);
   ++factorizations;
   t_preconditioner += seconds_since(t0);
   _have_preconditioner = _lu->lu.info() == Eigen::Success;

@@ -7,6 +7,7 @@
 #pragma once
 
 #include "driver/capsule_velocity.h"
+#include "fluid/single_layer_operator.h"
 #include "time/linearization.h"
 
 #include <memory>
@@ -45,6 +46,24 @@ public:
   long factorizations = 0;
   double t_preconditioner = 0; ///< seconds building and factoring it
 
+  /// How J applies the single layer: true (time.jacobian_fluid = "operator"): a
+  /// fluid::SingleLayerOperator built at the linearized positions with the far rule
+  /// jacobian_fopt.far_rule, and rebuilt only once a node has moved by more than
+  /// jacobian_refresh node spacings since (a W-method keeps its order with any J, so an M
+  /// of positions a few steps old is one); false ("kernel"): the run's single-layer
+  /// kernel at the linearized positions for every application.
+  bool use_operator = true;
+  fluid::StokesletOptions jacobian_fopt{};
+  double jacobian_refresh = 0.25;
+  long operator_builds = 0;
+  double t_operator = 0; ///< seconds building the operator
+
+  /// The positions the operator was built at (empty: none yet), for a checkpoint; set
+  /// them back with rebuild_operator_at() on resume so that the run continues bit for bit.
+  const std::vector<double>& operator_positions() const { return _x_operator; }
+  /// Build the operator at @p x at the next application (a resumed run's last build).
+  void rebuild_operator_at(std::span<const double> x);
+
   /// Applications of J, and seconds in the wall's tangent and in the fluid.
   long applications = 0;
   double t_tangent = 0, t_fluid = 0;
@@ -55,7 +74,13 @@ private:
   /// Put the wall back at the linearized state where a stage evaluation moved it.
   void wall_at_state();
 
+  /// The single layer of J: the operator at _x_operator, rebuilt where _x is too far.
+  void apply_single_layer(std::span<const double> dq, std::span<double> v);
+
   CapsuleVelocity& _vel;
+  std::unique_ptr<fluid::SingleLayerOperator> _M;
+  std::vector<double> _x_operator;
+  double _operator_spacing = 0; ///< shortest node spacing at the build
   bool _exact_tangent;
   std::vector<double> _x, _q, _dq, _xp, _qp, _b;
   long _wall_evaluation = -1; ///< the velocity's evaluation count when the wall was at _x

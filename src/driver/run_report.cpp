@@ -117,6 +117,9 @@ nlohmann::json run_summary(const RunSetup& s, const RunState& st, const LoopOutc
     j["jacobian_applications"] = s.linearization->applications;
     j["jacobian_seconds_tangent"] = s.linearization->t_tangent;
     j["jacobian_seconds_fluid"] = s.linearization->t_fluid;
+    j["jacobian_fluid"] = s.linearization->use_operator ? "operator" : "kernel";
+    j["jacobian_operator_builds"] = s.linearization->operator_builds;
+    j["jacobian_operator_seconds"] = s.linearization->t_operator;
     j["preconditioner_seconds"] = s.linearization->t_preconditioner;
     j["preconditioner_factorizations"] = s.linearization->factorizations;
     j["preconditioner"] = s.linearization->factorizations > 0 ? "local" : "none";

@@ -140,6 +140,14 @@ RunSetup::RunSetup(const io::Scene& scene)
     linearization = std::make_unique<CapsuleLinearization>(velocity);
     velocity.last_evaluation_only = true;
     linearization->use_preconditioner = sc.preconditioner == "local";
+    linearization->use_operator = sc.jacobian_fluid == "operator";
+    linearization->jacobian_refresh = sc.jacobian_refresh;
+    // J's far rule: the vertex rule (one source per node) on P1, whose far-field error
+    // (~1e-3 of the velocity, tests/test_single_layer_operator.cpp) is far below what a
+    // W-method's J may miss; P2 has no vertex rule and keeps the run's.
+    linearization->jacobian_fopt = fopt;
+    if (m.order == 1)
+      linearization->jacobian_fopt.far_rule = fluid::FarRule::vertex;
     if (linearization->use_preconditioner && !wall::wall_kind(sc.wall).membrane_law)
     {
       // A shell's in-plane stiffness is that of the Hooke membrane of G_s = G h (nu = 1/2),

@@ -53,13 +53,18 @@ io::CheckpointData make_checkpoint(const RunState& st, RunSetup& s, const nlohma
     d.arrays[k] = std::move(v);
   if (s.linearization)
   {
-    // The linearization's counters (its state is rebuilt at every step).
+    // The linearization's counters (its state is rebuilt at every step, but for the
+    // positions of J's single-layer operator, kept for several steps).
     const auto& l = *s.linearization;
     d.meta["linearization"] = {{"applications", l.applications},
                                {"factorizations", l.factorizations},
                                {"seconds_tangent", l.t_tangent},
                                {"seconds_fluid", l.t_fluid},
-                               {"seconds_preconditioner", l.t_preconditioner}};
+                               {"seconds_preconditioner", l.t_preconditioner},
+                               {"operator_builds", l.operator_builds},
+                               {"seconds_operator", l.t_operator}};
+    if (!l.operator_positions().empty())
+      d.arrays["linearization_operator_x"] = l.operator_positions();
   }
   if (s.contrast)
   {
@@ -122,7 +127,10 @@ void restore_checkpoint(RunState& st, RunSetup& s, const io::CheckpointData& ck,
     l.t_tangent = j.at("seconds_tangent").get<double>();
     l.t_fluid = j.at("seconds_fluid").get<double>();
     l.t_preconditioner = j.at("seconds_preconditioner").get<double>();
-  }
+    l.operator_builds = j.value("operator_builds", 0L);
+    l.t_operator = j.value("seconds_operator", 0.0);
+    if (ck.arrays.count("linearization_operator_x"))
+      l.rebuild_operator_at(arr("linearization_operator_x"));  }
   if (s.contrast)
   {
     s.contrast->previous_solutions.clear();

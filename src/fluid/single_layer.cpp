@@ -1,5 +1,6 @@
 #include "fluid/single_layer.h"
 
+#include "fluid/boundary_sum.h"
 #include "fluid/stokeslet_p2.h"
 
 #include <stdexcept>
@@ -11,8 +12,9 @@ namespace capsule::fluid
 const std::vector<SingleLayerKernel>& single_layer_kernels()
 {
   static const std::vector<SingleLayerKernel> k{
-      {3, &stokeslet_velocity, &stokeslet_velocity_reference},
-      {6, &stokeslet_velocity_p2, &stokeslet_velocity_p2_reference}};
+      {3, &stokeslet_velocity, &stokeslet_velocity_reference, &stokeslet_operator_parts},
+      {6, &stokeslet_velocity_p2, &stokeslet_velocity_p2_reference,
+       &stokeslet_p2_operator_parts}};
   return k;
 }
 

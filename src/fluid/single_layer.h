@@ -11,6 +11,8 @@
 namespace capsule::fluid
 {
 
+struct OperatorParts;
+
 /// A single-layer kernel of one element kind: the production sum and its oracle.
 struct SingleLayerKernel
 {
@@ -23,6 +25,10 @@ struct SingleLayerKernel
   void (*reference)(std::span<const double> x, std::span<const std::int32_t> tri,
                     std::span<const double> q, double mu, std::span<double> v,
                     const StokesletOptions& opt);
+  /// The production kernel's parts as a linear operator of the loads on one geometry
+  /// (boundary_sum.h; SingleLayerOperator).
+  void (*operator_parts)(std::span<const double> x, std::span<const std::int32_t> tri,
+                         const StokesletOptions& opt, OperatorParts& out);
 };
 
 /// Every element kind the fluid module integrates over, one entry per nodes-per-triangle.

@@ -325,4 +325,28 @@ void stokeslet_velocity(std::span<const double> x, std::span<const std::int32_t>
   boundary_sum(x, tri, mu, v, opt, el, "stokeslet_velocity");
 }
 
+void stokeslet_operator_parts(std::span<const double> x, std::span<const std::int32_t> tri,
+                              const StokesletOptions& opt, OperatorParts& out)
+{
+  if (x.size() % 3 || tri.size() % 3)
+    throw std::invalid_argument("stokeslet_operator_parts: array sizes do not match");
+  const auto [gx, gw] = gauss_legendre01(opt.singular_points);
+  auto make = [&, gx = gx, gw = gw](std::span<const double> q)
+  {
+    FlatTriangles el{x, tri, q, opt};
+    el.gx = gx, el.gw = gw;
+    return el;
+  };
+  boundary_operator<FlatTriangles>(x, tri, opt, make, out, "stokeslet_velocity");
+  out.sources = [x, tri, opt](std::span<const double> q, SourcePoints& src)
+  {
+    FlatTriangles el{x, tri, q, opt};
+    Vec3 c;
+    double d;
+    for (std::size_t e = 0; e < tri.size() / 3; ++e)
+      el.prepare(e, src, c, d);
+    el.finish(src);
+  };
+}
+
 } // namespace capsule::fluid

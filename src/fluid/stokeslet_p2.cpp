@@ -494,4 +494,30 @@ void stokeslet_velocity_p2(std::span<const double> x, std::span<const std::int32
   boundary_sum(x, tri, mu, v, opt, el, "stokeslet_velocity_p2");
 }
 
+void stokeslet_p2_operator_parts(std::span<const double> x, std::span<const std::int32_t> tri,
+                                 const StokesletOptions& opt, OperatorParts& out)
+{
+  if (x.size() % 3 || tri.size() % 6)
+    throw std::invalid_argument("stokeslet_velocity_p2: array sizes do not match (3 "
+                                "values per node, 6 nodes per triangle)");
+  const auto [gx, gw] = gauss_legendre01(opt.singular_points);
+  const auto singular = singular_tables(gx, gw);
+  auto make = [&](std::span<const double> q)
+  {
+    CurvedTriangles el{x, tri, q, opt};
+    el.singular = singular;
+    return el;
+  };
+  boundary_operator<CurvedTriangles>(x, tri, opt, make, out, "stokeslet_velocity_p2");
+  out.sources = [x, tri, opt](std::span<const double> q, SourcePoints& src)
+  {
+    CurvedTriangles el{x, tri, q, opt};
+    Vec3 c;
+    double d;
+    for (std::size_t e = 0; e < tri.size() / 6; ++e)
+      el.prepare(e, src, c, d);
+    el.finish(src);
+  };
+}
+
 } // namespace capsule::fluid

@@ -729,6 +729,32 @@ std::vector<K> make_scene_keys()
     };
     keys.push_back(k);
   }
+  {
+    // Read only by the linearly implicit schemes: refused elsewhere, as time.preconditioner.
+    auto implicit_only = [](K k)
+    {
+      auto read = k.read;
+      const std::string name = k.name;
+      k.read = [read, name](TomlReader& r, Scene& s)
+      {
+        if (present(r, name) && !time::integrator_kind(s.scheme).linearly_implicit)
+          r.fail(name, "is used by the linearly implicit time.scheme = \"ros2\" | "
+                       "\"ros34pw2\" only");
+        read(r, s);
+      };
+      return k;
+    };
+    keys.push_back(implicit_only(choice(
+        "time.jacobian_fluid", &Scene::jacobian_fluid, {"operator", "kernel"},
+        "ros2, ros34pw2: how J applies the single layer, \"operator\" (built once at the "
+        "linearized positions, near corrections stored as sparse blocks, the vertex far rule "
+        "on P1, the run's on P2; rebuilt after time.jacobian_refresh) or \"kernel\" (the run's "
+        "quadrature in full at every Krylov iteration); summary.json jacobian_operator_builds")));
+    keys.push_back(implicit_only(number(
+        "time.jacobian_refresh", &Scene::jacobian_refresh, 0, 100, false,
+        "ros2, ros34pw2 with time.jacobian_fluid = \"operator\": rebuild J's single layer once a "
+        "node has moved by this many node spacings since its last build (0: every step)")));
+  }
   keys.push_back(integer("time.spectral_refresh", &Scene::spectral_refresh, 1, 1000000,
                          "rkc: steps between spectral radius estimates"));
   keys.push_back(integer("time.max_stages", &Scene::max_stages, 2, 1000, "rkc: largest stage count"));
