@@ -70,12 +70,21 @@ void CapsuleLinearization::rebuild_operator_at(std::span<const double> x)
 
 void CapsuleLinearization::apply_single_layer(std::span<const double> dq, std::span<double> v)
 {
-  const std::size_t npt = mesh::element(_vel.m.order).nodes_per_triangle;
   if (!use_operator)
   {
-    fluid::single_layer_velocity(npt, _x, _vel.m.triangles, dq, _vel.mu, v, _vel.fopt);
+    fluid::single_layer_velocity(mesh::element(_vel.m.order).nodes_per_triangle, _x,
+                                 _vel.m.triangles, dq, _vel.mu, v, _vel.fopt);
     return;
   }
+  ensure_operator();
+  _M->apply(dq, v);
+}
+
+void CapsuleLinearization::ensure_operator()
+{
+  if (_M && _operator_checked_at == _x)
+    return;
+  const std::size_t npt = mesh::element(_vel.m.order).nodes_per_triangle;
   auto build = [&](bool counted)
   {
     const auto t0 = clock::now();
@@ -84,25 +93,12 @@ void CapsuleLinearization::apply_single_layer(std::span<const double> dq, std::s
     _M.reset();
     _M = std::make_unique<fluid::SingleLayerOperator>(npt, _x_operator, _vel.m.triangles,
                                                       _vel.mu, opt);
-    // The shortest node spacing: vertex edges over the element order.
-    const auto& tri = _vel.m.triangles;
-    double h2 = std::numeric_limits<double>::infinity();
-    for (std::size_t e = 0; e < tri.size() / npt; ++e)
-      for (int k = 0; k < 3; ++k)
-      {
-        const std::int32_t a = tri[npt * e + k], b = tri[npt * e + (k + 1) % 3];
-        double r2 = 0;
-        for (int d = 0; d < 3; ++d)
-          r2 += (_x_operator[3 * a + d] - _x_operator[3 * b + d])
-                * (_x_operator[3 * a + d] - _x_operator[3 * b + d]);
-        h2 = std::min(h2, r2);
-      }
-    _operator_spacing = std::sqrt(h2) / _vel.m.order;
     operator_builds += counted;
+    ++_operator_epoch;
     t_operator += seconds_since(t0);
   };
   // The first build at x, or at the positions of a resumed run's last build; then a
-  // rebuild once a node has moved by more than jacobian_refresh node spacings.
+  // rebuild once the shape has changed by more than jacobian_refresh (below).
   if (!_M)
   {
     // A resumed run's rebuild of the build it restored is not another build.
@@ -111,19 +107,30 @@ void CapsuleLinearization::apply_single_layer(std::span<const double> dq, std::s
       _x_operator = _x;
     build(!restored);
   }
-  double d2 = 0;
-  for (std::size_t i = 0; i < _x.size(); i += 3)
-  {
-    const double dx = _x[i] - _x_operator[i], dy = _x[i + 1] - _x_operator[i + 1],
-                 dz = _x[i + 2] - _x_operator[i + 2];
-    d2 = std::max(d2, dx * dx + dy * dy + dz * dz);
-  }
-  if (std::sqrt(d2) > jacobian_refresh * _operator_spacing)
+  // The largest change of a vertex edge vector since the build, over its length: the
+  // strain and rotation of the node's neighbourhood that the near blocks describe (a
+  // translation changes nothing; a rotation turns every block and the far field).
+  const auto& tri = _vel.m.triangles;
+  double change = 0;
+  for (std::size_t e = 0; e < tri.size() / npt; ++e)
+    for (int k = 0; k < 3; ++k)
+    {
+      const std::size_t a = 3 * std::size_t(tri[npt * e + k]),
+                        b = 3 * std::size_t(tri[npt * e + (k + 1) % 3]);
+      double d2 = 0, l2 = 0;
+      for (int d = 0; d < 3; ++d)
+      {
+        const double e0 = _x_operator[b + d] - _x_operator[a + d], e1 = _x[b + d] - _x[a + d];
+        d2 += (e1 - e0) * (e1 - e0), l2 += e0 * e0;
+      }
+      change = std::max(change, d2 / l2);
+    }
+  if (std::sqrt(change) > jacobian_refresh)
   {
     _x_operator = _x;
     build(true);
   }
-  _M->apply(dq, v);
+  _operator_checked_at = _x;
 }
 
 void CapsuleLinearization::wall_at_state()
@@ -219,18 +226,67 @@ namespace capsule::driver
 
 void CapsuleLinearization::prepare_preconditioner(double c)
 {
-  _have_preconditioner = false;
   if (!use_preconditioner)
+  {
+    _have_preconditioner = false;
     return;
+  }
+  if (!use_operator)
+  {
+    build_preconditioner(c, _x);
+    return;
+  }
+  // With J's operator, P is built at the operator's positions and kept while the operator
+  // is and c stays within a factor 2 of its own: P^-1 (I - c J) then clusters the stiff
+  // modes at c / c_P instead of 1, which GMRES does not mind (its factorization costs
+  // several evaluations on fine meshes). A resumed run first rebuilds the P it had.
+  ensure_operator();
+  if (_restored_preconditioner_c > 0)
+  {
+    const long kept = factorizations;
+    const double seconds = t_preconditioner;
+    build_preconditioner(_restored_preconditioner_c, _x_operator);
+    factorizations = kept, t_preconditioner = seconds;
+    _preconditioner_epoch = _operator_epoch;
+    _restored_preconditioner_c = 0;
+  }
+  if (_have_preconditioner && _preconditioner_epoch == _operator_epoch
+      && c <= 2 * _preconditioner_c && c >= 0.5 * _preconditioner_c)
+    return;
+  build_preconditioner(c, _x_operator);
+  _preconditioner_epoch = _operator_epoch;
+}
+
+void CapsuleLinearization::build_preconditioner(double c, std::span<const double> xs)
+{
+  _have_preconditioner = false;
+  _preconditioner_c = c;
   auto t0 = clock::now();
-  if (_exact_tangent)
+  const bool here = std::equal(xs.begin(), xs.end(), _x.begin(), _x.end());
+  if (_exact_tangent && here)
     wall_at_state(); // its assembled tangent is that of its last load()
+  else if (_exact_tangent)
+  {
+    // The wall's tangent at the operator's positions (a membrane's load is a function of
+    // its positions); the next application of K reloads it at x.
+    _qp.resize(xs.size());
+    try
+    {
+      _vel.wall.load(xs, _qp);
+    }
+    catch (const std::runtime_error&)
+    {
+      _wall_evaluation = -1;
+      return;
+    }
+    _wall_evaluation = -1;
+  }
   std::vector<wall::TangentBlock> blocks;
   if (!_vel.wall.tangent_blocks(blocks))
   {
     if (!preconditioner_wall)
       return;
-    _qp.resize(_x.size());
+    _qp.resize(xs.size());
     try
     {
       // From a zero start each time (the wall's warm start cleared): its load, and so the
@@ -239,7 +295,7 @@ void CapsuleLinearization::prepare_preconditioner(double c)
       for (auto& [k, v] : st)
         std::fill(v.begin(), v.end(), 0.0);
       preconditioner_wall->restore_state(st);
-      preconditioner_wall->load(_x, _qp);
+      preconditioner_wall->load(xs, _qp);
     }
     catch (const std::runtime_error&)
     {
@@ -248,7 +304,7 @@ void CapsuleLinearization::prepare_preconditioner(double c)
     if (!preconditioner_wall->tangent_blocks(blocks))
       return;
   }
-  const std::size_t nn = _x.size() / 3;
+  const std::size_t nn = xs.size() / 3;
   const auto& tri = _vel.m.triangles;
   // Lumped mass: a third of the area of each node's triangles (P1).
   std::vector<double> m(nn, 0.0);
@@ -257,14 +313,14 @@ void CapsuleLinearization::prepare_preconditioner(double c)
     const std::int32_t* t = &tri[3 * e];
     double a[3], b[3];
     for (int d = 0; d < 3; ++d)
-      a[d] = _x[3 * t[1] + d] - _x[3 * t[0] + d], b[d] = _x[3 * t[2] + d] - _x[3 * t[0] + d];
+      a[d] = xs[3 * t[1] + d] - xs[3 * t[0] + d], b[d] = xs[3 * t[2] + d] - xs[3 * t[0] + d];
     const double cx = a[1] * b[2] - a[2] * b[1], cy = a[2] * b[0] - a[0] * b[2],
                  cz = a[0] * b[1] - a[1] * b[0];
     const double area = 0.5 * std::sqrt(cx * cx + cy * cy + cz * cz);
     for (int k = 0; k < 3; ++k)
       m[t[k]] += area / 3;
   }
-  const auto nrm = geometry::node_normals(_x, tri);
+  const auto nrm = geometry::node_normals(xs, tri);
   // S_i = D_i / m_i, D_i the self-mobility of node i.
   std::vector<std::array<double, 9>> S(nn);
   for (std::size_t i = 0; i < nn; ++i)

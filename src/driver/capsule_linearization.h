@@ -48,13 +48,14 @@ public:
 
   /// How J applies the single layer: true (time.jacobian_fluid = "operator"): a
   /// fluid::SingleLayerOperator built at the linearized positions with the far rule
-  /// jacobian_fopt.far_rule, and rebuilt only once a node has moved by more than
-  /// jacobian_refresh node spacings since (a W-method keeps its order with any J, so an M
-  /// of positions a few steps old is one); false ("kernel"): the run's single-layer
-  /// kernel at the linearized positions for every application.
+  /// jacobian_fopt.far_rule, and rebuilt only once a vertex edge vector has changed by
+  /// more than jacobian_refresh of its length since (the strain or rotation of the wall;
+  /// a W-method keeps its order with any J, so an M of a shape a few steps old is one);
+  /// false ("kernel"): the run's single-layer kernel at the linearized positions for
+  /// every application.
   bool use_operator = true;
   fluid::StokesletOptions jacobian_fopt{};
-  double jacobian_refresh = 0.25;
+  double jacobian_refresh = 0.1;
   long operator_builds = 0;
   double t_operator = 0; ///< seconds building the operator
 
@@ -63,6 +64,16 @@ public:
   const std::vector<double>& operator_positions() const { return _x_operator; }
   /// Build the operator at @p x at the next application (a resumed run's last build).
   void rebuild_operator_at(std::span<const double> x);
+  /// The c the preconditioner was last built for if it is built at the operator's
+  /// positions and current (0 otherwise), for a checkpoint; rebuild_preconditioner_for()
+  /// sets it back on resume, after rebuild_operator_at().
+  double current_preconditioner_c() const
+  {
+    return use_operator && _have_preconditioner && _M && _preconditioner_epoch == _operator_epoch
+               ? _preconditioner_c
+               : 0.0;
+  }
+  void rebuild_preconditioner_for(double c) { _restored_preconditioner_c = c; }
 
   /// Applications of J, and seconds in the wall's tangent and in the fluid.
   long applications = 0;
@@ -76,11 +87,17 @@ private:
 
   /// The single layer of J: the operator at _x_operator, rebuilt where _x is too far.
   void apply_single_layer(std::span<const double> dq, std::span<double> v);
+  /// Build J's operator if there is none, or rebuild it if the shape at _x is too far
+  /// from _x_operator's (jacobian_refresh); checked once per state.
+  void ensure_operator();
+  /// P = I - c (L + D A / m) at positions @p xs (the wall's tangent there).
+  void build_preconditioner(double c, std::span<const double> xs);
 
   CapsuleVelocity& _vel;
   std::unique_ptr<fluid::SingleLayerOperator> _M;
-  std::vector<double> _x_operator;
-  double _operator_spacing = 0; ///< shortest node spacing at the build
+  std::vector<double> _x_operator, _operator_checked_at;
+  long _operator_epoch = 0, _preconditioner_epoch = -1;
+  double _preconditioner_c = 0, _restored_preconditioner_c = 0;
   bool _exact_tangent;
   std::vector<double> _x, _q, _dq, _xp, _qp, _b;
   long _wall_evaluation = -1; ///< the velocity's evaluation count when the wall was at _x

@@ -62,7 +62,8 @@ io::CheckpointData make_checkpoint(const RunState& st, RunSetup& s, const nlohma
                                {"seconds_fluid", l.t_fluid},
                                {"seconds_preconditioner", l.t_preconditioner},
                                {"operator_builds", l.operator_builds},
-                               {"seconds_operator", l.t_operator}};
+                               {"seconds_operator", l.t_operator},
+                               {"preconditioner_c", l.current_preconditioner_c()}};
     if (!l.operator_positions().empty())
       d.arrays["linearization_operator_x"] = l.operator_positions();
   }
@@ -130,7 +131,9 @@ void restore_checkpoint(RunState& st, RunSetup& s, const io::CheckpointData& ck,
     l.operator_builds = j.value("operator_builds", 0L);
     l.t_operator = j.value("seconds_operator", 0.0);
     if (ck.arrays.count("linearization_operator_x"))
-      l.rebuild_operator_at(arr("linearization_operator_x"));  }
+      l.rebuild_operator_at(arr("linearization_operator_x"));
+    if (const double c = j.value("preconditioner_c", 0.0); c > 0)
+      l.rebuild_preconditioner_for(c);  }
   if (s.contrast)
   {
     s.contrast->previous_solutions.clear();

@@ -751,9 +751,10 @@ std::vector<K> make_scene_keys()
         "on P1, the run's on P2; rebuilt after time.jacobian_refresh) or \"kernel\" (the run's "
         "quadrature in full at every Krylov iteration); summary.json jacobian_operator_builds")));
     keys.push_back(implicit_only(number(
-        "time.jacobian_refresh", &Scene::jacobian_refresh, 0, 100, false,
-        "ros2, ros34pw2 with time.jacobian_fluid = \"operator\": rebuild J's single layer once a "
-        "node has moved by this many node spacings since its last build (0: every step)")));
+        "time.jacobian_refresh", &Scene::jacobian_refresh, 0, 1, false,
+        "ros2, ros34pw2 with time.jacobian_fluid = \"operator\": rebuild J's single layer (and "
+        "the preconditioner) once a vertex edge vector has changed by this fraction of its "
+        "length since the last build, by strain or rotation (0: every step)")));
   }
   keys.push_back(integer("time.spectral_refresh", &Scene::spectral_refresh, 1, 1000000,
                          "rkc: steps between spectral radius estimates"));
