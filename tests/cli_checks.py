@@ -3221,10 +3221,10 @@ def check_ros2():
         expect(r.returncode == 0 and e34 < 1e-5, f"ros34pw2 at 1e-3: D12 error {e34:.1e} < 1e-5")
         expect(summary(out("s34"))["scheme_order"] == 3, "ros34pw2 reports order 3")
         # 2c. J's single layer as an operator built once and kept while no edge vector has
-        # changed by more than time.jacobian_refresh = 0.1 of its length (the default),
+        # changed by more than time.jacobian_refresh = 0.02 of its length (the default),
         # rebuilt every step (0), or the run's kernel at every Krylov iteration: each within
-        # 1e-5 of RKC (measured 4.6e-6, 3.5e-6, 2.1e-6: J changes the W-method's error, not
-        # its order); the default builds it in fewer than half the steps (measured 5 of 29)
+        # 1e-5 of RKC (measured 3.3e-6, 3.5e-6, 2.1e-6: J changes the W-method's error, not
+        # its order); the default builds it in fewer steps than it takes (measured 13 of 27)
         # and keeps the preconditioner with it (18 factorizations against 31).
         for name, extra in (("op0", dict(time__jacobian_refresh=0)),
                             ("kern", dict(time__jacobian_fluid='"kernel"'))):
@@ -3236,8 +3236,8 @@ def check_ros2():
                and s_kern["jacobian_operator_builds"] == 0, "summary.json says how J applied the fluid")
         expect(s_op0["jacobian_operator_builds"] == s_op0["steps"],
                f"refresh 0: one build per step ({s_op0['jacobian_operator_builds']} for {s_op0['steps']})")
-        expect(0 < s_def["jacobian_operator_builds"] < s_def["steps"] / 2,
-               f"refresh 0.1: {s_def['jacobian_operator_builds']} builds in {s_def['steps']} steps")
+        expect(0 < s_def["jacobian_operator_builds"] < 0.75 * s_def["steps"],
+               f"refresh 0.02: {s_def['jacobian_operator_builds']} builds in {s_def['steps']} steps")
         expect(s_def["preconditioner_factorizations"] < s_kern["preconditioner_factorizations"],
                f"the preconditioner kept with the operator: {s_def['preconditioner_factorizations']} "
                f"factorizations against {s_kern['preconditioner_factorizations']}")

@@ -192,6 +192,7 @@ void CapsuleLinearization::apply(std::span<const double> w, std::span<double> Jw
   }
   t_tangent += seconds_since(t0);
   t0 = clock::now();
+  const double built_before = t_operator;
   apply_single_layer(_dq, Jw);
   if (_vel.nranks > 1)
     MPI_Allreduce(MPI_IN_PLACE, Jw.data(), static_cast<int>(Jw.size()), MPI_DOUBLE, MPI_SUM,
@@ -215,7 +216,7 @@ void CapsuleLinearization::apply(std::span<const double> w, std::span<double> Jw
   }
   else if (_vel.keep_volume)
     geometry::remove_volume_flux(_x, _vel.m.triangles, _vel.m.order, Jw);
-  t_fluid += seconds_since(t0);
+  t_fluid += seconds_since(t0) - (t_operator - built_before); // builds: t_operator
   ++applications;
 }
 
@@ -245,7 +246,9 @@ void CapsuleLinearization::prepare_preconditioner(double c)
   {
     const long kept = factorizations;
     const double seconds = t_preconditioner;
-    build_preconditioner(_restored_preconditioner_c, _x_operator);
+    const WallState saved = std::move(_preconditioner_wall_state);
+    build_preconditioner(_restored_preconditioner_c, _x_operator,
+                         saved.empty() ? nullptr : &saved);
     factorizations = kept, t_preconditioner = seconds;
     _preconditioner_epoch = _operator_epoch;
     _restored_preconditioner_c = 0;
@@ -257,32 +260,50 @@ void CapsuleLinearization::prepare_preconditioner(double c)
   _preconditioner_epoch = _operator_epoch;
 }
 
-void CapsuleLinearization::build_preconditioner(double c, std::span<const double> xs)
+void CapsuleLinearization::build_preconditioner(double c, std::span<const double> xs,
+                                                const WallState* restored)
 {
   _have_preconditioner = false;
   _preconditioner_c = c;
   auto t0 = clock::now();
   const bool here = std::equal(xs.begin(), xs.end(), _x.begin(), _x.end());
-  if (_exact_tangent && here)
+  // The run wall's assembled tangent: that of its last load() where P is built at x, of a
+  // load at xs otherwise, or of a resumed run's saved state of that load. A membrane's
+  // tangent holds its load q, which its mass solve warm-starts from the last one: the
+  // state P was built from is kept (and checkpointed) with the operator, and the wall is
+  // put back as it was, so that its later loads do not see this one.
+  std::vector<wall::TangentBlock> blocks;
+  bool have_blocks = false;
+  if (_exact_tangent && here && !restored)
+  {
     wall_at_state(); // its assembled tangent is that of its last load()
+    have_blocks = _vel.wall.tangent_blocks(blocks);
+    if (use_operator)
+      _preconditioner_wall_state = _vel.wall.state();
+  }
   else if (_exact_tangent)
   {
-    // The wall's tangent at the operator's positions (a membrane's load is a function of
-    // its positions); the next application of K reloads it at x.
-    _qp.resize(xs.size());
+    const WallState now = _vel.wall.state();
     try
     {
-      _vel.wall.load(xs, _qp);
+      if (restored)
+        _vel.wall.restore_state(*restored);
+      else
+      {
+        _qp.resize(xs.size());
+        _vel.wall.load(xs, _qp);
+      }
+      have_blocks = _vel.wall.tangent_blocks(blocks);
+      _preconditioner_wall_state = _vel.wall.state();
     }
     catch (const std::runtime_error&)
     {
-      _wall_evaluation = -1;
+      _vel.wall.restore_state(now);
       return;
     }
-    _wall_evaluation = -1;
+    _vel.wall.restore_state(now);
   }
-  std::vector<wall::TangentBlock> blocks;
-  if (!_vel.wall.tangent_blocks(blocks))
+  if (!have_blocks)
   {
     if (!preconditioner_wall)
       return;

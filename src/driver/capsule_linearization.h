@@ -10,7 +10,9 @@
 #include "fluid/single_layer_operator.h"
 #include "time/linearization.h"
 
+#include <map>
 #include <memory>
+#include <string>
 #include <span>
 #include <vector>
 
@@ -55,9 +57,9 @@ public:
   /// every application.
   bool use_operator = true;
   fluid::StokesletOptions jacobian_fopt{};
-  double jacobian_refresh = 0.1;
+  double jacobian_refresh = 0.02;
   long operator_builds = 0;
-  double t_operator = 0; ///< seconds building the operator
+  double t_operator = 0; ///< seconds building the operator (not in t_fluid)
 
   /// The positions the operator was built at (empty: none yet), for a checkpoint; set
   /// them back with rebuild_operator_at() on resume so that the run continues bit for bit.
@@ -74,6 +76,12 @@ public:
                : 0.0;
   }
   void rebuild_preconditioner_for(double c) { _restored_preconditioner_c = c; }
+  /// The run wall's state that the current preconditioner's tangent was assembled from
+  /// (empty where it needs none: built from the preconditioner wall, a function of the
+  /// positions alone), for a checkpoint; set back with preconditioner_wall_state_for().
+  using WallState = std::map<std::string, std::vector<double>>;
+  const WallState& preconditioner_wall_state() const { return _preconditioner_wall_state; }
+  void preconditioner_wall_state_for(WallState st) { _preconditioner_wall_state = std::move(st); }
 
   /// Applications of J, and seconds in the wall's tangent and in the fluid.
   long applications = 0;
@@ -91,13 +99,15 @@ private:
   /// from _x_operator's (jacobian_refresh); checked once per state.
   void ensure_operator();
   /// P = I - c (L + D A / m) at positions @p xs (the wall's tangent there).
-  void build_preconditioner(double c, std::span<const double> xs);
+  void build_preconditioner(double c, std::span<const double> xs,
+                            const WallState* restored = nullptr);
 
   CapsuleVelocity& _vel;
   std::unique_ptr<fluid::SingleLayerOperator> _M;
   std::vector<double> _x_operator, _operator_checked_at;
   long _operator_epoch = 0, _preconditioner_epoch = -1;
   double _preconditioner_c = 0, _restored_preconditioner_c = 0;
+  WallState _preconditioner_wall_state;
   bool _exact_tangent;
   std::vector<double> _x, _q, _dq, _xp, _qp, _b;
   long _wall_evaluation = -1; ///< the velocity's evaluation count when the wall was at _x

@@ -66,6 +66,9 @@ io::CheckpointData make_checkpoint(const RunState& st, RunSetup& s, const nlohma
                                {"preconditioner_c", l.current_preconditioner_c()}};
     if (!l.operator_positions().empty())
       d.arrays["linearization_operator_x"] = l.operator_positions();
+    if (l.current_preconditioner_c() > 0)
+      for (const auto& [k, v] : l.preconditioner_wall_state())
+        d.arrays["linearization_preconditioner_wall:" + k] = v;
   }
   if (s.contrast)
   {
@@ -133,7 +136,15 @@ void restore_checkpoint(RunState& st, RunSetup& s, const io::CheckpointData& ck,
     if (ck.arrays.count("linearization_operator_x"))
       l.rebuild_operator_at(arr("linearization_operator_x"));
     if (const double c = j.value("preconditioner_c", 0.0); c > 0)
-      l.rebuild_preconditioner_for(c);  }
+    {
+      l.rebuild_preconditioner_for(c);
+      CapsuleLinearization::WallState st;
+      const std::string prefix = "linearization_preconditioner_wall:";
+      for (const auto& [k, v] : ck.arrays)
+        if (k.rfind(prefix, 0) == 0)
+          st[k.substr(prefix.size())] = v;
+      l.preconditioner_wall_state_for(std::move(st));
+    }  }
   if (s.contrast)
   {
     s.contrast->previous_solutions.clear();

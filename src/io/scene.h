@@ -82,7 +82,7 @@ struct Scene
   double tolerance = 1e-4;      ///< time.tolerance: rkc, ros2 position error per unit time
   std::string preconditioner = "local"; ///< time.preconditioner: ros2's Krylov solves
   std::string jacobian_fluid = "operator"; ///< time.jacobian_fluid: J's single layer
-  double jacobian_refresh = 0.1; ///< time.jacobian_refresh: edge change before a rebuild
+  double jacobian_refresh = 0.02; ///< time.jacobian_refresh: edge change before a rebuild
   int spectral_refresh = 25;    ///< time.spectral_refresh: rkc steps between rho estimates
   int max_stages = 200;         ///< time.max_stages: rkc
   int stages = 0;               ///< time.stages: rkc fixed stage count (needs time.dt)
