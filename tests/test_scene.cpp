@@ -219,6 +219,8 @@ TEST(Scene, ShownDefaultsAreTheReadersDefaults)
       {"capsule.shell_layout", {"capsule.wall=\"shell\"", "capsule.thickness=0.01"}},
       {"time.tolerance", {"time.scheme=\"rkc\""}},
       {"time.preconditioner", {"time.scheme=\"ros2\""}},
+      {"time.jacobian_fluid", {"time.scheme=\"ros2\""}},
+      {"time.jacobian_refresh", {"time.scheme=\"ros2\""}},
       {"goal.quantity", {"goal.tolerance=0.01"}},
       {"goal.tolerance", {"goal.quantity=\"D12\""}},
       {"goal.plan", {"goal.quantity=\"D12\""}},
