@@ -79,6 +79,62 @@ struct NearElements
   }
 };
 
+/// The near pairs (target, element) of the targets [i0, i1): listed target by target in
+/// NearElements' order (first[i - i0] .. first[i - i0 + 1]: target i's pairs, with their
+/// element, target and weight), and the same pairs element by element (efirst[e] ..
+/// efirst[e + 1] index epair, targets in increasing order), for element kinds that reuse
+/// one element's quadrature across its near targets. Threads (OpenMP) over targets; the
+/// lists do not depend on the number of threads.
+struct NearPairs
+{
+  std::vector<std::size_t> first, efirst, epair;
+  std::vector<std::int32_t> element, target;
+  std::vector<double> weight;
+};
+
+template <int Nodes>
+NearPairs near_pairs(const NearElements<Nodes>& near_elements, std::size_t i0, std::size_t i1,
+                     std::size_t ne)
+{
+  const std::size_t nt = i1 - i0;
+  NearPairs P;
+  P.first.assign(nt + 1, 0);
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = i0; i < i1; ++i)
+  {
+    std::size_t n = 0;
+    near_elements(i, [&](std::int32_t, double) { ++n; });
+    P.first[i - i0 + 1] = n;
+  }
+  for (std::size_t k = 0; k < nt; ++k)
+    P.first[k + 1] += P.first[k];
+  const std::size_t np_near = P.first[nt];
+  P.element.resize(np_near), P.target.resize(np_near), P.weight.resize(np_near);
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = i0; i < i1; ++i)
+  {
+    std::size_t p = P.first[i - i0];
+    near_elements(i,
+                  [&](std::int32_t e, double w)
+                  {
+                    P.target[p] = static_cast<std::int32_t>(i);
+                    P.weight[p] = w;
+                    P.element[p++] = e;
+                  });
+  }
+  // The same pairs element by element (counting sort: targets in increasing order).
+  P.efirst.assign(ne + 1, 0);
+  for (std::size_t p = 0; p < np_near; ++p)
+    ++P.efirst[P.element[p] + 1];
+  for (std::size_t e = 0; e < ne; ++e)
+    P.efirst[e + 1] += P.efirst[e];
+  P.epair.resize(np_near);
+  std::vector<std::size_t> fill(P.efirst.begin(), P.efirst.end() - 1);
+  for (std::size_t p = 0; p < np_near; ++p)
+    P.epair[fill[P.element[p]]++] = p;
+  return P;
+}
+
 /// v_i = -1/(8 pi mu) sum_e int_e G(x_i - y) . q(y) dS(y) for the targets of @p opt, over
 /// the elements of kind @p E, which provides
 ///   E::nodes                                      nodes per triangle;
@@ -140,55 +196,20 @@ void boundary_sum(std::span<const double> x, std::span<const std::int32_t> tri, 
 
   // Near pairs, target by target: the elements whose centroid lies within
   // correction_factor diameters of the target, and those holding it as a node.
-  const std::size_t nt = i1 - i0;
   const NearElements<E::nodes> near_elements{x, tri, cx, cy, cz, diam, cells, opt};
   // Element kinds that reuse one element's quadrature geometry across its near targets
   // (E::by_element) get the pairs element by element; the others target by target. The
   // per-pair values and their order of summation are the same either way.
-  std::vector<std::size_t> first;
+  NearPairs pairs;
   std::vector<Vec3> contrib;
-  std::vector<double> pair_weight;
   if constexpr (E::by_element)
   {
-    first.assign(nt + 1, 0);
-#pragma omp parallel for schedule(static)
-    for (std::size_t i = i0; i < i1; ++i)
-    {
-      std::size_t n = 0;
-      near_elements(i, [&](std::int32_t, double) { ++n; });
-      first[i - i0 + 1] = n;
-    }
-    for (std::size_t k = 0; k < nt; ++k)
-      first[k + 1] += first[k];
-    const std::size_t np_near = first[nt];
-    std::vector<std::int32_t> pair_element(np_near), pair_target(np_near);
-    pair_weight.resize(np_near);
-#pragma omp parallel for schedule(static)
-    for (std::size_t i = i0; i < i1; ++i)
-    {
-      std::size_t p = first[i - i0];
-      near_elements(i,
-                    [&](std::int32_t e, double w)
-                    {
-                      pair_target[p] = static_cast<std::int32_t>(i);
-                      pair_weight[p] = w;
-                      pair_element[p++] = e;
-                    });
-    }
-    // The same pairs element by element (counting sort: targets in increasing order).
-    std::vector<std::size_t> efirst(ne + 1, 0);
-    for (std::size_t p = 0; p < np_near; ++p)
-      ++efirst[pair_element[p] + 1];
-    for (std::size_t e = 0; e < ne; ++e)
-      efirst[e + 1] += efirst[e];
-    std::vector<std::size_t> epair(np_near);
-    {
-      std::vector<std::size_t> fill(efirst.begin(), efirst.end() - 1);
-      for (std::size_t p = 0; p < np_near; ++p)
-        epair[fill[pair_element[p]]++] = p;
-    }
+    pairs = near_pairs(near_elements, i0, i1, ne);
+    const auto& efirst = pairs.efirst;
+    const auto& epair = pairs.epair;
+    const auto& pair_target = pairs.target;
     // Accurate minus far rule for every pair, element by element.
-    contrib.resize(np_near);
+    contrib.resize(pairs.element.size());
 #pragma omp parallel
     {
       std::vector<std::int32_t> targets;
@@ -223,9 +244,9 @@ void boundary_sum(std::span<const double> x, std::span<const std::int32_t> tri, 
     // Near elements: replace the far rule by the accurate one.
     Vec3 corr{0, 0, 0};
     if constexpr (E::by_element)
-      for (std::size_t p = first[i - i0]; p < first[i - i0 + 1]; ++p)
+      for (std::size_t p = pairs.first[i - i0]; p < pairs.first[i - i0 + 1]; ++p)
       {
-        const double w = pair_weight[p];
+        const double w = pairs.weight[p];
         for (int d = 0; d < 3; ++d)
           corr[d] += w == 1.0 ? contrib[p][d] : w * contrib[p][d];
       }
@@ -304,42 +325,14 @@ void boundary_operator(std::span<const double> x, std::span<const std::int32_t> 
   const NearElements<E::nodes> near_elements{x, tri, cx, cy, cz, diam, cells, opt};
 
   // The near pairs target by target (boundary_sum's order), then element by element.
-  std::vector<std::size_t> first(nt + 1, 0);
-#pragma omp parallel for schedule(static)
-  for (std::size_t i = i0; i < i1; ++i)
-  {
-    std::size_t n = 0;
-    near_elements(i, [&](std::int32_t, double) { ++n; });
-    first[i - i0 + 1] = n;
-  }
-  for (std::size_t k = 0; k < nt; ++k)
-    first[k + 1] += first[k];
-  const std::size_t np_near = first[nt];
-  std::vector<std::int32_t> pair_element(np_near), pair_target(np_near);
-  std::vector<double> pair_weight(np_near);
-#pragma omp parallel for schedule(static)
-  for (std::size_t i = i0; i < i1; ++i)
-  {
-    std::size_t p = first[i - i0];
-    near_elements(i,
-                  [&](std::int32_t e, double w)
-                  {
-                    pair_target[p] = static_cast<std::int32_t>(i);
-                    pair_weight[p] = w;
-                    pair_element[p++] = e;
-                  });
-  }
-  std::vector<std::size_t> efirst(ne + 1, 0);
-  for (std::size_t p = 0; p < np_near; ++p)
-    ++efirst[pair_element[p] + 1];
-  for (std::size_t e = 0; e < ne; ++e)
-    efirst[e + 1] += efirst[e];
-  std::vector<std::size_t> epair(np_near);
-  {
-    std::vector<std::size_t> fill(efirst.begin(), efirst.end() - 1);
-    for (std::size_t p = 0; p < np_near; ++p)
-      epair[fill[pair_element[p]]++] = p;
-  }
+  const NearPairs pairs = near_pairs(near_elements, i0, i1, ne);
+  const auto& first = pairs.first;
+  const auto& efirst = pairs.efirst;
+  const auto& epair = pairs.epair;
+  const auto& pair_element = pairs.element;
+  const auto& pair_target = pairs.target;
+  const auto& pair_weight = pairs.weight;
+  const std::size_t np_near = pair_element.size();
   // Each pair's 3x3 block per element node: column d is the correction of a unit load
   // in direction d at that node.
   constexpr int nb = E::nodes * 9;
