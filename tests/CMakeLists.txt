@@ -57,15 +57,20 @@ foreach(check small_deformation_fine mesh_convergence shell_membrane_limit dl_sa
   set_tests_properties(validation.${check} PROPERTIES LABELS "validation" TIMEOUT 3600)
 endforeach()
 
-# Fuzzing (issue 9): libFuzzer targets of the scene reader, the .msh reader and the
-# surface-mesh checks, built with clang + ASan/UBSan by tests/fuzz/run_fuzz.sh and run
-# for 20 s each (CAPSULE_FUZZ_SECONDS overrides it) from the seed corpus in tests/fuzz/
-# (20 s keeps the default suite near its 15 min on a slow machine; longer runs:
-# CAPSULE_FUZZ_SECONDS=600 make test, or the script itself).
-# make test runs them (ctest label "fuzz").
-foreach(target scene mesh mesh_check cli)
+# Fuzzing (issue 9): libFuzzer targets of the scene reader, the .msh reader, the
+# surface-mesh checks and the analysis commands' arguments, built with clang + ASan/UBSan
+# by tests/fuzz/run_fuzz.sh from the seed corpus in tests/fuzz/. The suite tries a fixed
+# number of inputs from a fixed seed (about 20 s each here), so a pass or a finding is the
+# same on every machine; it used to run 20 s from a random seed, and a fresh-clone CI run
+# found a toml++ path that earlier runs had missed (issue 36). Exploration is separate:
+# CAPSULE_FUZZ_SECONDS=600 bash tests/fuzz/run_fuzz.sh scene 0 build (a random seed, a
+# working corpus that grows over runs). make test runs them (ctest label "fuzz").
+foreach(target_runs scene:60000 mesh:400 mesh_check:200000 cli:25000)
+  string(REPLACE ":" ";" target_runs ${target_runs})
+  list(GET target_runs 0 target)
+  list(GET target_runs 1 runs)
   add_test(NAME fuzz.${target}
-           COMMAND bash ${CMAKE_SOURCE_DIR}/tests/fuzz/run_fuzz.sh ${target} 20 ${CMAKE_BINARY_DIR}
+           COMMAND bash ${CMAKE_SOURCE_DIR}/tests/fuzz/run_fuzz.sh ${target} ${runs} ${CMAKE_BINARY_DIR}
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(fuzz.${target} PROPERTIES LABELS "fuzz" TIMEOUT 900)
 endforeach()

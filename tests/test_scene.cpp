@@ -136,14 +136,14 @@ TEST(Scene, FuzzFindings)
   // Issue 36 (fuzz.scene with UBSan, corpus_scene/ubsan_quote_after_invalid_value): a quote
   // inside an invalid value (`x = +e"...`) is no string for toml++, which tested the
   // U+01C0 after it as whitespace (unreachable code); such a quote opens no string here.
-  EXPECT_NE(error_of("[capsule]\nmesh = +em\"a\xC7\x80b\"\n").find(":2: a non-ASCII"),
+  EXPECT_NE(error_of("[capsule]\nmesh = +em\"a\xC7\x80" "b\"\n").find(":2: a non-ASCII"),
             std::string::npos);
   // Issue 37's session (fuzz.scene with UBSan, corpus_scene/ubsan_escaped_non_ascii): toml++
   // tests the character after a backslash in a multi-line string as whitespace, and the
   // first one after a line-ending backslash: non-ASCII there reached unreachable code.
-  EXPECT_NE(error_of("[flow]\ntype = \"\"\"a\\\xC2\xA6b\"\"\"\n").find(":2: a backslash before a non-ASCII"),
+  EXPECT_NE(error_of("[flow]\ntype = \"\"\"a\\\xC2\xA6" "b\"\"\"\n").find(":2: a backslash before a non-ASCII"),
             std::string::npos);
-  EXPECT_NE(error_of("[flow]\ntype = \"\"\"a \\  \n  \xC2\xA6b\"\"\"\n").find("right after a line-ending backslash"),
+  EXPECT_NE(error_of("[flow]\ntype = \"\"\"a \\  \n  \xC2\xA6" "b\"\"\"\n").find("right after a line-ending backslash"),
             std::string::npos);
   EXPECT_NE(error_of("[flow]\ntype = \"a\\\xC2\xA6\"\n").find("a backslash before a non-ASCII"),
             std::string::npos);
@@ -157,6 +157,41 @@ TEST(Scene, FuzzFindings)
                          "[output]\ndir = { a = \"\xC3\xA9\" }\n",
                          "[output]\n\"k\xC3\xA9\" = 1\n", "[output]\na.\"k\xC3\xA9\" = 1\n"})
     EXPECT_EQ(error_of(ok).find("non-ASCII"), std::string::npos) << ok;
+}
+
+// Issue 36, round four (fuzz.scene in CI, UBSan in toml++'s is_non_ascii_horizontal_whitespace):
+// toml++ never sees a non-whitespace BMP code point; they are shifted to U+F0000 + c for the
+// parse and shifted back. The text of strings and keys must come back exactly, from each of
+// the three code-point ranges whose whitespace test ended in unreachable code
+// (U+00E9, U+3002, U+FE50), from the ranges that had cases (U+1680 is whitespace, U+2026 is
+// not), from outside the BMP (U+1F600), and with a whitespace character in a string (U+00A0).
+TEST(Scene, NonAsciiTextComesBackExactly)
+{
+  const std::string text = "r\xC3\xA9s \xE3\x80\x82 \xEF\xB9\x90 \xE2\x80\xA6 \xE1\x9A\x80 "
+                           "\xF0\x9F\x98\x80 \xC2\xA0 \xD0\x99";
+  auto s = load_scene(write_scene("[output]\ndir = \"/tmp/" + text + "\" # " + text + "\n"));
+  EXPECT_EQ(s.out_dir, "/tmp/" + text);
+  s = load_scene(write_scene("[output]\ndir = '''/tmp/" + text + "\n" + text + "'''\n"));
+  EXPECT_EQ(s.out_dir, "/tmp/" + text + "\n" + text);
+  s = load_scene("", {"output.dir=\"/tmp/" + text + "\""});
+  EXPECT_EQ(s.out_dir, "/tmp/" + text);
+  // A quoted key comes back as written in the unknown-key message.
+  const auto msg = error_of("[output]\n\"k" + text + "\" = 1\n");
+  EXPECT_NE(msg.find("unknown key 'output.k" + text + "'"), std::string::npos) << msg;
+  // The reserved plane-15 block (what the shift writes) is refused, literal or escaped.
+  EXPECT_NE(error_of("[output]\ndir = \"a\xF3\xB0\x83\xA9\"\n")
+                .find(":2: a character of the Supplementary Private Use"),
+            std::string::npos);
+  EXPECT_NE(error_of("[output]\ndir = \"a\\U000F00E9\"\n").find(":2: an escape \\U000F"),
+            std::string::npos);
+  // The input that passed the scan and reached toml++'s unreachable code (a quote after a
+  // number's dot: `1."é"`, toml++ tests the é as a value terminator; seed
+  // corpus_scene/ubsan_quote_after_number_dot, which fuzz.scene replays under UBSan): a
+  // syntax error.
+  EXPECT_NE(error_of("[capsule]\nmesh = 1.\"\xC3\xA9\"\n").find("TOML syntax error"),
+            std::string::npos);
+  // Malformed UTF-8 is still toml++'s to report, as a syntax error.
+  EXPECT_NE(error_of("[output]\ndir = \"a\xC3(\"\n").find("TOML syntax error"), std::string::npos);
 }
 
 

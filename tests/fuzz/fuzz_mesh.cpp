@@ -27,6 +27,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (size > 200000)
     return 0; // a mesh file of the seed corpus' scale
   static const std::string path = [] {
+    // run_fuzz.sh gives each run a private directory: a fixed file name there keeps the
+    // reader's messages (and so the coverage) the same from run to run.
+    if (const char* own = std::getenv("CAPSULE_FUZZ_TMP"))
+      return std::string(own) + "/fuzz_mesh.msh";
     const char* d = std::getenv("TMPDIR");
     return std::string(d ? d : "/tmp") + "/fuzz_mesh_" + std::to_string(::getpid()) + ".msh";
   }();

@@ -74,6 +74,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
   }
   static const std::string path = [] {
+    // run_fuzz.sh gives each run a private directory: a fixed file name there keeps the
+    // reader's messages (and so the coverage) the same from run to run.
+    if (const char* own = std::getenv("CAPSULE_FUZZ_TMP"))
+      return std::string(own) + "/fuzz_scene.toml";
     const char* d = std::getenv("TMPDIR");
     return std::string(d ? d : "/tmp") + "/fuzz_scene_" + std::to_string(::getpid()) + ".toml";
   }();

@@ -1,13 +1,23 @@
 #!/usr/bin/env bash
-# Build and run one libFuzzer target (issue 9): tests/fuzz/run_fuzz.sh TARGET SECONDS [BUILD_DIR]
+# Build and run one libFuzzer target (issue 9): tests/fuzz/run_fuzz.sh TARGET RUNS [BUILD_DIR]
 #   TARGET: scene | mesh | mesh_check | cli.  The readers' sources are compiled with clang and
-#   -fsanitize=fuzzer,address,undefined (coverage-guided, every error a crash); the
-#   seed corpus is tests/fuzz/corpus_TARGET/, the working corpus BUILD_DIR/fuzz/corpus_TARGET/
-#   (grows over runs). Exit 0 if no crash, leak, timeout or finding; otherwise the
-#   reproducer is in BUILD_DIR/fuzz/ (crash-*, timeout-*) and the exit is 1.
+#   -fsanitize=fuzzer,address,undefined (coverage-guided, every error a crash).
+#   Two modes:
+#   - RUNS inputs from seed 1 (the test suite's mode): the seed corpus tests/fuzz/corpus_TARGET/
+#     and an empty working corpus, so a fast and a loaded machine try the same number of
+#     inputs from the same start (a time limit made the work depend on the machine: issue
+#     36's CI run found a toml++ path the earlier runs had not). The runs are not bit for
+#     bit the same: the coverage of one input differs slightly between runs (two runs of
+#     3000 inputs part at the 1725th), so the inputs tried after that differ too.
+#   - CAPSULE_FUZZ_SECONDS=S: an exploration of S seconds from a random seed (CAPSULE_FUZZ_SEED
+#     to fix it), whose working corpus BUILD_DIR/fuzz/corpus_TARGET/ grows over runs. Copy a
+#     finding's reproducer into tests/fuzz/corpus_TARGET/ once it is fixed.
+#   Exit 0 if no crash, leak, timeout or finding; otherwise the reproducer is in
+#   BUILD_DIR/fuzz/ (crash-*, timeout-*) and the exit is 1.
 set -euo pipefail
 target=$1
-seconds=${CAPSULE_FUZZ_SECONDS:-$2}
+runs=$2
+seconds=${CAPSULE_FUZZ_SECONDS:-}
 here=$(cd "$(dirname "$0")" && pwd)
 src=$(cd "$here/../.." && pwd)
 mkdir -p "${3:-$src/build}"
@@ -106,10 +116,21 @@ export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 # The fuzzer's own exit code counts (a finding, a leak, an out-of-memory): taken before
 # its log is filtered.
 set +e
-"$bin" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=4096 -print_final_stats=1 \
-  $( [ -f "$here/$target.dict" ] && echo "-dict=$here/$target.dict" ) "corpus_$target" "$here/corpus_$target" \
+if [ -n "$seconds" ]; then
+  limit=(-max_total_time="$seconds" ${CAPSULE_FUZZ_SEED:+-seed=$CAPSULE_FUZZ_SEED})
+  work="corpus_$target"
+else
+  limit=(-runs="$runs" -seed=1)
+  work=$(mktemp -d "$out/corpus_${target}_run.XXXXXX")
+fi
+CAPSULE_FUZZ_TMP=$(mktemp -d "${TMPDIR:-/tmp}/capsule_fuzz.XXXXXX")
+export CAPSULE_FUZZ_TMP
+"$bin" "${limit[@]}" -timeout=10 -rss_limit_mb=4096 -print_final_stats=1 \
+  $( [ -f "$here/$target.dict" ] && echo "-dict=$here/$target.dict" ) "$work" "$here/corpus_$target" \
   > "fuzz_$target.log" 2>&1
 status=$?
+rm -rf "$CAPSULE_FUZZ_TMP"
+[ -n "$seconds" ] || rm -rf "$work"
 set -e
 grep -E "^#[0-9]+ +(INITED|DONE)|stat::|ERROR|SUMMARY|fuzz_$target:|Test unit written" "fuzz_$target.log" || true
 if ls crash-* leak-* timeout-* oom-* >/dev/null 2>&1; then
