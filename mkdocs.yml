@@ -32,6 +32,7 @@ nav:
       - Viscosity contrast: viscosity_contrast.md
       - Stress-free shape and prestress: prestress.md
       - Bending of a membrane (Helfrich): bending.md
+      - A plane wall (Blake's image): plane_wall.md
   - Validation:
       - References and measured match: validation.md
       - Wrinkles (Figs. 7-10, Sec. V): wrinkles.md

@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # Fast unit tests of the DOLFINx-free core.
-add_executable(test_core test_mesh.cpp test_stokeslet.cpp test_stokeslet_p2.cpp test_double_layer.cpp test_treecode.cpp test_single_layer_operator.cpp test_geometry.cpp test_scene.cpp test_time.cpp
+add_executable(test_core test_mesh.cpp test_stokeslet.cpp test_stokeslet_p2.cpp test_double_layer.cpp test_treecode.cpp test_single_layer_operator.cpp test_plane_wall.cpp test_geometry.cpp test_scene.cpp test_time.cpp
                          test_wrinkles.cpp test_motion.cpp)
 target_link_libraries(test_core PRIVATE capsule_core GTest::gtest GTest::gtest_main)
 gtest_discover_tests(test_core DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 120 WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} PROPERTIES LABELS "unit")
@@ -36,7 +36,7 @@ foreach(check bad_input laws_listed unstable_run gmsh_scene volume_conservation 
               shell_mpi bending rkc_strong_load contrast_reshaped_start
               start_guards earlier_results_kept outputs_and_children drop_volume ros2
               law_files law_file_errors law_command small_deformation_moduli
-              law_stability_warning)
+              law_stability_warning plane_wall)
   add_test(NAME cli.${check}
            COMMAND ${PYTHON_FORMS} ${CMAKE_SOURCE_DIR}/tests/cli_checks.py $<TARGET_FILE:capsule> ${check}
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})

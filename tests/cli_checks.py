@@ -3615,6 +3615,80 @@ def check_law_fuzz():
         expect(outcomes["refused"] > 0, "some mutants are refused")
 
 
+def check_plane_wall():
+    """A capsule over a no-slip plane wall (issue 38, boundary.type = "plane", Blake's image):
+    - bad input refused (exit 1) naming the key: a boundary without capsule.position, a
+      capsule started across the wall, planar extension (not zero on the wall), a viscosity
+      contrast, P2 elements and a linearly implicit scheme (not built yet), an unknown type;
+    - capsule.position alone is a translation: the same D12 history in unbounded shear;
+    - in wall shear the capsule migrates away from the wall (cy grows: the deformed
+      capsule's stresslet, whose image lifts it; a rigid sphere would not move off), and far
+      from it (h = 4, t in [2.5, 3]) at the rate the wall's image of its own load dipole
+      predicts (summary.json lift_point_dipole, the far-field theory of Smart & Leighton
+      1991) within 15 % (the near field's share at h = 4 is ~7 %, docs/plane_wall.md);
+      history.csv has the centroid and the gap;
+    - a run killed between checkpoints and resumed gives the same files byte for byte."""
+    import signal
+    base = sets(capsule__mesh='"icosphere:320"', flow__Ca_s=0.1, time__scheme='"rkc"',
+                time__t_end=1.5, output__fields="false")
+    plane = sets(boundary__type='"plane"')
+    with tempfile.TemporaryDirectory() as td:
+        for what, extra, needle in (
+                ("no position", [], "capsule.position[1]"),
+                ("across the wall", sets(capsule__position="[0, 0.5, 0]"), "starts across the wall"),
+                ("planar extension", sets(capsule__position="[0, 2, 0]", flow__type='"planar_extension"'),
+                 "planar extension"),
+                ("viscosity contrast", sets(capsule__position="[0, 2, 0]", flow__viscosity_ratio=0.5),
+                 "flow.viscosity_ratio"),
+                ("P2", sets(capsule__position="[0, 2, 0]", capsule__element='"p2"'), "capsule.element"),
+                ("ROS34PW2", sets(capsule__position="[0, 2, 0]", time__scheme='"ros34pw2"'), "linearly implicit"),
+                ("unknown type", sets(capsule__position="[0, 2, 0]", boundary__type='"sphere"'), "not one of")):
+            out = os.path.join(td, "bad")
+            r = run("--out", out, *base, *plane, *extra)
+            expect(r.returncode == 1 and needle in r.stderr and not os.path.exists(out),
+                   f"refused: {what} (exit {r.returncode}: {r.stderr.strip().splitlines()[-1] if r.stderr.strip() else ''})")
+        # A translation in unbounded shear (z does not enter u = rate y e_x).
+        a, b = os.path.join(td, "origin"), os.path.join(td, "moved")
+        run("--out", a, *base)
+        run("--out", b, *base, *sets(capsule__position="[0, 0, 5]"))
+        ha, hb = history(a), history(b)
+        dmax = max(abs(float(x["D12"]) - float(y["D12"])) for x, y in zip(ha, hb))
+        expect(len(ha) == len(hb) and dmax < 1e-9 and abs(float(hb[-1]["cz"]) - 5) < 1e-6,
+               f"capsule.position = [0, 0, 5]: the same {len(ha)} rows, D12 within {dmax:.1e}, cz = {float(hb[-1]['cz']):.6f}")
+        # Migration away from the wall, and against the far-field theory at h = 4.
+        for h in (2, 4):
+            out = os.path.join(td, f"h{h}")
+            r = run("--out", out, *base, *plane, *sets(capsule__position=f"[0, {h}, 0]", time__t_end=3.0))
+            hist, s = history(out), summary(out)
+            last = [x for x in hist if float(x["t"]) >= 2.5]  # the shape near steady
+            t = [float(x["t"]) for x in last]
+            cy = [float(x["cy"]) for x in last]
+            mt, my = sum(t) / len(t), sum(cy) / len(cy)
+            v = sum((p - mt) * (q - my) for p, q in zip(t, cy)) / sum((p - mt) ** 2 for p in t)
+            expect(r.returncode == 0 and v > 0 and set(hist[0]) >= {"cx", "cy", "cz", "gap"},
+                   f"h = {h}: migrates away from the wall at {v:.3e} rate a (history columns {list(hist[0])[-4:]})")
+            if h == 4:
+                expect(abs(v / s["lift_point_dipole"] - 1) < 0.15,
+                       f"h = 4: migration {v:.3e} against the load dipole's image {s['lift_point_dipole']:.3e} "
+                       f"({100 * (v / s['lift_point_dipole'] - 1):+.1f} %, within 15 %)")
+        # Resume byte for byte.
+        args = [*base, *plane, *sets(capsule__position="[0, 2, 0]", time__t_end=1.0,
+                                     output__fields="true", output__fields_interval=0.1)]
+        ref, cut = os.path.join(td, "ref"), os.path.join(td, "cut")
+        run("--out", ref, *args)
+        ck = sets(output__checkpoint_interval=0.2)
+        n = len(history(ref))
+        hold = Hold(after_step=n // 2)
+        p = subprocess.Popen([CAPSULE, "run", SCENE, "--no-progress", "--out", cut, *args, *ck],
+                             stdout=subprocess.DEVNULL, env=hold.env())
+        hold.wait(p, "plane wall run")
+        p.send_signal(signal.SIGKILL)
+        p.wait()
+        r = run("--out", cut, *args, *ck, "--resume")
+        expect(r.returncode == 0 and "resumed from the checkpoint" in r.stdout, "plane wall: resumed")
+        same_outputs(cut, ref, "plane wall resume")
+
+
 if __name__ == "__main__":
     CAPSULE = os.path.abspath(sys.argv[1])
     globals()["check_" + sys.argv[2]]()

@@ -184,7 +184,7 @@ RunResult run_capsule_result(const io::Scene& scene, const std::string& out_dir,
   // 3. Output: the directory's lock, history, field frames, profiles (rank 0 writes).
   const nlohmann::json ck_output = resume ? ck.meta.at("output") : nlohmann::json();
   io::OutputMonitor monitor(out_dir, s.m, s.wp.G_s, s.sc.fields, s.fields_dt, s.root(),
-                            resume ? &ck_output : nullptr);
+                            resume ? &ck_output : nullptr, extra_history_columns(s.sc));
   print_run_header(s, out);
   out.flush(); // the first line shows at once in a log file
   OutputGuard guarded;
@@ -205,7 +205,7 @@ RunResult run_capsule_result(const io::Scene& scene, const std::string& out_dir,
                        st.t, st.step, out_dir);
   }
   else
-    guarded([&] { monitor.history(0.0, shape); });
+    guarded([&] { monitor.history(0.0, shape, extra_history_values(s, st.x, shape)); });
 
   // 5. The time loop (Eq. 15).
   const LoopOutcome o = run_time_loop(s, st, shape, shape0, monitor, guarded, identity, out_dir,

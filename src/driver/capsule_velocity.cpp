@@ -1,11 +1,13 @@
 #include "driver/capsule_velocity.h"
 
+#include "fluid/plane_wall.h"
 #include "fluid/single_layer.h"
 #include "geometry/volume_flux.h"
 #include "mesh/element.h"
 
 #include "time/integrator.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <mpi.h>
@@ -42,6 +44,17 @@ void CapsuleVelocity::operator()(std::span<const double> pos, std::span<double> 
   t0 = clock::now();
   fluid::single_layer_velocity(mesh::element(m.order).nodes_per_triangle, pos, m.triangles, q,
                                mu, vel, fopt);
+  if (plane_wall)
+  {
+    const double gap = fluid::distance_to_wall(pos, *plane_wall);
+    min_wall_gap = std::min(min_wall_gap, gap);
+    if (!(gap > 0))
+      throw time::EvaluationFailure("a node crossed the plane wall y = 0 (its height is "
+                                    + std::to_string(gap) + ")");
+    fluid::PlaneWallOptions o = plane_wall_options;
+    o.target_begin = fopt.target_begin, o.target_end = fopt.target_end;
+    fluid::add_plane_wall_velocity(pos, m.triangles, q, mu, *plane_wall, vel, o);
+  }
   if (nranks > 1)
     MPI_Allreduce(MPI_IN_PLACE, vel.data(), static_cast<int>(vel.size()), MPI_DOUBLE,
                   MPI_SUM, MPI_COMM_WORLD);

@@ -6,10 +6,12 @@
 
 #include "driver/contrast_solve.h"
 #include "flow/background_flow.h"
+#include "fluid/plane_wall.h"
 #include "fluid/stokeslet.h"
 #include "mesh/surface_mesh.h"
 #include "wall/wall_model.h"
 
+#include <cmath>
 #include <span>
 #include <vector>
 
@@ -38,6 +40,13 @@ struct CapsuleVelocity
   /// capsule.inflation = 1.1, Ca_s = 0.1, icosphere:1280). Off by default: a run started
   /// stress-free keeps Eq. 14 as it stands, bit for bit.
   bool keep_volume = false;
+  /// The no-slip plane of boundary.type = "plane", whose image (Blake 1971) is added to
+  /// the single layer at this rank's targets; none in unbounded fluid.
+  const fluid::PlaneWall* plane_wall = nullptr;
+  fluid::PlaneWallOptions plane_wall_options{};
+  /// The smallest node height over plane_wall at any evaluation since the start (+inf
+  /// without one).
+  double min_wall_gap = INFINITY;
   std::vector<double> q;          ///< load of the last evaluation
   std::vector<double> x_last;     ///< positions of the last evaluation
   double length_scale = 1;        ///< ell (finite-difference steps of the linearization)

@@ -1,5 +1,7 @@
 #include "driver/run_report.h"
 
+#include "fluid/plane_wall.h"
+
 
 #include "driver/capsule_run.h"
 #include "mesh/element.h"
@@ -15,6 +17,27 @@
 
 namespace capsule::driver
 {
+
+std::vector<std::string> extra_history_columns(const io::Scene& sc)
+{
+  std::vector<std::string> c;
+  if (sc.boundary != "none" || sc.position != std::array<double, 3>{0, 0, 0})
+    c = {"cx", "cy", "cz"};
+  if (sc.boundary == "plane")
+    c.push_back("gap");
+  return c;
+}
+
+std::vector<double> extra_history_values(const RunSetup& s, std::span<const double> x,
+                                         const geometry::ShapeMeasures& shape)
+{
+  std::vector<double> v;
+  if (s.sc.boundary != "none" || s.sc.position != std::array<double, 3>{0, 0, 0})
+    v = {shape.centroid[0] / s.ell, shape.centroid[1] / s.ell, shape.centroid[2] / s.ell};
+  if (s.plane_wall)
+    v.push_back(fluid::distance_to_wall(x, *s.plane_wall) / s.ell);
+  return v;
+}
 
 nlohmann::json run_summary(const RunSetup& s, const RunState& st, const LoopOutcome& o,
                            const geometry::ShapeMeasures& shape,
@@ -87,6 +110,34 @@ nlohmann::json run_summary(const RunSetup& s, const RunState& st, const LoopOutc
       rmin = std::min(rmin, r), rmax = std::max(rmax, r);
     }
     j["D_radii"] = (rmax - rmin) / (rmax + rmin);
+  }
+  if (sc.boundary == "plane" || sc.position != std::array<double, 3>{0, 0, 0})
+  {
+    j["centroid"] = {shape.centroid[0] / ell, shape.centroid[1] / ell, shape.centroid[2] / ell};
+    if (sc.boundary == "plane")
+    {
+      // Blake's image (fluid/plane_wall.h): the smallest node height over y = 0 at the
+      // end (history.csv's gap column has it at every step).
+      j["boundary"] = "plane";
+      j["boundary_gap"] = fluid::distance_to_wall(x, *s.plane_wall) / ell;
+      // The load's first moment at the last evaluation (its positions and load), in
+      // mu rate ell^3 (row j: the load's component, column k: the arm's), and the
+      // migration the wall's image of that point dipole predicts far from the wall
+      // (fluid::point_dipole_image_velocity), against which history.csv's cy(t) can be
+      // read.
+      const auto& xl = velocity.last_positions();
+      if (xl.size() == velocity.q.size() && !xl.empty())
+      {
+        const auto c = geometry::inertia_ellipsoid(xl, m.triangles, m.order).centroid;
+        const auto D = fluid::load_first_moment(xl, m.triangles, velocity.q, c);
+        nlohmann::json Dj = nlohmann::json::array();
+        for (int r = 0; r < 3; ++r)
+          Dj.push_back({D[3 * r] / (ell * ell * ell), D[3 * r + 1] / (ell * ell * ell),
+                        D[3 * r + 2] / (ell * ell * ell)});
+        j["load_first_moment"] = Dj;
+        j["lift_point_dipole"] = fluid::point_dipole_image_velocity(D, c, s.mu, *s.plane_wall)[1] / ell;
+      }
+    }
   }
   j["steps"] = step;
   if (!adaptive)

@@ -9,11 +9,22 @@
 
 #include <nlohmann/json.hpp>
 #include <ostream>
+#include <span>
 #include <string>
 #include <vector>
 
 namespace capsule::driver
 {
+
+/// The columns history.csv has after the shape's: the centroid (cx, cy, cz, in ell) when
+/// the capsule is placed (capsule.position) or bounded (boundary.type), and the smallest
+/// node height over the plane wall (gap, in ell); none otherwise (every earlier run's
+/// header).
+std::vector<std::string> extra_history_columns(const io::Scene& sc);
+
+/// The values of extra_history_columns() at positions @p x with shape @p shape.
+std::vector<double> extra_history_values(const RunSetup& s, std::span<const double> x,
+                                         const geometry::ShapeMeasures& shape);
 
 /// Seconds of the time loop and of the whole run: the parts before a resume and this one.
 struct RunSeconds

@@ -3,6 +3,7 @@
 #include "wall/membrane_law_registry.h"
 
 #include "flow/flow_factory.h"
+#include "fluid/plane_wall.h"
 #include "mesh/element.h"
 #include "mesh/initial_shape.h"
 #include "mesh/mesh_source.h"
@@ -57,6 +58,28 @@ fluid::StokesletOptions fluid_options(const io::Scene& sc, const fluid::FarField
   fopt.correction_blend = default_correction_blend(sc);
   return fopt;
 }
+
+/// @p x moved by capsule.position (in ell); with boundary.type = "plane" refused when a
+/// node is not above the wall y = 0, naming how far below it is.
+std::vector<double> placed(std::vector<double> x, const io::Scene& sc)
+{
+  // Untouched at the default (x + 0.0 would turn a -0.0 coordinate into +0.0: every
+  // earlier run's fields stay bit for bit).
+  if (sc.position != std::array<double, 3>{0, 0, 0})
+    for (std::size_t i = 0; i + 2 < x.size(); i += 3)
+      for (int d = 0; d < 3; ++d)
+        x[i + d] += sc.position[d] * sc.radius;
+  if (sc.boundary == "plane")
+  {
+    const double lowest = fluid::distance_to_wall(x, fluid::PlaneWall{1, 0.0});
+    if (!(lowest > 0))
+      throw io::SceneError(fmt::format(
+          "boundary.type = \"plane\": the capsule starts across the wall y = 0 (its lowest "
+          "node is at y = {:.4g} ell): raise capsule.position[1] above {:.4g}",
+          lowest / sc.radius, sc.position[1] - lowest / sc.radius));
+  }
+  return x;
+}
 } // namespace
 
 bool tension_at_rest(const io::Scene& sc)
@@ -85,9 +108,10 @@ RunSetup::RunSetup(const io::Scene& scene)
       m(mesh::oriented(mesh::load_surface_mesh(sc.mesh, sc.radius, sc.base_dir,
                                                mesh::element_named(sc.element).order),
                        sc.orientation)),
-      x0(mesh::initial_positions(m, {sc.initial_shape, sc.initial_size == "area", sc.inflation,
-                                     sc.orientation}, sc.radius,
-                                 sc.base_dir)),
+      x0(placed(mesh::initial_positions(m, {sc.initial_shape, sc.initial_size == "area",
+                                            sc.inflation, sc.orientation},
+                                        sc.radius, sc.base_dir),
+                sc)),
       ell(sc.radius), wp(wall::wall_parameters(sc)), flow(flow::make_flow(sc.flow_type, {sc.gradient})),
       g(flow::shear_equivalent_factor(*flow)), wall(wall::make_wall(sc, m)),
       dx(mesh::table1_mesh_size(m)),
@@ -110,6 +134,15 @@ RunSetup::RunSetup(const io::Scene& scene)
   fopt.target_begin = n * rank / nranks;
   fopt.target_end = n * (rank + 1) / nranks;
   velocity.nranks = nranks;
+  if (sc.boundary == "plane")
+  {
+    plane_wall = fluid::PlaneWall{1, 0.0};
+    velocity.plane_wall = &*plane_wall;
+    // The wall's share on the run's far rule (the vertex lumping has no interior points:
+    // dunavant3), split near the wall (fluid::PlaneWallOptions).
+    velocity.plane_wall_options.rule =
+        fopt.far_rule == fluid::FarRule::vertex ? fluid::FarRule::dunavant3 : fopt.far_rule;
+  }
   if (fopt.far_field == fluid::FarField::treecode)
     far_field_error = fluid::sampled_far_field_error(mesh::element(m.order).nodes_per_triangle,
                                                      m.x, m.triangles, fopt);

@@ -10,6 +10,7 @@
 #include "driver/tolerance_choice.h"
 #include "flow/background_flow.h"
 #include "fluid/far_field_choice.h"
+#include "fluid/plane_wall.h"
 #include "fluid/stokeslet.h"
 #include "io/scene.h"
 #include "mesh/surface_mesh.h"
@@ -19,6 +20,7 @@
 
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <string>
 
 namespace capsule::driver
@@ -92,6 +94,8 @@ struct RunSetup
   TimeStepChoice step;
   /// The double-layer solve of flow.viscosity_ratio != 1 (none at lambda = 1).
   std::unique_ptr<ContrastSolver> contrast;
+  /// The no-slip plane of boundary.type = "plane" (none in unbounded fluid).
+  std::optional<fluid::PlaneWall> plane_wall;
   CapsuleVelocity velocity;
   /// J = L + M K of the velocity, for a linearly implicit time.scheme (else none).
   std::unique_ptr<CapsuleLinearization> linearization;

@@ -6,6 +6,7 @@
 #include <fcntl.h>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <stdexcept>
 #include <unistd.h>
 
 namespace capsule::io
@@ -35,15 +36,21 @@ bool write_all(int fd, const std::string& text)
 std::string reason() { return std::strerror(errno); }
 } // namespace
 
-HistoryWriter::HistoryWriter(const std::string& path) : _path(path)
+HistoryWriter::HistoryWriter(const std::string& path, const std::vector<std::string>& extra_columns)
+    : _path(path), _extra(extra_columns.size())
 {
   _fd = ::open(path.c_str(), O_CREAT | O_TRUNC | O_WRONLY, 0644);
   if (_fd < 0)
     throw OutputError("cannot write '" + path + "': " + reason());
-  append("t,D12,theta_over_pi,L1,L2,L3,volume,area\n");
+  std::string header = "t,D12,theta_over_pi,L1,L2,L3,volume,area";
+  for (const auto& c : extra_columns)
+    header += "," + c;
+  append(header + "\n");
 }
 
-HistoryWriter::HistoryWriter(const std::string& path, long long size) : _path(path)
+HistoryWriter::HistoryWriter(const std::string& path, long long size,
+                             const std::vector<std::string>& extra_columns)
+    : _path(path), _extra(extra_columns.size())
 {
   _fd = ::open(path.c_str(), O_WRONLY);
   if (_fd < 0)
@@ -87,12 +94,18 @@ void HistoryWriter::append(const std::string& text)
   _size += static_cast<long long>(text.size());
 }
 
-void HistoryWriter::write(double t, const geometry::ShapeMeasures& s)
+void HistoryWriter::write(double t, const geometry::ShapeMeasures& s, std::span<const double> extra)
 {
+  if (extra.size() != _extra)
+    throw std::invalid_argument("HistoryWriter: " + std::to_string(extra.size()) + " extra values for "
+                                + std::to_string(_extra) + " extra columns");
   std::ostringstream f;
   f.precision(12);
   f << t << ',' << s.D12 << ',' << s.theta / M_PI << ',' << s.L1 << ',' << s.L2 << ','
-    << s.L3 << ',' << s.volume << ',' << s.area << '\n';
+    << s.L3 << ',' << s.volume << ',' << s.area;
+  for (double v : extra)
+    f << ',' << v;
+  f << '\n';
   append(f.str());
 }
 

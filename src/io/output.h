@@ -5,7 +5,9 @@
 
 #include <nlohmann/json_fwd.hpp>
 #include <stdexcept>
+#include <span>
 #include <string>
+#include <vector>
 
 namespace capsule::io
 {
@@ -24,16 +26,19 @@ public:
 class HistoryWriter
 {
 public:
-  /// Create (truncate) @p path and write the header.
-  explicit HistoryWriter(const std::string& path);
+  /// Create (truncate) @p path and write the header, with @p extra_columns after the
+  /// shape's (none: the header of every earlier run).
+  explicit HistoryWriter(const std::string& path,
+                         const std::vector<std::string>& extra_columns = {});
   /// Reopen @p path of a resumed run, cut to its first @p size bytes (the rows up to
   /// the checkpoint), and append from there. Throws OutputError if it is shorter.
-  HistoryWriter(const std::string& path, long long size);
+  HistoryWriter(const std::string& path, long long size,
+                const std::vector<std::string>& extra_columns = {});
   ~HistoryWriter();
   HistoryWriter(const HistoryWriter&) = delete;
   HistoryWriter& operator=(const HistoryWriter&) = delete;
-  /// Append the row of time @p t.
-  void write(double t, const geometry::ShapeMeasures& s);
+  /// Append the row of time @p t, with one value of @p extra per extra column.
+  void write(double t, const geometry::ShapeMeasures& s, std::span<const double> extra = {});
   /// Bytes of complete rows written.
   long long size() const { return _size; }
   /// fsync the file (before a checkpoint records its size). Throws OutputError.
@@ -44,6 +49,7 @@ private:
   std::string _path;
   int _fd = -1;
   long long _size = 0; // bytes of complete rows
+  std::size_t _extra = 0;
 };
 
 /// Write @p text to @p path atomically: a temporary file written and fsync'ed, then

@@ -29,11 +29,12 @@ namespace capsule::io
 
 OutputMonitor::OutputMonitor(const std::string& out_dir, const mesh::SurfaceMesh& reference,
                              double G_s, bool fields, double fields_interval, bool writer,
-                             const nlohmann::json* resume)
+                             const nlohmann::json* resume,
+                             const std::vector<std::string>& extra_history_columns)
     : _dir(out_dir), _m(reference),
       _flat(mesh::flat_triangles(reference.triangles, reference.order)),
       _G_s(G_s), _fields(fields), _writer(writer),
-      _interval(fields_interval)
+      _interval(fields_interval), _extra_history_columns(extra_history_columns)
 {
   int ok = 1, output_error = 0;
   std::string msg;
@@ -201,7 +202,8 @@ void OutputMonitor::open_outputs(const nlohmann::json* resume)
           fs::remove(e.path(), ec);
       }
     _history = std::make_unique<HistoryWriter>((fs::path(_dir) / "history.csv").string(),
-                                               resume->at("history_bytes").get<long long>());
+                                               resume->at("history_bytes").get<long long>(),
+                                               _extra_history_columns);
     if (_fields)
       _xdmf = std::make_unique<XdmfWriter>(_dir, "fields", _m.num_triangles(), _m.num_nodes(),
                                            resume->at("frames"),
@@ -213,7 +215,8 @@ void OutputMonitor::open_outputs(const nlohmann::json* resume)
   // start, and deleted once it has (started()).
   set_aside_earlier_run(_dir);
   _set_aside = true;
-  _history = std::make_unique<HistoryWriter>((fs::path(_dir) / "history.csv").string());
+  _history = std::make_unique<HistoryWriter>((fs::path(_dir) / "history.csv").string(),
+                                             _extra_history_columns);
   if (_fields)
     _xdmf = std::make_unique<XdmfWriter>(_dir, "fields", _m.triangles, _m.num_nodes(),
                                          static_cast<int>(_m.nodes_per_triangle()));
@@ -233,10 +236,11 @@ nlohmann::json OutputMonitor::state()
   return j;
 }
 
-void OutputMonitor::history(double t, const geometry::ShapeMeasures& shape)
+void OutputMonitor::history(double t, const geometry::ShapeMeasures& shape,
+                            std::span<const double> extra)
 {
   if (_history)
-    _history->write(t, shape);
+    _history->write(t, shape, extra);
 }
 
 bool OutputMonitor::frame_due(double t) const { return _fields && t >= _next - 1e-12; }

@@ -36,9 +36,12 @@ public:
   /// (summary.json, profile_*.csv) removed - after every check has passed, so that a
   /// refused resume changes nothing. A write that fails at the start (full disk) is
   /// raised as OutputError and leaves no empty file.
+  /// @p extra_history_columns: columns of history.csv after the shape's (none: the
+  /// header of every earlier run), one value each in history().
   OutputMonitor(const std::string& out_dir, const mesh::SurfaceMesh& reference, double G_s,
                 bool fields, double fields_interval, bool writer,
-                const nlohmann::json* resume = nullptr);
+                const nlohmann::json* resume = nullptr,
+                const std::vector<std::string>& extra_history_columns = {});
   /// Releases the lock; before started(), puts the earlier run's files back.
   ~OutputMonitor();
 
@@ -49,7 +52,7 @@ public:
   OutputMonitor& operator=(const OutputMonitor&) = delete;
 
   /// A row of history.csv for the accepted state at time @p t.
-  void history(double t, const geometry::ShapeMeasures& shape);
+  void history(double t, const geometry::ShapeMeasures& shape, std::span<const double> extra = {});
 
   /// True if a field frame is due at time @p t (fields on, t >= the next frame time).
   bool frame_due(double t) const;
@@ -95,6 +98,7 @@ private:
   bool _started = false;
   double _interval, _next = 0, _last_frame = -1;
   std::unique_ptr<HistoryWriter> _history;
+  std::vector<std::string> _extra_history_columns;
   std::unique_ptr<XdmfWriter> _xdmf;
 };
 

@@ -225,6 +225,30 @@ std::vector<K> make_scene_keys()
                      m["capsule.orientation"] = num(s.orientation[0]) + "," + num(s.orientation[1])
                                                 + "," + num(s.orientation[2]);
                    }});
+  keys.push_back(K{"capsule.position", "array of 3 numbers", "finite, |x| <= 1e6", "[0, 0, 0]",
+                   "where the centre of the capsule's mesh is put at t = 0, in ell (the "
+                   "stress-free shape moves with it): the height over the plane of "
+                   "boundary.type = \"plane\", e.g. [0, 2, 0]; in unbounded flow only a "
+                   "translation of the results",
+                   [](TomlReader& r, Scene& s)
+                   {
+                     if (!r.find("capsule.position"))
+                       return;
+                     std::array<double, 3> p{};
+                     r.vector3("capsule.position", p);
+                     for (double v : p)
+                       if (!std::isfinite(v) || std::abs(v) > 1e6)
+                         r.fail("capsule.position", "must be 3 finite numbers of at most 1e6 "
+                                                    "in magnitude, e.g. [0, 2, 0]");
+                     s.position = p;
+                   },
+                   [](const Scene& s, Settings& m)
+                   {
+                     // Only when it moves the capsule: earlier runs keep their identity.
+                     if (s.position != std::array<double, 3>{0, 0, 0})
+                       m["capsule.position"] = num(s.position[0]) + "," + num(s.position[1])
+                                               + "," + num(s.position[2]);
+                   }});
   // Lengths are in units of the radius; far from 1 the areas and moduli overflow.
   keys.push_back(number("capsule.radius", &Scene::radius, 1e-6, 1e6, false,
                         "radius ell of the sphere meshes (the length unit)"));
@@ -859,6 +883,51 @@ std::vector<K> make_scene_keys()
   keys.push_back(number("fluid.treecode_theta", &Scene::treecode_theta, 0.2, 0.9, false,
                         "treecode separation: a cluster acts through its proxies on a batch "
                         "when (r_batch + r_cluster) < theta x their distance"));
+
+  // [boundary]
+  {
+    K k{"boundary.type", "string", "none | plane", "none",
+        "none: the capsule in unbounded fluid | plane: a no-slip plane wall y = 0 with the "
+        "fluid on y > 0, by Blake's (1971) image system in the single layer (exact for a "
+        "plane; no wall mesh; docs/plane_wall.md). Put the capsule over it with "
+        "capsule.position; flow.type shear (u = rate y, zero on the wall) or rest, or a "
+        "linear flow.gradient that vanishes on y = 0. For now: P1 elements, "
+        "flow.viscosity_ratio = 1, the explicit and RKC schemes",
+        [](TomlReader& r, Scene& s)
+        {
+          r.string("boundary.type", s.boundary);
+          if (s.boundary != "none" && s.boundary != "plane")
+            r.fail("boundary.type", "= \"" + s.boundary + "\" is not one of: none, plane");
+          if (s.boundary == "none")
+            return;
+          auto refuse = [&](const std::string& why) { r.fail("boundary.type", "= \"plane\" " + why); };
+          if (s.element != "p1")
+            refuse("has no six-node image quadrature yet: use capsule.element = \"p1\"");
+          if (s.viscosity_ratio != 1)
+            refuse("has no double-layer image yet: flow.viscosity_ratio must be 1");
+          if (time::integrator_kind(s.scheme).linearly_implicit)
+            refuse("is not in the linearly implicit schemes' J yet: use time.scheme = "
+                   "\"rkc\", \"heun\" or \"euler\"");
+          if (s.flow_type == "planar_extension")
+            refuse("needs an undisturbed flow that vanishes on the wall y = 0: planar "
+                   "extension does not (use shear, rest or a linear flow.gradient)");
+          if (s.flow_type == "linear")
+            for (int i = 0; i < 3; ++i)
+              if (s.gradient[3 * i] != 0 || s.gradient[3 * i + 2] != 0)
+                refuse("needs an undisturbed flow that vanishes on the wall y = 0: "
+                       "flow.gradient must have zero first and third columns (u = L x "
+                       "depends on y only)");
+          if (!(s.position[1] > 0))
+            refuse("needs the capsule above the wall: capsule.position[1] must be its "
+                   "centre's height over y = 0, e.g. [0, 2, 0]");
+        },
+        [](const Scene& s, Settings& m)
+        {
+          if (s.boundary != "none")
+            m["boundary.type"] = s.boundary;
+        }};
+    keys.push_back(k);
+  }
 
   // [output]
   keys.push_back(no_setting(string("output.dir", &Scene::out_dir,

@@ -38,6 +38,8 @@ struct Scene
   std::string mesh = "icosphere:1280"; ///< capsule.mesh
   /// capsule.orientation: where the mesh's x axis is turned (a spheroid's symmetry axis)
   std::array<double, 3> orientation{1, 0, 0};
+  /// capsule.position: where the capsule's reference centre is put at t = 0 (in ell)
+  std::array<double, 3> position{0, 0, 0};
   double radius = 1.0;                 ///< capsule.radius (sphere meshes; length unit)
   /// capsule.initial_shape: the shape at t = 0 apart from the stress-free mesh ("" = it)
   std::string initial_shape;
@@ -73,6 +75,11 @@ struct Scene
   /// flow.viscosity_ratio lambda: inner over outer viscosity (1: Eq. 14 as it stands;
   /// otherwise the double-layer equation, driver/contrast_solve.h).
   double viscosity_ratio = 1;
+
+  // [boundary]
+  /// boundary.type: "none" (unbounded fluid) or "plane" (a no-slip plane y = 0, Blake's
+  /// image system, fluid/plane_wall.h)
+  std::string boundary = "none";
 
   // [time]
   double t_end = 4.0;          ///< time.t_end in 1/gamma_dot
