@@ -3619,7 +3619,9 @@ def check_plane_wall():
     """A capsule over a no-slip plane wall (issue 38, boundary.type = "plane", Blake's image):
     - bad input refused (exit 1) naming the key: a boundary without capsule.position, a
       capsule started across the wall, planar extension (not zero on the wall), a viscosity
-      contrast, P2 elements and a linearly implicit scheme (not built yet), an unknown type;
+      contrast and P2 elements (not built yet), an unknown type;
+    - ROS34PW2, whose J holds the wall's image, agrees with RKC at 1e-6 to 1e-5; a gap
+      below the mesh size is warned about;
     - capsule.position alone is a translation: the same D12 history in unbounded shear;
     - in wall shear the capsule migrates away from the wall (cy grows: the deformed
       capsule's stresslet, whose image lifts it; a rigid sphere would not move off), and far
@@ -3641,7 +3643,6 @@ def check_plane_wall():
                 ("viscosity contrast", sets(capsule__position="[0, 2, 0]", flow__viscosity_ratio=0.5),
                  "flow.viscosity_ratio"),
                 ("P2", sets(capsule__position="[0, 2, 0]", capsule__element='"p2"'), "capsule.element"),
-                ("ROS34PW2", sets(capsule__position="[0, 2, 0]", time__scheme='"ros34pw2"'), "linearly implicit"),
                 ("unknown type", sets(capsule__position="[0, 2, 0]", boundary__type='"sphere"'), "not one of")):
             out = os.path.join(td, "bad")
             r = run("--out", out, *base, *plane, *extra)
@@ -3671,6 +3672,22 @@ def check_plane_wall():
                 expect(abs(v / s["lift_point_dipole"] - 1) < 0.15,
                        f"h = 4: migration {v:.3e} against the load dipole's image {s['lift_point_dipole']:.3e} "
                        f"({100 * (v / s['lift_point_dipole'] - 1):+.1f} %, within 15 %)")
+        # ROS34PW2 (J with the wall's image) against RKC at 1e-6, at Ca_s 0.02 and h = 1.5.
+        stiff = [*base, *plane, *sets(capsule__position="[0, 1.5, 0]", flow__Ca_s=0.02, time__t_end=1.0)]
+        ends = {}
+        for scheme, tol in (("rkc", 1e-6), ("ros34pw2", 1e-4)):
+            out = os.path.join(td, scheme)
+            r = run("--out", out, *stiff, *sets(time__scheme=f'"{scheme}"', time__tolerance=tol))
+            ends[scheme] = history(out)[-1]
+            expect(r.returncode == 0, f"{scheme} over the wall: exit {r.returncode}")
+        dd = max(abs(float(ends["rkc"][k]) - float(ends["ros34pw2"][k])) for k in ("D12", "cy", "cx"))
+        expect(dd < 1e-5, f"ROS34PW2 at 1e-4 against RKC at 1e-6 over the wall: D12, cx, cy within {dd:.1e} (1e-5)")
+        # A capsule closer to the wall than the mesh size is warned about.
+        out = os.path.join(td, "close")
+        r = run("--out", out, *base, *plane, *sets(capsule__position="[0, 1.2, 0]", time__t_end=0.3))
+        s = summary(out)
+        expect(r.returncode == 0 and "came within" in r.stdout and abs(s["boundary_min_gap"] - 0.2) < 0.05,
+               f"a gap of {s.get('boundary_min_gap', float('nan')):.3f} ell below dx = 0.298: warned")
         # Resume byte for byte.
         args = [*base, *plane, *sets(capsule__position="[0, 2, 0]", time__t_end=1.0,
                                      output__fields="true", output__fields_interval=0.1)]

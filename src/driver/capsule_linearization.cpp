@@ -1,5 +1,6 @@
 #include "driver/capsule_linearization.h"
 
+#include "fluid/plane_wall.h"
 #include "fluid/single_layer.h"
 #include "geometry/node_normals.h"
 #include "geometry/volume_flux.h"
@@ -194,6 +195,14 @@ void CapsuleLinearization::apply(std::span<const double> w, std::span<double> Jw
   t0 = clock::now();
   const double built_before = t_operator;
   apply_single_layer(_dq, Jw);
+  if (_vel.plane_wall)
+  {
+    // The plane wall's image at x (fluid/plane_wall.h), this rank's targets: J keeps the
+    // wall's share of M, which is what holds the capsule off the wall.
+    fluid::PlaneWallOptions o = _vel.plane_wall_options;
+    o.target_begin = _vel.fopt.target_begin, o.target_end = _vel.fopt.target_end;
+    fluid::add_plane_wall_velocity(_x, _vel.m.triangles, _dq, _vel.mu, *_vel.plane_wall, Jw, o);
+  }
   if (_vel.nranks > 1)
     MPI_Allreduce(MPI_IN_PLACE, Jw.data(), static_cast<int>(Jw.size()), MPI_DOUBLE, MPI_SUM,
                   MPI_COMM_WORLD);

@@ -205,7 +205,7 @@ RunResult run_capsule_result(const io::Scene& scene, const std::string& out_dir,
                        st.t, st.step, out_dir);
   }
   else
-    guarded([&] { monitor.history(0.0, shape, extra_history_values(s, st.x, shape)); });
+    guarded([&] { monitor.history(0.0, shape, extra_history_values(s, st, st.x, shape)); });
 
   // 5. The time loop (Eq. 15).
   const LoopOutcome o = run_time_loop(s, st, shape, shape0, monitor, guarded, identity, out_dir,
@@ -273,6 +273,7 @@ RunResult run_capsule_result(const io::Scene& scene, const std::string& out_dir,
   check_mesh_roughness(end, j, warnings);
   check_law_stability(end, j, warnings);
   check_volume(end, warnings);
+  check_wall_gap(end, j, warnings);
   const std::string saddle_message = check_saddle(end, j, warnings);
   j["warnings"] = warnings;
   if (s.root())

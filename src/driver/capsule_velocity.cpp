@@ -47,7 +47,6 @@ void CapsuleVelocity::operator()(std::span<const double> pos, std::span<double> 
   if (plane_wall)
   {
     const double gap = fluid::distance_to_wall(pos, *plane_wall);
-    min_wall_gap = std::min(min_wall_gap, gap);
     if (!(gap > 0))
       throw time::EvaluationFailure("a node crossed the plane wall y = 0 (its height is "
                                     + std::to_string(gap) + ")");

@@ -44,9 +44,6 @@ struct CapsuleVelocity
   /// the single layer at this rank's targets; none in unbounded fluid.
   const fluid::PlaneWall* plane_wall = nullptr;
   fluid::PlaneWallOptions plane_wall_options{};
-  /// The smallest node height over plane_wall at any evaluation since the start (+inf
-  /// without one).
-  double min_wall_gap = INFINITY;
   std::vector<double> q;          ///< load of the last evaluation
   std::vector<double> x_last;     ///< positions of the last evaluation
   double length_scale = 1;        ///< ell (finite-difference steps of the linearization)

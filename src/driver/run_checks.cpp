@@ -332,6 +332,21 @@ void check_law_stability(const RunEnd& r, nlohmann::json& j, std::vector<std::st
       law, rec.first_t, rec.lambda1, rec.lambda2, 100 * rec.area_fraction, law));
 }
 
+void check_wall_gap(const RunEnd& r, nlohmann::json& j, std::vector<std::string>& warnings)
+{
+  const double gap = r.state.min_wall_gap, dx = r.setup.dx, ell = r.setup.ell;
+  if (gap < 0)
+    return;
+  j["boundary_min_gap"] = gap / ell;
+  if (gap < dx)
+    warnings.push_back(fmt::format(
+        "the capsule came within {:.3g} ell of the wall (at its closest), less than the mesh "
+        "size dx = {:.3g} ell: the load in the gap is resolved by less than an element, and "
+        "the motion there is under-resolved (a rigid sphere's drag is 6 % low at gap/dx "
+        "0.85 on icosphere:1280, docs/plane_wall.md); use a finer mesh or start higher",
+        gap / ell, dx / ell));
+}
+
 void check_volume(const RunEnd& r, std::vector<std::string>& warnings)
 {
   const geometry::ShapeMeasures& shape = r.shape;

@@ -97,6 +97,11 @@ void check_law_stability(const RunEnd& r, nlohmann::json& j, std::vector<std::st
 /// Mesh-scale buckling of a membrane: mesh_roughness, mesh_roughness_t0.
 void check_mesh_roughness(const RunEnd& r, nlohmann::json& j, std::vector<std::string>& warnings);
 
+/// The plane wall's smallest gap over the run (boundary_min_gap, in ell) and a warning
+/// when it fell below the mesh size: the gap's traction is then resolved by less than an
+/// element (docs/plane_wall.md: a rigid sphere's drag 6 % low at gap/edge 0.85).
+void check_wall_gap(const RunEnd& r, nlohmann::json& j, std::vector<std::string>& warnings);
+
 /// Volume drift above 1 % (a Stokes capsule keeps its volume).
 void check_volume(const RunEnd& r, std::vector<std::string>& warnings);
 

@@ -28,14 +28,18 @@ std::vector<std::string> extra_history_columns(const io::Scene& sc)
   return c;
 }
 
-std::vector<double> extra_history_values(const RunSetup& s, std::span<const double> x,
+std::vector<double> extra_history_values(const RunSetup& s, RunState& st, std::span<const double> x,
                                          const geometry::ShapeMeasures& shape)
 {
   std::vector<double> v;
   if (s.sc.boundary != "none" || s.sc.position != std::array<double, 3>{0, 0, 0})
     v = {shape.centroid[0] / s.ell, shape.centroid[1] / s.ell, shape.centroid[2] / s.ell};
   if (s.plane_wall)
-    v.push_back(fluid::distance_to_wall(x, *s.plane_wall) / s.ell);
+  {
+    const double gap = fluid::distance_to_wall(x, *s.plane_wall);
+    st.min_wall_gap = st.min_wall_gap < 0 ? gap : std::min(st.min_wall_gap, gap);
+    v.push_back(gap / s.ell);
+  }
   return v;
 }
 

@@ -22,8 +22,9 @@ namespace capsule::driver
 /// header).
 std::vector<std::string> extra_history_columns(const io::Scene& sc);
 
-/// The values of extra_history_columns() at positions @p x with shape @p shape.
-std::vector<double> extra_history_values(const RunSetup& s, std::span<const double> x,
+/// The values of extra_history_columns() at positions @p x with shape @p shape; with a
+/// plane wall also lowers @p st's min_wall_gap to the gap at @p x.
+std::vector<double> extra_history_values(const RunSetup& s, RunState& st, std::span<const double> x,
                                          const geometry::ShapeMeasures& shape);
 
 /// Seconds of the time loop and of the whole run: the parts before a resume and this one.

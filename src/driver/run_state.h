@@ -28,6 +28,9 @@ struct RunState
   /// Flow time of the first accepted step whose wall solve ended on a saddle of the
   /// shell's director energy (negative pivots of its condensed Hessian); -1: none.
   double first_saddle_t = -1;
+  /// The smallest node height over the plane wall (boundary.type = "plane") at t = 0 and
+  /// the accepted steps, in the run's length units; -1: no wall.
+  double min_wall_gap = -1;
   /// Where the wall's stretches left the law's strongly elliptic range (membrane walls,
   /// driver/law_stability_watch.h).
   LawStabilityRecord law_stability;

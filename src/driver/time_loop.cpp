@@ -194,7 +194,7 @@ LoopOutcome run_time_loop(RunSetup& s, RunState& st, geometry::ShapeMeasures& sh
       const bool clipped = h < st.h_next, reduced = res.h < h;
       st.h_next = clipped && !reduced ? std::max(res.h_next, st.h_next) : res.h_next;
     }
-    guarded([&] { monitor.history(st.t, shape, extra_history_values(s, st.x, shape)); });
+    guarded([&] { monitor.history(st.t, shape, extra_history_values(s, st, st.x, shape)); });
     monitor.started(); // the earlier run's files set aside are deleted after the first step
     o.stopped_steady = record_and_test_steady(st.recent, st.t, shape, sc);
     if (!o.stopped_steady && sc.periodic_tolerance && test_periodic(st.recent, st.t, sc).periodic)

@@ -891,8 +891,8 @@ std::vector<K> make_scene_keys()
         "fluid on y > 0, by Blake's (1971) image system in the single layer (exact for a "
         "plane; no wall mesh; docs/plane_wall.md). Put the capsule over it with "
         "capsule.position; flow.type shear (u = rate y, zero on the wall) or rest, or a "
-        "linear flow.gradient that vanishes on y = 0. For now: P1 elements, "
-        "flow.viscosity_ratio = 1, the explicit and RKC schemes",
+        "linear flow.gradient that vanishes on y = 0. For now: P1 elements and "
+        "flow.viscosity_ratio = 1",
         [](TomlReader& r, Scene& s)
         {
           r.string("boundary.type", s.boundary);
@@ -905,9 +905,6 @@ std::vector<K> make_scene_keys()
             refuse("has no six-node image quadrature yet: use capsule.element = \"p1\"");
           if (s.viscosity_ratio != 1)
             refuse("has no double-layer image yet: flow.viscosity_ratio must be 1");
-          if (time::integrator_kind(s.scheme).linearly_implicit)
-            refuse("is not in the linearly implicit schemes' J yet: use time.scheme = "
-                   "\"rkc\", \"heun\" or \"euler\"");
           if (s.flow_type == "planar_extension")
             refuse("needs an undisturbed flow that vanishes on the wall y = 0: planar "
                    "extension does not (use shear, rest or a linear flow.gradient)");
