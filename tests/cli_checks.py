@@ -3621,7 +3621,7 @@ def check_plane_wall():
       capsule started across the wall, planar extension (not zero on the wall), a viscosity
       contrast and P2 elements (not built yet), an unknown type;
     - ROS34PW2, whose J holds the wall's image, agrees with RKC at 1e-6 to 1e-5; a gap
-      below the mesh size is warned about;
+      below the mesh size is warned about; 2 MPI ranks give the serial history to 1e-10;
     - capsule.position alone is a translation: the same D12 history in unbounded shear;
     - in wall shear the capsule migrates away from the wall (cy grows: the deformed
       capsule's stresslet, whose image lifts it; a rigid sphere would not move off), and far
@@ -3682,6 +3682,18 @@ def check_plane_wall():
             expect(r.returncode == 0, f"{scheme} over the wall: exit {r.returncode}")
         dd = max(abs(float(ends["rkc"][k]) - float(ends["ros34pw2"][k])) for k in ("D12", "cy", "cx"))
         expect(dd < 1e-5, f"ROS34PW2 at 1e-4 against RKC at 1e-6 over the wall: D12, cx, cy within {dd:.1e} (1e-5)")
+        # Two MPI ranks (the image at each rank's targets): the serial history to 1e-10.
+        env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+        one, two = os.path.join(td, "one"), os.path.join(td, "two")
+        mpi_args = [*base, *plane, *sets(capsule__position="[0, 2, 0]", time__t_end=1.0)]
+        run("--out", one, *mpi_args)
+        r = subprocess.run(["mpirun", "-n", "2", "--oversubscribe", CAPSULE, "run", SCENE,
+                            "--no-progress", "--out", two, *mpi_args], capture_output=True, text=True, env=env)
+        h1, h2 = history(one), (history(two) if r.returncode == 0 else [])
+        worst = max((abs(float(a[k]) - float(b[k])) / (max(abs(float(a[k])), 1e-3) if k != "t" else 1.0)
+                     for a, b in zip(h1, h2) for k in a), default=float("inf"))
+        expect(r.returncode == 0 and len(h1) == len(h2) and worst < 1e-10,
+               f"2 MPI ranks over the wall: exit {r.returncode}, {len(h2)} rows, max relative difference {worst:.1e}")
         # A capsule closer to the wall than the mesh size is warned about.
         out = os.path.join(td, "close")
         r = run("--out", out, *base, *plane, *sets(capsule__position="[0, 1.2, 0]", time__t_end=0.3))
