@@ -33,6 +33,7 @@ nav:
       - Stress-free shape and prestress: prestress.md
       - Bending of a membrane (Helfrich): bending.md
       - A plane wall (Blake's image): plane_wall.md
+      - The fluid over two surfaces: two_surfaces.md
   - Validation:
       - References and measured match: validation.md
       - Wrinkles (Figs. 7-10, Sec. V): wrinkles.md

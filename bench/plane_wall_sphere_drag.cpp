@@ -7,7 +7,7 @@
 //     [--near-wall-factor 1] [--max-levels 6]
 //     > docs/plane_wall/sphere_drag.csv
 #include "mesh/sphere_mesh.h"
-#include "sphere_near_wall.h"
+#include "sphere_drag_references.h"
 
 #include <chrono>
 #include <cstdio>

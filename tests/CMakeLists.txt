@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # Fast unit tests of the DOLFINx-free core.
-add_executable(test_core test_mesh.cpp test_stokeslet.cpp test_stokeslet_p2.cpp test_double_layer.cpp test_treecode.cpp test_single_layer_operator.cpp test_plane_wall.cpp test_geometry.cpp test_scene.cpp test_time.cpp
+add_executable(test_core test_mesh.cpp test_stokeslet.cpp test_stokeslet_p2.cpp test_double_layer.cpp test_treecode.cpp test_single_layer_operator.cpp test_plane_wall.cpp test_two_surfaces.cpp test_geometry.cpp test_scene.cpp test_time.cpp
                          test_wrinkles.cpp test_motion.cpp)
 target_link_libraries(test_core PRIVATE capsule_core GTest::gtest GTest::gtest_main)
 gtest_discover_tests(test_core DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 120 WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} PROPERTIES LABELS "unit")

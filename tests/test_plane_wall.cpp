@@ -7,7 +7,7 @@
 #include "mesh/sphere_mesh.h"
 #include "numerics/gmres.h"
 #include "numerics/quadrature.h"
-#include "sphere_near_wall.h"
+#include "sphere_drag_references.h"
 
 #include <cmath>
 #include <gtest/gtest.h>

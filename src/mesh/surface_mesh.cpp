@@ -416,4 +416,24 @@ double mean_edge_length(const SurfaceMesh& m)
   return s / (3.0 * m.num_triangles()); // every edge counted twice over 3 N_E slots
 }
 
+SurfaceMesh disjoint_union(const std::vector<SurfaceMesh>& parts)
+{
+  if (parts.empty())
+    throw MeshError("disjoint_union: no surfaces");
+  SurfaceMesh u;
+  u.order = parts.front().order;
+  u.source = "union of " + std::to_string(parts.size()) + " surfaces";
+  for (const auto& p : parts)
+  {
+    if (p.order != u.order)
+      throw MeshError("disjoint_union: surfaces of element orders " + std::to_string(u.order)
+                      + " and " + std::to_string(p.order));
+    const auto offset = static_cast<std::int32_t>(u.num_nodes());
+    u.x.insert(u.x.end(), p.x.begin(), p.x.end());
+    for (auto t : p.triangles)
+      u.triangles.push_back(t + offset);
+  }
+  return u;
+}
+
 } // namespace capsule::mesh

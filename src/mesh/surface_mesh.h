@@ -77,4 +77,10 @@ double surface_area(const SurfaceMesh& m);
 /// Volume enclosed by the (outward oriented) triangles.
 double enclosed_volume(const SurfaceMesh& m);
 
+/// The surfaces @p parts as one mesh of several closed components (the fluid's list of
+/// surfaces, issue 38): nodes and triangles in the order of the parts, each part's node
+/// indices shifted by the nodes before it; node tags and groups are not kept. Throws
+/// MeshError if the parts' element orders differ or there are none.
+SurfaceMesh disjoint_union(const std::vector<SurfaceMesh>& parts);
+
 } // namespace capsule::mesh
