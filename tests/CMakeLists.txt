@@ -36,7 +36,7 @@ foreach(check bad_input laws_listed unstable_run gmsh_scene volume_conservation 
               shell_mpi bending rkc_strong_load contrast_reshaped_start
               start_guards earlier_results_kept outputs_and_children drop_volume ros2
               law_files law_file_errors law_command small_deformation_moduli
-              law_stability_warning plane_wall)
+              law_stability_warning plane_wall capsule_pair)
   add_test(NAME cli.${check}
            COMMAND ${PYTHON_FORMS} ${CMAKE_SOURCE_DIR}/tests/cli_checks.py $<TARGET_FILE:capsule> ${check}
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})

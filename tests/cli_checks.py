@@ -3718,6 +3718,91 @@ def check_plane_wall():
         same_outputs(cut, ref, "plane wall resume")
 
 
+def check_capsule_pair():
+    """Two capsules (issue 38, capsule.pair = the vector between their centres):
+    - bad input refused (exit 1) naming the key: capsules that overlap at the start, a zero
+      offset, P2, a shell, a viscosity contrast, fluid.keep_volume, a steady stop;
+    - two capsules side by side along the vorticity are each other's mirror image: the same
+      D12 history to 1e-9 and centroids -/+ each other; they push each other apart, at
+      r = 6 at the rate the other's load dipole predicts in unbounded fluid
+      (summary.json interaction_point_dipole, the far-field theory) within 20 % on
+      icosphere:320 (0.87 there; docs/two_surfaces.md);
+    - two MPI ranks give the serial history to 1e-10; a gap between them below the mesh
+      size is warned about (pair_min_gap);
+    - a pair over the plane wall runs (history has both capsules and the gap);
+    - a run killed between checkpoints and resumed gives the same files byte for byte."""
+    import signal
+    base = sets(capsule__mesh='"icosphere:320"', flow__Ca_s=0.1, time__scheme='"rkc"',
+                time__t_end=1.0, output__fields="false")
+    with tempfile.TemporaryDirectory() as td:
+        for what, extra, needle in (
+                ("overlapping", sets(capsule__pair="[1.5, 0, 0]"), "overlap at the start"),
+                ("zero offset", sets(capsule__pair="[0, 0, 0]"), "on each other"),
+                ("P2", sets(capsule__pair="[0, 0, 4]", capsule__element='"p2"'), "P1 elements"),
+                ("shell", sets(capsule__pair="[0, 0, 4]", capsule__wall='"shell"', capsule__thickness=0.05), "membrane walls"),
+                ("viscosity contrast", sets(capsule__pair="[0, 0, 4]", flow__viscosity_ratio=0.5), "flow.viscosity_ratio"),
+                ("keep_volume", sets(capsule__pair="[0, 0, 4]", fluid__keep_volume="true"), "fluid.keep_volume"),
+                ("steady", sets(capsule__pair="[0, 0, 4]", time__t_end='"steady"'), "fixed time.t_end")):
+            out = os.path.join(td, "bad")
+            r = run("--out", out, *base, *extra)
+            expect(r.returncode == 1 and needle in r.stderr and not os.path.exists(out),
+                   f"refused: {what} (exit {r.returncode}: {r.stderr.strip().splitlines()[-1] if r.stderr.strip() else ''})")
+        out = os.path.join(td, "side")
+        r = run("--out", out, *base, *sets(capsule__pair="[0, 0, 6]", time__t_end=3.0))
+        hist, s = history(out), summary(out)
+        dd = max(abs(float(h["D12"]) - float(h["D12_2"])) for h in hist)
+        dc = max(abs(float(h[a]) + float(h[a + "_2"])) for h in hist for a in ("cx", "cy", "cz"))
+        expect(r.returncode == 0 and dd < 1e-9 and dc < 1e-9,
+               f"side by side: mirror images (D12 within {dd:.1e}, centroids -/+ within {dc:.1e})")
+        last = [h for h in hist if float(h["t"]) >= 2.0]
+        t = [float(h["t"]) for h in last]
+        z = [float(h["cz_2"]) for h in last]
+        mt, mz = sum(t) / len(t), sum(z) / len(z)
+        v = sum((a - mt) * (b - mz) for a, b in zip(t, z)) / sum((a - mt) ** 2 for a in t)
+        pred = s["interaction_point_dipole"][1][2]
+        expect(v > 0 and abs(v / pred - 1) < 0.2,
+               f"r = 6: the capsules part at {v:.3e} rate a, the other's load dipole predicts {pred:.3e} "
+               f"({100 * (v / pred - 1):+.1f} %, within 20 %)")
+        # Two MPI ranks: the serial history to 1e-10.
+        env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+        one, two = os.path.join(td, "one"), os.path.join(td, "two")
+        mpi_args = [*base, *sets(capsule__pair="[-3, 0.5, 0]")]
+        run("--out", one, *mpi_args)
+        r = subprocess.run(["mpirun", "-n", "2", "--oversubscribe", CAPSULE, "run", SCENE,
+                            "--no-progress", "--out", two, *mpi_args], capture_output=True, text=True, env=env)
+        h1, h2 = history(one), (history(two) if r.returncode == 0 else [])
+        worst = max((abs(float(a[k]) - float(b[k])) / (max(abs(float(a[k])), 1e-3) if k != "t" else 1.0)
+                     for a, b in zip(h1, h2) for k in a), default=float("inf"))
+        expect(r.returncode == 0 and len(h1) == len(h2) and worst < 1e-10,
+               f"a pair on 2 MPI ranks: exit {r.returncode}, {len(h2)} rows, max relative difference {worst:.1e}")
+        out = os.path.join(td, "close")
+        r = run("--out", out, *base, *sets(capsule__pair="[0, 0, 2.2]", time__t_end=0.3))
+        s = summary(out)
+        expect(r.returncode == 0 and "came within" in r.stdout and abs(s["pair_min_gap"] - 0.2) < 0.05
+               and "pair_gap" in history(out)[0],
+               f"a pair gap of {s.get('pair_min_gap', float('nan')):.3f} ell below dx = 0.298: warned")
+        out = os.path.join(td, "wall")
+        r = run("--out", out, *base, *sets(capsule__pair="[0, 0, 3]", capsule__position="[0, 2, 0]",
+                                           boundary__type='"plane"'))
+        hist = history(out)
+        expect(r.returncode == 0 and {"gap", "cy_2", "D12_2"} <= set(hist[0]) and float(hist[-1]["cy_2"]) > 2,
+               f"a pair over the plane wall: both capsules in history.csv, both rise (cy_2 = {float(hist[-1]['cy_2']):.5f})")
+        # Resume byte for byte.
+        args = [*base, *sets(capsule__pair="[-3, 0.5, 0]", output__fields="true", output__fields_interval=0.1)]
+        ref, cut = os.path.join(td, "ref"), os.path.join(td, "cut")
+        run("--out", ref, *args)
+        ck = sets(output__checkpoint_interval=0.2)
+        hold = Hold(after_step=len(history(ref)) // 2)
+        p = subprocess.Popen([CAPSULE, "run", SCENE, "--no-progress", "--out", cut, *args, *ck],
+                             stdout=subprocess.DEVNULL, env=hold.env())
+        hold.wait(p, "pair run")
+        p.send_signal(signal.SIGKILL)
+        p.wait()
+        r = run("--out", cut, *args, *ck, "--resume")
+        expect(r.returncode == 0 and "resumed from the checkpoint" in r.stdout, "pair: resumed")
+        same_outputs(cut, ref, "pair resume")
+
+
 if __name__ == "__main__":
     CAPSULE = os.path.abspath(sys.argv[1])
     globals()["check_" + sys.argv[2]]()

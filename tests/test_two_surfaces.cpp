@@ -4,6 +4,7 @@
 // Brenner (1961). The near corrections between the two surfaces come from the same
 // distance test as within one surface, so a small gap is integrated by subdividing the
 // other sphere's elements; what a small gap lacks is the mesh to resolve its load.
+#include "fluid/point_dipole.h"
 #include "mesh/sphere_mesh.h"
 #include "sphere_drag_references.h"
 
@@ -60,4 +61,34 @@ TEST(TwoSurfaces, SpheresAlongTheirLineOfCentresAgainstExactSeries)
   // The series' own limits: far apart 1 + 3a/(4d), at contact the lubrication a/(2 gap).
   EXPECT_NEAR(approaching_spheres_drag(100.0), 1 + 0.75 / 100, 1e-4);
   EXPECT_NEAR(approaching_spheres_drag(1.001) / (1 / (2 * 0.002)), 1.0, 0.03);
+}
+
+TEST(TwoSurfaces, PointDipoleIsTheLimitOfTwoOppositeForces)
+{
+  // Forces +f at c + e e_k and -f at c - e e_k: D_jk = 2 e f_j; their Stokeslets (an
+  // independent route, no derivative) tend to point_dipole_velocity as e -> 0, with an
+  // O(e^2) error.
+  const numerics::Vec3 c{0.2, -0.1, 0.4}, x{1.5, 0.7, -2.0}, f{0.3, -0.8, 0.5};
+  auto stokeslet_velocity = [](const numerics::Vec3& r, const numerics::Vec3& F) {
+    const double n = numerics::norm(r), rf = numerics::dot(r, F);
+    numerics::Vec3 u;
+    for (int i = 0; i < 3; ++i)
+      u[i] = -1.0 / (8 * M_PI) * (F[i] / n + r[i] * rf / (n * n * n));
+    return u;
+  };
+  for (int k = 0; k < 3; ++k)
+  {
+    const double e = 1e-4;
+    std::array<double, 9> D{};
+    for (int j = 0; j < 3; ++j)
+      D[3 * j + k] = 2 * e * f[j];
+    numerics::Vec3 cp = c, cm = c, mf{-f[0], -f[1], -f[2]};
+    cp[k] += e, cm[k] -= e;
+    const auto up = stokeslet_velocity(numerics::sub(x, cp), f);
+    const auto um = stokeslet_velocity(numerics::sub(x, cm), mf);
+    const auto u = fluid::point_dipole_velocity(D, c, x, 1.0);
+    for (int i = 0; i < 3; ++i)
+      EXPECT_NEAR(u[i], up[i] + um[i], 1e-6 * std::abs(u[i]) + 1e-14) << "arm " << k << " component " << i;
+  }
+  EXPECT_THROW(fluid::point_dipole_velocity({}, c, c, 1.0), std::invalid_argument);
 }

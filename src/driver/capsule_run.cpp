@@ -194,13 +194,13 @@ RunResult run_capsule_result(const io::Scene& scene, const std::string& out_dir,
   st.x = s.x0;
   st.v0.resize(3 * s.num_nodes());
   st.h_next = s.adaptive() ? std::min(s.sc.t_end, 1e-2) : s.step.dt;
-  const auto shape0 = geometry::inertia_ellipsoid(st.x, s.m.triangles, s.m.order);
+  const auto shape0 = geometry::inertia_ellipsoid(st.x, s.capsule_triangles(0), s.m.order);
   auto shape = shape0;
   st.recent = {{st.t, shape.D12, shape.theta}};
   if (resume)
   {
     restore_checkpoint(st, s, ck, out_dir);
-    shape = geometry::inertia_ellipsoid(st.x, s.m.triangles, s.m.order);
+    shape = geometry::inertia_ellipsoid(st.x, s.capsule_triangles(0), s.m.order);
     out << fmt::format("capsule: resumed from the checkpoint at t = {:.6g} (step {}) in {}/checkpoint\n",
                        st.t, st.step, out_dir);
   }
@@ -274,6 +274,7 @@ RunResult run_capsule_result(const io::Scene& scene, const std::string& out_dir,
   check_law_stability(end, j, warnings);
   check_volume(end, warnings);
   check_wall_gap(end, j, warnings);
+  check_pair_gap(end, j, warnings);
   const std::string saddle_message = check_saddle(end, j, warnings);
   j["warnings"] = warnings;
   if (s.root())

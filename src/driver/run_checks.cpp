@@ -347,6 +347,22 @@ void check_wall_gap(const RunEnd& r, nlohmann::json& j, std::vector<std::string>
         gap / ell, dx / ell));
 }
 
+void check_pair_gap(const RunEnd& r, nlohmann::json& j, std::vector<std::string>& warnings)
+{
+  const double gap = r.state.min_pair_gap, dx = r.setup.dx, ell = r.setup.ell;
+  if (gap < 0)
+    return;
+  j["pair_min_gap"] = gap / ell;
+  if (gap < dx)
+    warnings.push_back(fmt::format(
+        "the two capsules came within {:.3g} ell of each other (node to node, at the closest), "
+        "less than the mesh size dx = {:.3g} ell: the fluid squeezed between them is resolved "
+        "by less than an element (two rigid spheres approaching: drag 4 % low at a gap of "
+        "half an edge on icosphere:1280, docs/two_surfaces.md), and there is no contact force "
+        "yet to keep them apart; use a finer mesh or a larger offset",
+        gap / ell, dx / ell));
+}
+
 void check_volume(const RunEnd& r, std::vector<std::string>& warnings)
 {
   const geometry::ShapeMeasures& shape = r.shape;

@@ -102,6 +102,10 @@ void check_mesh_roughness(const RunEnd& r, nlohmann::json& j, std::vector<std::s
 /// element (docs/plane_wall.md: a rigid sphere's drag 6 % low at gap/edge 0.85).
 void check_wall_gap(const RunEnd& r, nlohmann::json& j, std::vector<std::string>& warnings);
 
+/// The two capsules' smallest node distance over the run (pair_min_gap, in ell) and a
+/// warning when it fell below the mesh size (capsule.pair).
+void check_pair_gap(const RunEnd& r, nlohmann::json& j, std::vector<std::string>& warnings);
+
 /// Volume drift above 1 % (a Stokes capsule keeps its volume).
 void check_volume(const RunEnd& r, std::vector<std::string>& warnings);
 

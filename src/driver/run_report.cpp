@@ -1,6 +1,7 @@
 #include "driver/run_report.h"
 
 #include "fluid/plane_wall.h"
+#include "fluid/point_dipole.h"
 
 
 #include "driver/capsule_run.h"
@@ -18,13 +19,57 @@
 namespace capsule::driver
 {
 
+namespace
+{
+bool reports_centroid(const io::Scene& sc)
+{
+  return sc.boundary != "none" || sc.pair || sc.position != std::array<double, 3>{0, 0, 0};
+}
+} // namespace
+
+double pair_gap(const RunSetup& s, std::span<const double> x)
+{
+  // Every node pair of the two capsules, pruned by the second capsule's bounding box
+  // grown by the best distance so far: O(N^2) at worst, ~10 ms at 2 x 2562 nodes.
+  const std::size_t n = s.base.num_nodes();
+  double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  for (std::size_t j = n; j < 2 * n; ++j)
+    for (int d = 0; d < 3; ++d)
+      lo[d] = std::min(lo[d], x[3 * j + d]), hi[d] = std::max(hi[d], x[3 * j + d]);
+  double best2 = INFINITY;
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    double box2 = 0;
+    for (int d = 0; d < 3; ++d)
+    {
+      const double o = std::max({lo[d] - x[3 * i + d], x[3 * i + d] - hi[d], 0.0});
+      box2 += o * o;
+    }
+    if (box2 >= best2)
+      continue;
+    for (std::size_t j = n; j < 2 * n; ++j)
+    {
+      const double dx = x[3 * i] - x[3 * j], dy = x[3 * i + 1] - x[3 * j + 1],
+                   dz = x[3 * i + 2] - x[3 * j + 2];
+      best2 = std::min(best2, dx * dx + dy * dy + dz * dz);
+    }
+  }
+  return std::sqrt(best2);
+}
+
 std::vector<std::string> extra_history_columns(const io::Scene& sc)
 {
   std::vector<std::string> c;
-  if (sc.boundary != "none" || sc.position != std::array<double, 3>{0, 0, 0})
+  if (reports_centroid(sc))
     c = {"cx", "cy", "cz"};
   if (sc.boundary == "plane")
     c.push_back("gap");
+  if (sc.pair)
+  {
+    for (const char* k : {"D12", "theta_over_pi", "L1", "L2", "L3", "volume", "cx", "cy", "cz"})
+      c.push_back(std::string(k) + "_2");
+    c.push_back("pair_gap");
+  }
   return c;
 }
 
@@ -32,12 +77,24 @@ std::vector<double> extra_history_values(const RunSetup& s, RunState& st, std::s
                                          const geometry::ShapeMeasures& shape)
 {
   std::vector<double> v;
-  if (s.sc.boundary != "none" || s.sc.position != std::array<double, 3>{0, 0, 0})
+  if (reports_centroid(s.sc))
     v = {shape.centroid[0] / s.ell, shape.centroid[1] / s.ell, shape.centroid[2] / s.ell};
   if (s.plane_wall)
   {
     const double gap = fluid::distance_to_wall(x, *s.plane_wall);
     st.min_wall_gap = st.min_wall_gap < 0 ? gap : std::min(st.min_wall_gap, gap);
+    v.push_back(gap / s.ell);
+  }
+  if (s.sc.pair)
+  {
+    // The second capsule's shape measures, as the first's columns (lengths in ell, the
+    // volume as it is).
+    const auto b = geometry::inertia_ellipsoid(x, s.capsule_triangles(1), s.m.order);
+    for (double value : {b.D12, b.theta / M_PI, b.L1 / s.ell, b.L2 / s.ell, b.L3 / s.ell, b.volume,
+                         b.centroid[0] / s.ell, b.centroid[1] / s.ell, b.centroid[2] / s.ell})
+      v.push_back(value);
+    const double gap = pair_gap(s, x);
+    st.min_pair_gap = st.min_pair_gap < 0 ? gap : std::min(st.min_pair_gap, gap);
     v.push_back(gap / s.ell);
   }
   return v;
@@ -115,7 +172,36 @@ nlohmann::json run_summary(const RunSetup& s, const RunState& st, const LoopOutc
     }
     j["D_radii"] = (rmax - rmin) / (rmax + rmin);
   }
-  if (sc.boundary == "plane" || sc.position != std::array<double, 3>{0, 0, 0})
+  if (sc.pair)
+  {
+    // The second capsule (the first's are the keys above), and both capsules' load
+    // dipoles at the last evaluation with the velocity each induces at the other's
+    // centroid in unbounded fluid (fluid::point_dipole_velocity: the far-field theory of
+    // their interaction), in ell rate.
+    const auto b = geometry::inertia_ellipsoid(x, s.capsule_triangles(1), m.order);
+    j["capsules"] = 2;
+    j["capsule_2"] = {{"D12", b.D12}, {"theta_over_pi", b.theta / M_PI}, {"L1", b.L1 / ell},
+                      {"L2", b.L2 / ell}, {"L3", b.L3 / ell},
+                      {"volume_rel_change", b.volume / shape0.volume - 1},
+                      {"centroid", {b.centroid[0] / ell, b.centroid[1] / ell, b.centroid[2] / ell}}};
+    const auto& xl = velocity.last_positions();
+    if (xl.size() == velocity.q.size() && !xl.empty())
+    {
+      numerics::Vec3 c[2];
+      std::array<double, 9> D[2];
+      for (int k = 0; k < 2; ++k)
+      {
+        const auto ck = geometry::inertia_ellipsoid(xl, s.capsule_triangles(k), m.order).centroid;
+        c[k] = {ck[0], ck[1], ck[2]};
+        D[k] = fluid::load_first_moment(xl, s.capsule_triangles(k), velocity.q, c[k]);
+      }
+      const auto u12 = fluid::point_dipole_velocity(D[0], c[0], c[1], s.mu);
+      const auto u21 = fluid::point_dipole_velocity(D[1], c[1], c[0], s.mu);
+      j["interaction_point_dipole"] = {{u21[0] / ell, u21[1] / ell, u21[2] / ell},
+                                       {u12[0] / ell, u12[1] / ell, u12[2] / ell}};
+    }
+  }
+  if (sc.boundary == "plane" || sc.pair || sc.position != std::array<double, 3>{0, 0, 0})
   {
     j["centroid"] = {shape.centroid[0] / ell, shape.centroid[1] / ell, shape.centroid[2] / ell};
     if (sc.boundary == "plane")
@@ -132,8 +218,8 @@ nlohmann::json run_summary(const RunSetup& s, const RunState& st, const LoopOutc
       const auto& xl = velocity.last_positions();
       if (xl.size() == velocity.q.size() && !xl.empty())
       {
-        const auto c = geometry::inertia_ellipsoid(xl, m.triangles, m.order).centroid;
-        const auto D = fluid::load_first_moment(xl, m.triangles, velocity.q, c);
+        const auto c = geometry::inertia_ellipsoid(xl, s.capsule_triangles(0), m.order).centroid;
+        const auto D = fluid::load_first_moment(xl, s.capsule_triangles(0), velocity.q, c);
         nlohmann::json Dj = nlohmann::json::array();
         for (int r = 0; r < 3; ++r)
           Dj.push_back({D[3 * r] / (ell * ell * ell), D[3 * r + 1] / (ell * ell * ell),

@@ -17,13 +17,18 @@ namespace capsule::driver
 {
 
 /// The columns history.csv has after the shape's: the centroid (cx, cy, cz, in ell) when
-/// the capsule is placed (capsule.position) or bounded (boundary.type), and the smallest
-/// node height over the plane wall (gap, in ell); none otherwise (every earlier run's
-/// header).
+/// the capsule is placed (capsule.position), bounded (boundary.type) or paired, the
+/// smallest node height over the plane wall (gap, in ell), the second capsule's shape
+/// columns (D12_2, ..., cz_2) and the smallest node distance between the two (pair_gap);
+/// none otherwise (every earlier run's header).
 std::vector<std::string> extra_history_columns(const io::Scene& sc);
 
+/// The smallest distance between a node of the first capsule and one of the second
+/// (capsule.pair) at positions @p x.
+double pair_gap(const RunSetup& s, std::span<const double> x);
+
 /// The values of extra_history_columns() at positions @p x with shape @p shape; with a
-/// plane wall also lowers @p st's min_wall_gap to the gap at @p x.
+/// plane wall (a pair) also lowers @p st's min_wall_gap (min_pair_gap) to the gap at @p x.
 std::vector<double> extra_history_values(const RunSetup& s, RunState& st, std::span<const double> x,
                                          const geometry::ShapeMeasures& shape);
 

@@ -4,6 +4,7 @@
 
 #include "flow/flow_factory.h"
 #include "fluid/plane_wall.h"
+#include "geometry/winding_number.h"
 #include "mesh/element.h"
 #include "mesh/initial_shape.h"
 #include "mesh/mesh_source.h"
@@ -12,6 +13,7 @@
 #include "time/time_step.h"
 #include "wall/wall_kinds.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
 #include <functional>
@@ -57,6 +59,55 @@ fluid::StokesletOptions fluid_options(const io::Scene& sc, const fluid::FarField
   fopt.correction_factor = sc.correction_factor;
   fopt.correction_blend = default_correction_blend(sc);
   return fopt;
+}
+
+/// @p x (one capsule's positions) with capsule.pair as two copies at -/+ pair/2 (in ell),
+/// the first capsule's first; without it @p x as it is.
+std::vector<double> paired_positions(const std::vector<double>& x, const io::Scene& sc)
+{
+  if (!sc.pair)
+    return x;
+  std::vector<double> out(2 * x.size());
+  for (std::size_t i = 0; i < x.size(); ++i)
+  {
+    const double half = 0.5 * (*sc.pair)[i % 3] * sc.radius;
+    out[i] = x[i] - half;
+    out[x.size() + i] = x[i] + half;
+  }
+  return out;
+}
+
+/// The reference mesh of every capsule: @p base, or with capsule.pair two copies of it at
+/// -/+ pair/2 (refused if they overlap: a node of one inside the other).
+mesh::SurfaceMesh paired(const mesh::SurfaceMesh& base, const io::Scene& sc)
+{
+  if (!sc.pair)
+    return base;
+  const auto x = paired_positions(base.x, sc);
+  mesh::SurfaceMesh a = base, b = base;
+  a.x.assign(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(base.x.size()));
+  b.x.assign(x.begin() + static_cast<std::ptrdiff_t>(base.x.size()), x.end());
+  for (const auto* p : {&a, &b})
+  {
+    const auto* other = p == &a ? &b : &a;
+    // Only nodes inside the other capsule's bounding box can be inside it.
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (std::size_t i = 0; i < other->x.size(); ++i)
+      lo[i % 3] = std::min(lo[i % 3], other->x[i]), hi[i % 3] = std::max(hi[i % 3], other->x[i]);
+    for (std::size_t i = 0; i < p->num_nodes(); ++i)
+      if (p->x[3 * i] >= lo[0] && p->x[3 * i] <= hi[0] && p->x[3 * i + 1] >= lo[1]
+          && p->x[3 * i + 1] <= hi[1] && p->x[3 * i + 2] >= lo[2] && p->x[3 * i + 2] <= hi[2]
+          && std::abs(geometry::winding_number(other->x, other->triangles, other->order,
+                                             {p->x[3 * i], p->x[3 * i + 1], p->x[3 * i + 2]}))
+          > 0.5)
+        throw io::SceneError(fmt::format(
+            "capsule.pair = [{}, {}, {}]: the two capsules overlap at the start (a node of "
+            "capsule {} lies inside capsule {}): move them apart",
+            (*sc.pair)[0], (*sc.pair)[1], (*sc.pair)[2], p == &a ? 1 : 2, p == &a ? 2 : 1));
+  }
+  auto u = mesh::disjoint_union({a, b});
+  u.source = base.source + " (x2, capsule.pair)";
+  return u;
 }
 
 /// @p x moved by capsule.position (in ell); with boundary.type = "plane" refused when a
@@ -105,12 +156,15 @@ bool tension_at_rest(const io::Scene& sc)
 
 RunSetup::RunSetup(const io::Scene& scene)
     : requested(scene), sc(resolve_wall(scene, &choice)),
-      m(mesh::oriented(mesh::load_surface_mesh(sc.mesh, sc.radius, sc.base_dir,
-                                               mesh::element_named(sc.element).order),
-                       sc.orientation)),
-      x0(placed(mesh::initial_positions(m, {sc.initial_shape, sc.initial_size == "area",
-                                            sc.inflation, sc.orientation},
-                                        sc.radius, sc.base_dir),
+      base(mesh::oriented(mesh::load_surface_mesh(sc.mesh, sc.radius, sc.base_dir,
+                                                  mesh::element_named(sc.element).order),
+                          sc.orientation)),
+      m(paired(base, sc)),
+      x0(placed(paired_positions(mesh::initial_positions(base, {sc.initial_shape,
+                                                                sc.initial_size == "area",
+                                                                sc.inflation, sc.orientation},
+                                                         sc.radius, sc.base_dir),
+                                 sc),
                 sc)),
       ell(sc.radius), wp(wall::wall_parameters(sc)), flow(flow::make_flow(sc.flow_type, {sc.gradient})),
       g(flow::shear_equivalent_factor(*flow)), wall(wall::make_wall(sc, m)),

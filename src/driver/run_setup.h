@@ -21,6 +21,7 @@
 #include <cmath>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 
 namespace capsule::driver
@@ -66,7 +67,21 @@ struct RunSetup
   const io::Scene& requested; ///< the scene as given (capsule.wall may be "auto")
   ModelChoice choice;         ///< why capsule.wall = "auto" chose what it chose
   const io::Scene sc;         ///< the scene with the wall resolved
-  const mesh::SurfaceMesh m;  ///< the reference (stress-free) mesh
+  /// One capsule's reference mesh (capsule.mesh, turned by capsule.orientation).
+  const mesh::SurfaceMesh base;
+  /// The reference (stress-free) mesh of every capsule: base, or with capsule.pair two
+  /// copies of it at -/+ pair/2 (mesh::disjoint_union; the first capsule's nodes and
+  /// triangles first).
+  const mesh::SurfaceMesh m;
+  /// Capsules in m (1, or 2 with capsule.pair).
+  std::size_t capsules() const { return m.num_triangles() / base.num_triangles(); }
+  /// The triangles (node indices into m) of capsule @p k: its shape measures are
+  /// geometry::inertia_ellipsoid(x, capsule_triangles(k), m.order).
+  std::span<const std::int32_t> capsule_triangles(std::size_t k) const
+  {
+    const std::size_t n = base.triangles.size();
+    return std::span<const std::int32_t>(m.triangles).subspan(k * n, n);
+  }
   /// The node positions at t = 0 (capsule.initial_shape, capsule.inflation; by default
   /// m.x): the same triangles as m.
   const std::vector<double> x0;

@@ -31,6 +31,9 @@ struct RunState
   /// The smallest node height over the plane wall (boundary.type = "plane") at t = 0 and
   /// the accepted steps, in the run's length units; -1: no wall.
   double min_wall_gap = -1;
+  /// The smallest node distance between the two capsules of capsule.pair at t = 0 and the
+  /// accepted steps, in the run's length units; -1: one capsule.
+  double min_pair_gap = -1;
   /// Where the wall's stretches left the law's strongly elliptic range (membrane walls,
   /// driver/law_stability_watch.h).
   LawStabilityRecord law_stability;

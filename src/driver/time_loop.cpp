@@ -172,7 +172,7 @@ LoopOutcome run_time_loop(RunSetup& s, RunState& st, geometry::ShapeMeasures& sh
       o.verdict.failure = e.what();
       break;
     }
-    auto sn = geometry::inertia_ellipsoid(xn, m.triangles, m.order);
+    auto sn = geometry::inertia_ellipsoid(xn, s.capsule_triangles(0), m.order);
     o.verdict = check_step(sn, shape, shape0, velocity, *s.flow, s.ell, s.dx, sc);
     if (!o.verdict.failure.empty())
       break;

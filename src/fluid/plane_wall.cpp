@@ -213,35 +213,6 @@ void add_plane_wall_velocity(std::span<const double> x, std::span<const std::int
   }
 }
 
-std::array<double, 9> load_first_moment(std::span<const double> x,
-                                        std::span<const std::int32_t> tri,
-                                        std::span<const double> q, const numerics::Vec3& c)
-{
-  if (x.size() % 3 || tri.size() % 3 || q.size() != x.size())
-    throw std::invalid_argument("load_first_moment: x and q need 3 entries per node, tri 3 per triangle");
-  std::array<double, 9> D{};
-  for (std::size_t e = 0; e < tri.size() / 3; ++e)
-  {
-    const std::int32_t* t = &tri[3 * e];
-    numerics::Vec3 X[3];
-    for (int a = 0; a < 3; ++a)
-      for (int d = 0; d < 3; ++d)
-        X[a][d] = x[3 * t[a] + d] - c[d];
-    const double area = 0.5 * numerics::norm(numerics::cross(numerics::sub(X[1], X[0]),
-                                                               numerics::sub(X[2], X[0])));
-    // int phi_a phi_b dS = area (1 + delta_ab) / 12 on a flat triangle.
-    for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b)
-      {
-        const double m = area * (a == b ? 2.0 : 1.0) / 12.0;
-        for (int j = 0; j < 3; ++j)
-          for (int k = 0; k < 3; ++k)
-            D[3 * j + k] += m * q[3 * t[a] + j] * X[b][k];
-      }
-  }
-  return D;
-}
-
 numerics::Vec3 point_dipole_image_velocity(const std::array<double, 9>& D, const numerics::Vec3& c,
                                            double mu, const PlaneWall& wall)
 {

@@ -5,6 +5,7 @@
 // in, velocities out.
 #pragma once
 
+#include "fluid/point_dipole.h"
 #include "fluid/stokeslet.h"
 #include "numerics/vec3.h"
 
@@ -58,15 +59,8 @@ void add_plane_wall_velocity(std::span<const double> x, std::span<const std::int
                              std::span<const double> q, double mu, const PlaneWall& wall,
                              std::span<double> v, const PlaneWallOptions& opt = {});
 
-/// The first moment D_jk = int (y - c)_k q_j(y) dS(y) of the load @p q (3 per node, linear
-/// on each flat P1 triangle: the integral is exact) about @p c, row-major (D[3 j + k]):
-/// its symmetric part is the stresslet a force-free surface exerts on the fluid, its
-/// antisymmetric part the torque.
-std::array<double, 9> load_first_moment(std::span<const double> x,
-                                        std::span<const std::int32_t> tri,
-                                        std::span<const double> q, const numerics::Vec3& c);
-
-/// The velocity at @p c that the wall's image of a point force dipole D (load_first_moment)
+/// The velocity at @p c that the wall's image of a point force dipole D (load_first_moment,
+/// fluid/point_dipole.h)
 /// at @p c induces: u_i = -1/(8 pi mu) sum_jk D_jk dW_ij(c, y)/dy_k at y = c (central
 /// differences of blake_image_tensor, step 1e-4 of the height). Its normal component is
 /// the far-field migration velocity of a force-free particle, decaying as height^-2.

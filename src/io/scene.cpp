@@ -249,6 +249,34 @@ std::vector<K> make_scene_keys()
                        m["capsule.position"] = num(s.position[0]) + "," + num(s.position[1])
                                                + "," + num(s.position[2]);
                    }});
+  keys.push_back(K{"capsule.pair", "array of 3 numbers", "finite, |x| <= 1e6", "",
+                   "two identical capsules instead of one (issue 38: capsules in company): "
+                   "the vector from the first capsule's centre to the second's, in ell, the "
+                   "two centred at capsule.position -/+ pair/2, e.g. [0, 0, 4] side by side "
+                   "along the vorticity, [-4, 0.5, 0] to cross in shear; history.csv and "
+                   "summary.json report both (D12_2, cx_2, ...). Capsules that overlap at "
+                   "the start are refused. For now: P1 membranes at flow.viscosity_ratio = 1, "
+                   "a fixed time.t_end",
+                   [](TomlReader& r, Scene& s)
+                   {
+                     if (!r.find("capsule.pair"))
+                       return;
+                     std::array<double, 3> p{};
+                     r.vector3("capsule.pair", p);
+                     for (double v : p)
+                       if (!std::isfinite(v) || std::abs(v) > 1e6)
+                         r.fail("capsule.pair", "must be 3 finite numbers of at most 1e6 in "
+                                                "magnitude, e.g. [0, 0, 4]");
+                     if (p == std::array<double, 3>{0, 0, 0})
+                       r.fail("capsule.pair", "= [0, 0, 0] puts the two capsules on each other");
+                     s.pair = p;
+                   },
+                   [](const Scene& s, Settings& m)
+                   {
+                     if (s.pair)
+                       m["capsule.pair"] = num((*s.pair)[0]) + "," + num((*s.pair)[1]) + ","
+                                           + num((*s.pair)[2]);
+                   }});
   // Lengths are in units of the radius; far from 1 the areas and moduli overflow.
   keys.push_back(number("capsule.radius", &Scene::radius, 1e-6, 1e6, false,
                         "radius ell of the sphere meshes (the length unit)"));
@@ -895,6 +923,24 @@ std::vector<K> make_scene_keys()
         "flow.viscosity_ratio = 1",
         [](TomlReader& r, Scene& s)
         {
+          if (s.pair)
+          {
+            // capsule.pair against the keys read after it (checked here, the last of them).
+            auto refuse = [&](const std::string& why) { r.fail("capsule.pair", why); };
+            if (s.element != "p1")
+              refuse("is for P1 elements for now: use capsule.element = \"p1\"");
+            if (s.wall == "shell")
+              refuse("is for membrane walls for now: use capsule.wall = \"membrane\"");
+            if (s.viscosity_ratio != 1)
+              refuse("has no contrast solve over two surfaces yet: flow.viscosity_ratio must be 1");
+            if (s.keep_volume)
+              refuse("has no volume-flux projection per capsule yet: leave fluid.keep_volume false");
+            if (s.inflation != 1 || !s.initial_shape.empty())
+              refuse("starts both capsules stress-free for now: leave capsule.inflation and "
+                     "capsule.initial_shape unset");
+            if (s.until_steady || s.goal_given)
+              refuse("runs to a fixed time.t_end (the steady stop and the planner judge one capsule)");
+          }
           r.string("boundary.type", s.boundary);
           if (s.boundary != "none" && s.boundary != "plane")
             r.fail("boundary.type", "= \"" + s.boundary + "\" is not one of: none, plane");

@@ -40,6 +40,9 @@ struct Scene
   std::array<double, 3> orientation{1, 0, 0};
   /// capsule.position: where the capsule's reference centre is put at t = 0 (in ell)
   std::array<double, 3> position{0, 0, 0};
+  /// capsule.pair: a second, identical capsule, the two centred at position -/+ pair/2
+  /// (in ell); unset: one capsule
+  std::optional<std::array<double, 3>> pair;
   double radius = 1.0;                 ///< capsule.radius (sphere meshes; length unit)
   /// capsule.initial_shape: the shape at t = 0 apart from the stress-free mesh ("" = it)
   std::string initial_shape;
