@@ -3721,7 +3721,7 @@ def check_plane_wall():
 def check_capsule_pair():
     """Two capsules (issue 38, capsule.pair = the vector between their centres):
     - bad input refused (exit 1) naming the key: capsules that overlap at the start, a zero
-      offset, P2, a shell, a viscosity contrast, fluid.keep_volume, a steady stop;
+      offset, P2, a shell, a viscosity contrast, a steady stop;
     - two capsules side by side along the vorticity are each other's mirror image: the same
       D12 history to 1e-9 and centroids -/+ each other; they push each other apart, at
       r = 6 at the rate the other's load dipole predicts in unbounded fluid
@@ -3741,7 +3741,6 @@ def check_capsule_pair():
                 ("P2", sets(capsule__pair="[0, 0, 4]", capsule__element='"p2"'), "P1 elements"),
                 ("shell", sets(capsule__pair="[0, 0, 4]", capsule__wall='"shell"', capsule__thickness=0.05), "membrane walls"),
                 ("viscosity contrast", sets(capsule__pair="[0, 0, 4]", flow__viscosity_ratio=0.5), "flow.viscosity_ratio"),
-                ("keep_volume", sets(capsule__pair="[0, 0, 4]", fluid__keep_volume="true"), "fluid.keep_volume"),
                 ("steady", sets(capsule__pair="[0, 0, 4]", time__t_end='"steady"'), "fixed time.t_end")):
             out = os.path.join(td, "bad")
             r = run("--out", out, *base, *extra)

@@ -224,7 +224,7 @@ void CapsuleLinearization::apply(std::span<const double> w, std::span<double> Jw
     }
   }
   else if (_vel.keep_volume)
-    geometry::remove_volume_flux(_x, _vel.m.triangles, _vel.m.order, Jw);
+    _vel.remove_volume_fluxes(_x, Jw);
   t_fluid += seconds_since(t0) - (t_operator - built_before); // builds: t_operator
   ++applications;
 }

@@ -25,6 +25,14 @@ double seconds_since(clock::time_point t0)
 }
 } // namespace
 
+void CapsuleVelocity::remove_volume_fluxes(std::span<const double> pos, std::span<double> vel) const
+{
+  if (surfaces.empty())
+    geometry::remove_volume_flux(pos, m.triangles, m.order, vel);
+  for (const auto& tri : surfaces)
+    geometry::remove_volume_flux(pos, tri, m.order, vel);
+}
+
 void CapsuleVelocity::operator()(std::span<const double> pos, std::span<double> vel)
 {
   q.resize(pos.size());
@@ -75,7 +83,7 @@ void CapsuleVelocity::operator()(std::span<const double> pos, std::span<double> 
     t_fluid += seconds_since(t0);
   }
   else if (keep_volume)
-    geometry::remove_volume_flux(pos, m.triangles, m.order, vel);
+    remove_volume_fluxes(pos, vel);
   ++evaluations;
   bool finite = true;
   if (last_evaluation_only)

@@ -40,6 +40,11 @@ struct CapsuleVelocity
   /// capsule.inflation = 1.1, Ca_s = 0.1, icosphere:1280). Off by default: a run started
   /// stress-free keeps Eq. 14 as it stands, bit for bit.
   bool keep_volume = false;
+  /// The triangles of each closed surface of m (capsule.pair: two), whose volume fluxes
+  /// keep_volume removes one by one; empty: m is one surface.
+  std::vector<std::span<const std::int32_t>> surfaces;
+  /// remove_volume_flux of @p vel at @p pos over each surface.
+  void remove_volume_fluxes(std::span<const double> pos, std::span<double> vel) const;
   /// The no-slip plane of boundary.type = "plane", whose image (Blake 1971) is added to
   /// the single layer at this rank's targets; none in unbounded fluid.
   const fluid::PlaneWall* plane_wall = nullptr;

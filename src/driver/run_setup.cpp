@@ -203,7 +203,7 @@ RunSetup::RunSetup(const io::Scene& scene)
   tolerance.tolerance = sc.tolerance;
   if (time::integrator_kind(sc.scheme).error_controlled && !sc.dt
       && !sc.given.count("time.tolerance"))
-    tolerance = default_time_tolerance(m.num_triangles(), m.order);
+    tolerance = default_time_tolerance(base.num_triangles(), m.order); // one capsule's mesh
   time::IntegratorInput in;
   in.tolerance = tolerance.tolerance, in.dt = sc.dt, in.spectral_refresh = sc.spectral_refresh;
   in.max_stages = sc.max_stages, in.stages = sc.stages, in.length_scale = sc.radius;
@@ -217,10 +217,15 @@ RunSetup::RunSetup(const io::Scene& scene)
     contrast->velocity_scale = ell;
     velocity.contrast = contrast.get();
   }
-  velocity.keep_volume = !contrast && (sc.keep_volume || sc.inflation != 1
+  // Two capsules: each keeps its own volume (the single layer's discrete flux grows with
+  // their near interaction: -5 % of a capsule's volume after two icosphere:320 capsules
+  // crossed in shear at Ca_s 0.1 with a gap of 0.4 dx, docs/two_surfaces.md).
+  velocity.keep_volume = !contrast && (sc.keep_volume || sc.inflation != 1 || sc.pair
                                        || !mesh::is_reference_shape(sc.initial_shape)
                                        || (wall::wall_kind(sc.wall).membrane_law
                                            && tension_at_rest(sc)));
+  if (sc.pair)
+    velocity.surfaces = {capsule_triangles(0), capsule_triangles(1)};
   velocity.length_scale = ell;
   if (integrator->linearly_implicit())
   {

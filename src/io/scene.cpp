@@ -255,8 +255,8 @@ std::vector<K> make_scene_keys()
                    "two centred at capsule.position -/+ pair/2, e.g. [0, 0, 4] side by side "
                    "along the vorticity, [-4, 0.5, 0] to cross in shear; history.csv and "
                    "summary.json report both (D12_2, cx_2, ...). Capsules that overlap at "
-                   "the start are refused. For now: P1 membranes at flow.viscosity_ratio = 1, "
-                   "a fixed time.t_end",
+                   "the start are refused. Each capsule keeps its own volume (fluid.keep_volume "
+                   "on). For now: P1 membranes at flow.viscosity_ratio = 1, a fixed time.t_end",
                    [](TomlReader& r, Scene& s)
                    {
                      if (!r.find("capsule.pair"))
@@ -883,8 +883,8 @@ std::vector<K> make_scene_keys()
                          "remove the discrete volume flux of every velocity (a rank-one "
                          "correction of the size of the discretization error): for long runs "
                          "on stretched meshes, whose single layer leaks volume; always on for "
-                         "flow.viscosity_ratio != 1 and for starts away from the stress-free "
-                         "shape"));
+                         "flow.viscosity_ratio != 1, for starts away from the stress-free "
+                         "shape and for capsule.pair (each capsule its own)"));
   keys.push_back(choice("fluid.far_field", &Scene::far_field, {"auto", "direct", "treecode"},
                         "how the far rule is summed over all source points: direct (every "
                         "pair, O(N^2)) or the barycentric Lagrange treecode (O(N log N), "
@@ -933,8 +933,6 @@ std::vector<K> make_scene_keys()
               refuse("is for membrane walls for now: use capsule.wall = \"membrane\"");
             if (s.viscosity_ratio != 1)
               refuse("has no contrast solve over two surfaces yet: flow.viscosity_ratio must be 1");
-            if (s.keep_volume)
-              refuse("has no volume-flux projection per capsule yet: leave fluid.keep_volume false");
             if (s.inflation != 1 || !s.initial_shape.empty())
               refuse("starts both capsules stress-free for now: leave capsule.inflation and "
                      "capsule.initial_shape unset");
