@@ -18,7 +18,7 @@ target_link_libraries(test_shell PRIVATE capsule_wall GTest::gtest)
 gtest_discover_tests(test_shell DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 120 WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} PROPERTIES LABELS "unit")
 
 # capsule plan's error and cost model (driver, pure given its pilots).
-add_executable(test_plan test_plan.cpp test_contrast.cpp test_run_checks.cpp petsc_test_main.cpp)
+add_executable(test_plan test_plan.cpp test_contrast.cpp test_run_checks.cpp test_contact.cpp petsc_test_main.cpp)
 target_link_libraries(test_plan PRIVATE capsule_driver GTest::gtest)
 gtest_discover_tests(test_plan DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 120 WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} PROPERTIES LABELS "unit")
 

@@ -3727,6 +3727,9 @@ def check_capsule_pair():
       r = 6 at the rate the other's load dipole predicts in unbounded fluid
       (summary.json interaction_point_dipole, the far-field theory) within 20 % on
       icosphere:320 (0.87 there; docs/two_surfaces.md);
+    - crossing in shear with a 0.3 a offset, contact.range = 0.3 (strength 10) keeps the
+      smallest gap 1.5x larger than without (0.20 a against 0.11 a); the contact keys
+      alone are refused;
     - two MPI ranks give the serial history to 1e-10; a gap between them below the mesh
       size is warned about (pair_min_gap);
     - a pair over the plane wall runs (history has both capsules and the gap);
@@ -3762,6 +3765,24 @@ def check_capsule_pair():
         expect(v > 0 and abs(v / pred - 1) < 0.2,
                f"r = 6: the capsules part at {v:.3e} rate a, the other's load dipole predicts {pred:.3e} "
                f"({100 * (v / pred - 1):+.1f} %, within 20 %)")
+        # Crossing in shear with a small offset: the repulsion keeps them further apart.
+        for what, extra, needle in (("contact.range alone", sets(contact__range=0.3), "there is neither"),
+                                    ("contact.strength alone", sets(capsule__pair="[0, 0, 4]", contact__strength=2),
+                                     "needs contact.range")):
+            out = os.path.join(td, "bad")
+            r = run("--out", out, *base, *extra)
+            expect(r.returncode == 1 and needle in r.stderr and not os.path.exists(out),
+                   f"refused: {what} (exit {r.returncode})")
+        gaps = {}
+        for name, extra in (("none", []), ("contact", sets(contact__range=0.3, contact__strength=10))):
+            out = os.path.join(td, f"cross_{name}")
+            r = run("--out", out, *base, *sets(capsule__pair="[-4, 0.3, 0]", time__t_end=14.0), *extra)
+            gaps[name] = min(float(h["pair_gap"]) for h in history(out))
+            s = summary(out)
+            expect(r.returncode == 0 and s["status"] == "ok", f"crossing in shear ({name}): exit {r.returncode}, "
+                   f"smallest gap {gaps[name]:.3f} ell, contact pairs at most {s.get('contact_pairs_max', 0)}")
+        expect(gaps["contact"] > 1.5 * gaps["none"],
+               f"contact.range = 0.3, strength 10: the smallest gap {gaps['contact']:.3f} against {gaps['none']:.3f} without")
         # Two MPI ranks: the serial history to 1e-10.
         env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
         one, two = os.path.join(td, "one"), os.path.join(td, "two")

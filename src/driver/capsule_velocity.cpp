@@ -48,6 +48,8 @@ void CapsuleVelocity::operator()(std::span<const double> pos, std::span<double> 
     // an unstable step; reported as such (exit 3), with the last good output.
     throw time::EvaluationFailure(std::string("the wall solve failed (") + e.what() + ")");
   }
+  if (contact_load)
+    contact_pairs_max = std::max(contact_pairs_max, contact_load->add(pos, q));
   t_wall += seconds_since(t0);
   t0 = clock::now();
   fluid::single_layer_velocity(mesh::element(m.order).nodes_per_triangle, pos, m.triangles, q,

@@ -4,6 +4,7 @@
 // where the inner liquid must keep its volume.
 #pragma once
 
+#include "driver/contact_load.h"
 #include "driver/contrast_solve.h"
 #include "flow/background_flow.h"
 #include "fluid/plane_wall.h"
@@ -43,6 +44,10 @@ struct CapsuleVelocity
   /// The triangles of each closed surface of m (capsule.pair: two), whose volume fluxes
   /// keep_volume removes one by one; empty: m is one surface.
   std::vector<std::span<const std::int32_t>> surfaces;
+  /// The short-range repulsion of contact.range (none: off), added to the wall's load.
+  const ContactLoad* contact_load = nullptr;
+  /// The most node pairs within the repulsion's range at any evaluation.
+  std::size_t contact_pairs_max = 0;
   /// remove_volume_flux of @p vel at @p pos over each surface.
   void remove_volume_fluxes(std::span<const double> pos, std::span<double> vel) const;
   /// The no-slip plane of boundary.type = "plane", whose image (Blake 1971) is added to

@@ -343,8 +343,12 @@ void check_wall_gap(const RunEnd& r, nlohmann::json& j, std::vector<std::string>
         "the capsule came within {:.3g} ell of the wall (at its closest), less than the mesh "
         "size dx = {:.3g} ell: the load in the gap is resolved by less than an element, and "
         "the motion there is under-resolved (a rigid sphere's drag is 6 % low at gap/dx "
-        "0.85 on icosphere:1280, docs/plane_wall.md); use a finer mesh or start higher",
-        gap / ell, dx / ell));
+        "0.85 on icosphere:1280, docs/plane_wall.md); {}",
+        gap / ell, dx / ell,
+        r.setup.sc.contact_range
+            ? fmt::format("contact.range = {:g} held it at that distance", *r.setup.sc.contact_range)
+            : std::string("use a finer mesh or start higher, or set contact.range (about dx) "
+                          "for a repulsion from the wall")));
 }
 
 void check_pair_gap(const RunEnd& r, nlohmann::json& j, std::vector<std::string>& warnings)
@@ -358,9 +362,12 @@ void check_pair_gap(const RunEnd& r, nlohmann::json& j, std::vector<std::string>
         "the two capsules came within {:.3g} ell of each other (node to node, at the closest), "
         "less than the mesh size dx = {:.3g} ell: the fluid squeezed between them is resolved "
         "by less than an element (two rigid spheres approaching: drag 4 % low at a gap of "
-        "half an edge on icosphere:1280, docs/two_surfaces.md), and there is no contact force "
-        "yet to keep them apart; use a finer mesh or a larger offset",
-        gap / ell, dx / ell));
+        "half an edge on icosphere:1280, docs/two_surfaces.md); {}",
+        gap / ell, dx / ell,
+        r.setup.sc.contact_range
+            ? fmt::format("contact.range = {:g} held them at that distance", *r.setup.sc.contact_range)
+            : std::string("use a finer mesh or a larger offset, or set contact.range (about dx) "
+                          "for a repulsion that keeps them apart")));
 }
 
 void check_volume(const RunEnd& r, std::vector<std::string>& warnings)

@@ -201,6 +201,12 @@ nlohmann::json run_summary(const RunSetup& s, const RunState& st, const LoopOutc
                                        {u12[0] / ell, u12[1] / ell, u12[2] / ell}};
     }
   }
+  if (sc.contact_range)
+  {
+    j["contact_range"] = *sc.contact_range;
+    j["contact_strength"] = sc.contact_strength;
+    j["contact_pairs_max"] = velocity.contact_pairs_max;
+  }
   if (sc.boundary == "plane" || sc.pair || sc.position != std::array<double, 3>{0, 0, 0})
   {
     j["centroid"] = {shape.centroid[0] / ell, shape.centroid[1] / ell, shape.centroid[2] / ell};

@@ -226,6 +226,16 @@ RunSetup::RunSetup(const io::Scene& scene)
                                            && tension_at_rest(sc)));
   if (sc.pair)
     velocity.surfaces = {capsule_triangles(0), capsule_triangles(1)};
+  if (sc.contact_range)
+  {
+    // contact.strength is in G_s/ell: the traction of the membrane at unit strain.
+    contact.range = *sc.contact_range * ell;
+    contact.strength = sc.contact_strength * wp.G_s / ell;
+    contact.surfaces = sc.pair ? velocity.surfaces
+                               : std::vector<std::span<const std::int32_t>>{m.triangles};
+    contact.wall = plane_wall ? &*plane_wall : nullptr;
+    velocity.contact_load = &contact;
+  }
   velocity.length_scale = ell;
   if (integrator->linearly_implicit())
   {

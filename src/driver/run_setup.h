@@ -111,6 +111,8 @@ struct RunSetup
   std::unique_ptr<ContrastSolver> contrast;
   /// The no-slip plane of boundary.type = "plane" (none in unbounded fluid).
   std::optional<fluid::PlaneWall> plane_wall;
+  /// The repulsion of contact.range (unused without it).
+  ContactLoad contact;
   CapsuleVelocity velocity;
   /// J = L + M K of the velocity, for a linearly implicit time.scheme (else none).
   std::unique_ptr<CapsuleLinearization> linearization;

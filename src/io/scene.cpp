@@ -970,6 +970,44 @@ std::vector<K> make_scene_keys()
     keys.push_back(k);
   }
 
+  // [contact] (in a run's identity only when on: every earlier run keeps its identity)
+  auto when_contact = [](K k)
+  {
+    auto settings = k.settings;
+    k.settings = [settings](const Scene& s, Settings& m)
+    {
+      if (s.contact_range)
+        settings(s, m);
+    };
+    return k;
+  };
+  keys.push_back(when_contact(then(optional_number("contact.range", &Scene::contact_range, 0.005, 1, false,
+                                      "a short-range repulsion between the capsules of "
+                                      "capsule.pair, and between a capsule and the plane of "
+                                      "boundary.type, within this distance in ell: the traction "
+                                      "contact.strength (1 - d/range)^2 (pairs of nodes: equal "
+                                      "and opposite forces, so no net force). Stokes flow keeps "
+                                      "surfaces apart by lubrication alone, which a mesh "
+                                      "resolves only down to gaps of about one element "
+                                      "(docs/two_surfaces.md); about dx is a sensible range. "
+                                      "Unset: none"),
+                      [](TomlReader& r, Scene& s)
+                      {
+                        if (s.contact_range && !s.pair && s.boundary == "none")
+                          r.fail("contact.range", "acts between two capsules (capsule.pair) or "
+                                                  "a capsule and a wall (boundary.type): there "
+                                                  "is neither here");
+                      })));
+  keys.push_back(when_contact(then(number("contact.strength", &Scene::contact_strength, 1e-3, 1e3, false,
+                             "the repulsion's traction at zero gap, in G_s/ell (about the "
+                             "membrane's own traction at unit strain)"),
+                      [](TomlReader& r, Scene& s)
+                      {
+                        if (present(r, "contact.strength") && !s.contact_range)
+                          r.fail("contact.strength", "needs contact.range (the repulsion is off "
+                                                     "without it)");
+                      })));
+
   // [output]
   keys.push_back(no_setting(string("output.dir", &Scene::out_dir,
                                    "output directory (--out overrides it)")));

@@ -84,6 +84,12 @@ struct Scene
   /// image system, fluid/plane_wall.h)
   std::string boundary = "none";
 
+  // [contact]
+  /// contact.range: the repulsion's range d0 in ell (between the capsules of capsule.pair
+  /// and between a capsule and the plane wall); unset: no repulsion
+  std::optional<double> contact_range;
+  double contact_strength = 1; ///< contact.strength: its traction at zero gap, in G_s/ell
+
   // [time]
   double t_end = 4.0;          ///< time.t_end in 1/gamma_dot
   double max_steps = 1e7;      ///< time.max_steps: refuse runs of more steps
