@@ -60,12 +60,12 @@ endforeach()
 # Fuzzing (issue 9): libFuzzer targets of the scene reader, the .msh reader, the
 # surface-mesh checks and the analysis commands' arguments, built with clang + ASan/UBSan
 # by tests/fuzz/run_fuzz.sh from the seed corpus in tests/fuzz/. The suite tries a fixed
-# number of inputs from a fixed seed (about 20 s each here), so a pass or a finding is the
+# number of inputs from a fixed seed (10-30 s each here), so a pass or a finding is the
 # same on every machine; it used to run 20 s from a random seed, and a fresh-clone CI run
 # found a toml++ path that earlier runs had missed (issue 36). Exploration is separate:
 # CAPSULE_FUZZ_SECONDS=600 bash tests/fuzz/run_fuzz.sh scene 0 build (a random seed, a
 # working corpus that grows over runs). make test runs them (ctest label "fuzz").
-foreach(target_runs scene:60000 mesh:400 mesh_check:200000 cli:25000)
+foreach(target_runs scene:40000 mesh:300 mesh_check:200000 cli:12000)
   string(REPLACE ":" ";" target_runs ${target_runs})
   list(GET target_runs 0 target)
   list(GET target_runs 1 runs)

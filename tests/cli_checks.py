@@ -3619,7 +3619,8 @@ def check_plane_wall():
     """A capsule over a no-slip plane wall (issue 38, boundary.type = "plane", Blake's image):
     - bad input refused (exit 1) naming the key: a boundary without capsule.position, a
       capsule started across the wall, planar extension (not zero on the wall), a viscosity
-      contrast and P2 elements (not built yet), an unknown type;
+      contrast and P2 elements (not built yet), an unknown type, a [goal] (the planner's
+      pilots are unbounded);
     - ROS34PW2, whose J holds the wall's image, agrees with RKC at 1e-6 to 1e-5; a gap
       below the mesh size is warned about; 2 MPI ranks give the serial history to 1e-10;
     - capsule.position alone is a translation: the same D12 history in unbounded shear;
@@ -3643,7 +3644,8 @@ def check_plane_wall():
                 ("viscosity contrast", sets(capsule__position="[0, 2, 0]", flow__viscosity_ratio=0.5),
                  "flow.viscosity_ratio"),
                 ("P2", sets(capsule__position="[0, 2, 0]", capsule__element='"p2"'), "capsule.element"),
-                ("unknown type", sets(capsule__position="[0, 2, 0]", boundary__type='"sphere"'), "not one of")):
+                ("unknown type", sets(capsule__position="[0, 2, 0]", boundary__type='"sphere"'), "not one of"),
+                ("a [goal]", sets(capsule__position="[0, 2, 0]", goal__tolerance=0.01), "capsule plan's model")):
             out = os.path.join(td, "bad")
             r = run("--out", out, *base, *plane, *extra)
             expect(r.returncode == 1 and needle in r.stderr and not os.path.exists(out),

@@ -945,6 +945,9 @@ std::vector<K> make_scene_keys()
           if (s.boundary == "none")
             return;
           auto refuse = [&](const std::string& why) { r.fail("boundary.type", "= \"plane\" " + why); };
+          if (s.goal_given)
+            refuse("is not in capsule plan's model (its pilots are one capsule in unbounded flow, "
+                   "on P1 and P2 meshes): remove the [goal] and choose the mesh and scheme");
           if (s.element != "p1")
             refuse("has no six-node image quadrature yet: use capsule.element = \"p1\"");
           if (s.viscosity_ratio != 1)
