@@ -3723,7 +3723,7 @@ def check_plane_wall():
 def check_capsule_pair():
     """Two capsules (issue 38, capsule.pair = the vector between their centres):
     - bad input refused (exit 1) naming the key: capsules that overlap at the start, a zero
-      offset, P2, a shell, a viscosity contrast, a steady stop;
+      offset, P2, a shell, a viscosity contrast, a steady stop or tolerance;
     - two capsules side by side along the vorticity are each other's mirror image: the same
       D12 history to 1e-9 and centroids -/+ each other; they push each other apart, at
       r = 6 at the rate the other's load dipole predicts in unbounded fluid
@@ -3735,7 +3735,9 @@ def check_capsule_pair():
     - two MPI ranks give the serial history to 1e-10; a gap between them below the mesh
       size is warned about (pair_min_gap);
     - a pair over the plane wall runs (history has both capsules and the gap);
-    - a run killed between checkpoints and resumed gives the same files byte for byte."""
+    - in contact from t = 0, ROS34PW2 (the repulsion's tangent in J) agrees with RKC;
+    - a run in contact killed between checkpoints and resumed gives the same files byte
+      for byte (contact_pairs_max too)."""
     import signal
     base = sets(capsule__mesh='"icosphere:320"', flow__Ca_s=0.1, time__scheme='"rkc"',
                 time__t_end=1.0, output__fields="false")
@@ -3746,7 +3748,8 @@ def check_capsule_pair():
                 ("P2", sets(capsule__pair="[0, 0, 4]", capsule__element='"p2"'), "P1 elements"),
                 ("shell", sets(capsule__pair="[0, 0, 4]", capsule__wall='"shell"', capsule__thickness=0.05), "membrane walls"),
                 ("viscosity contrast", sets(capsule__pair="[0, 0, 4]", flow__viscosity_ratio=0.5), "flow.viscosity_ratio"),
-                ("steady", sets(capsule__pair="[0, 0, 4]", time__t_end='"steady"'), "fixed time.t_end")):
+                ("steady", sets(capsule__pair="[0, 0, 4]", time__t_end='"steady"'), "fixed time.t_end"),
+                ("a steady tolerance", sets(capsule__pair="[0, 0, 4]", stop__steady_tolerance=1e-3), "fixed time.t_end")):
             out = os.path.join(td, "bad")
             r = run("--out", out, *base, *extra)
             expect(r.returncode == 1 and needle in r.stderr and not os.path.exists(out),
@@ -3785,6 +3788,17 @@ def check_capsule_pair():
                    f"smallest gap {gaps[name]:.3f} ell, contact pairs at most {s.get('contact_pairs_max', 0)}")
         expect(gaps["contact"] > 1.5 * gaps["none"],
                f"contact.range = 0.3, strength 10: the smallest gap {gaps['contact']:.3f} against {gaps['none']:.3f} without")
+        # ROS34PW2 (J with the repulsion's tangent) against RKC at 1e-6, in contact from t = 0.
+        ends = {}
+        for scheme, tol in (("rkc", 1e-6), ("ros34pw2", 1e-4)):
+            out = os.path.join(td, f"contact_{scheme}")
+            r = run("--out", out, *base, *sets(capsule__pair="[0, 0, 2.2]", contact__range=0.3,
+                                               contact__strength=10, time__scheme=f'"{scheme}"',
+                                               time__tolerance=tol))
+            ends[scheme] = history(out)[-1] if r.returncode == 0 else {}
+        dd = max((abs(float(ends["rkc"][k]) - float(ends["ros34pw2"][k])) for k in ("D12", "cz", "cz_2", "pair_gap")),
+                 default=float("inf")) if ends["rkc"] and ends["ros34pw2"] else float("inf")
+        expect(dd < 1e-5, f"in contact: ROS34PW2 at 1e-4 against RKC at 1e-6, D12, cz, cz_2, pair_gap within {dd:.1e} (1e-5)")
         # Two MPI ranks: the serial history to 1e-10.
         env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
         one, two = os.path.join(td, "one"), os.path.join(td, "two")
@@ -3810,7 +3824,8 @@ def check_capsule_pair():
         expect(r.returncode == 0 and {"gap", "cy_2", "D12_2"} <= set(hist[0]) and float(hist[-1]["cy_2"]) > 2,
                f"a pair over the plane wall: both capsules in history.csv, both rise (cy_2 = {float(hist[-1]['cy_2']):.5f})")
         # Resume byte for byte.
-        args = [*base, *sets(capsule__pair="[-3, 0.5, 0]", output__fields="true", output__fields_interval=0.1)]
+        args = [*base, *sets(capsule__pair="[0, 0, 2.2]", contact__range=0.3, contact__strength=10,
+                             output__fields="true", output__fields_interval=0.1)]
         ref, cut = os.path.join(td, "ref"), os.path.join(td, "cut")
         run("--out", ref, *args)
         ck = sets(output__checkpoint_interval=0.2)

@@ -274,4 +274,26 @@ TEST(PlaneWall, PointDipoleImageLiftsAsTheSquareOfTheHeight)
     EXPECT_NEAR(u1[0], 0.0, 1e-9);
     EXPECT_NEAR(u1[2], 0.0, 1e-9);
   }
+  // Sign and size: the image part of two opposite point forces +f at c + e e_k and -f at
+  // c - e e_k (D_jk = 2 e f_j) at c, with Eq. 14's sign, for a general D.
+  const numerics::Vec3 c{0.3, 1.7, -0.2};
+  const numerics::Vec3 f{0.4, -0.9, 0.6};
+  for (int k = 0; k < 3; ++k)
+  {
+    const double e = 1e-4;
+    std::array<double, 9> D{};
+    for (int j = 0; j < 3; ++j)
+      D[3 * j + k] = 2 * e * f[j];
+    numerics::Vec3 cp = c, cm = c;
+    cp[k] += e, cm[k] -= e;
+    const auto Wp = fluid::blake_image_tensor(c, cp, w), Wm = fluid::blake_image_tensor(c, cm, w);
+    const auto u = fluid::point_dipole_image_velocity(D, c, 1.0, w);
+    for (int i = 0; i < 3; ++i)
+    {
+      double pair = 0;
+      for (int j = 0; j < 3; ++j)
+        pair += -1.0 / (8 * M_PI) * (Wp[3 * i + j] - Wm[3 * i + j]) * f[j];
+      EXPECT_NEAR(u[i], pair, 1e-6 * std::abs(pair) + 1e-12) << "arm " << k << ", component " << i;
+    }
+  }
 }

@@ -49,17 +49,14 @@ void CapsuleLinearization::linearize(std::span<const double> x, std::span<const 
   // The wall's last load() is normally at x (the time loop evaluated v = f(x)); if not
   // (a reused end velocity), load it there.
   if (_vel.last_positions() != _x)
+    _vel.load(_x);
+  _q = _vel.wall_load();
+  if (_vel.contact_load)
   {
-    try
-    {
-      _vel.wall.load(_x, _vel.q);
-    }
-    catch (const std::runtime_error& e)
-    {
-      throw time::EvaluationFailure(std::string("the wall solve failed (") + e.what() + ")");
-    }
+    // The repulsion's part of K by finite differences about its load at x.
+    _c0.assign(_x.size(), 0.0);
+    _vel.contact_load->add(_x, _c0);
   }
-  _q = _vel.q;
   _wall_evaluation = _vel.evaluations;
 }
 
@@ -189,6 +186,24 @@ void CapsuleLinearization::apply(std::span<const double> w, std::span<double> Jw
       _wall_evaluation = -1;
       for (std::size_t k = 0; k < n; ++k)
         _dq[k] = (_qp[k] - _q[k]) / e;
+    }
+  }
+  if (_vel.contact_load)
+  {
+    // + the repulsion's tangent, (c(x + e w) - c(x)) / e (it is a smooth function of the
+    // positions: (1 - d/d0)^2), so that a stiff contact is treated implicitly too.
+    double wmax = 0;
+    for (double v : w)
+      wmax = std::max(wmax, std::abs(v));
+    if (wmax > 0)
+    {
+      const double e = 1e-7 * _vel.length_scale / wmax;
+      _xp.resize(n), _cp.assign(n, 0.0);
+      for (std::size_t k = 0; k < n; ++k)
+        _xp[k] = _x[k] + e * w[k];
+      _vel.contact_load->add(_xp, _cp);
+      for (std::size_t k = 0; k < n; ++k)
+        _dq[k] += (_cp[k] - _c0[k]) / e;
     }
   }
   t_tangent += seconds_since(t0);

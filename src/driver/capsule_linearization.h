@@ -110,6 +110,7 @@ private:
   WallState _preconditioner_wall_state;
   bool _exact_tangent;
   std::vector<double> _x, _q, _dq, _xp, _qp, _b;
+  std::vector<double> _c0, _cp; // the repulsion's load at x and at x + e w (contact.range)
   long _wall_evaluation = -1; ///< the velocity's evaluation count when the wall was at _x
   bool _have_preconditioner = false;
   struct Factorization;

@@ -33,11 +33,9 @@ void CapsuleVelocity::remove_volume_fluxes(std::span<const double> pos, std::spa
     geometry::remove_volume_flux(pos, tri, m.order, vel);
 }
 
-void CapsuleVelocity::operator()(std::span<const double> pos, std::span<double> vel)
+void CapsuleVelocity::load(std::span<const double> pos)
 {
   q.resize(pos.size());
-  x_last.assign(pos.begin(), pos.end());
-  auto t0 = clock::now();
   try
   {
     wall.load(pos, q);
@@ -49,7 +47,17 @@ void CapsuleVelocity::operator()(std::span<const double> pos, std::span<double> 
     throw time::EvaluationFailure(std::string("the wall solve failed (") + e.what() + ")");
   }
   if (contact_load)
+  {
+    q_wall = q;
     contact_pairs_max = std::max(contact_pairs_max, contact_load->add(pos, q));
+  }
+}
+
+void CapsuleVelocity::operator()(std::span<const double> pos, std::span<double> vel)
+{
+  x_last.assign(pos.begin(), pos.end());
+  auto t0 = clock::now();
+  load(pos);
   t_wall += seconds_since(t0);
   t0 = clock::now();
   fluid::single_layer_velocity(mesh::element(m.order).nodes_per_triangle, pos, m.triangles, q,

@@ -48,6 +48,14 @@ struct CapsuleVelocity
   const ContactLoad* contact_load = nullptr;
   /// The most node pairs within the repulsion's range at any evaluation.
   std::size_t contact_pairs_max = 0;
+  /// With contact_load: the wall's own load of the last evaluation (q without the
+  /// repulsion), the base of the linearization's finite differences of the wall.
+  std::vector<double> q_wall;
+  /// The wall's load at @p pos into q (and q_wall), plus the repulsion; throws
+  /// time::EvaluationFailure when the wall solve fails.
+  void load(std::span<const double> pos);
+  /// The wall's own load of the last evaluation (q_wall with contact, else q).
+  const std::vector<double>& wall_load() const { return contact_load ? q_wall : q; }
   /// remove_volume_flux of @p vel at @p pos over each surface.
   void remove_volume_fluxes(std::span<const double> pos, std::span<double> vel) const;
   /// The no-slip plane of boundary.type = "plane", whose image (Blake 1971) is added to

@@ -1,5 +1,6 @@
 #include "driver/run_checks.h"
 
+#include "geometry/inertia_ellipsoid.h"
 #include "geometry/mesh_roughness.h"
 #include "mesh/initial_shape.h"
 #include "numerics/vec3.h"
@@ -384,6 +385,16 @@ void check_volume(const RunEnd& r, std::vector<std::string>& warnings)
           "those of a {} capsule; refine the mesh (or capsule.element = \"p2\"), reduce "
           "the time error, or stop earlier",
           100 * dv, dv > 0 ? "swollen" : "shrunken"));
+    if (r.setup.capsules() > 1)
+    {
+      // The second capsule of capsule.pair (the run's checks judge the first).
+      const double dv2 = geometry::inertia_ellipsoid(r.state.x, r.setup.capsule_triangles(1),
+                                                     r.setup.m.order).volume / r.shape0.volume - 1;
+      if (!r.failed && std::abs(dv2) > 0.01)
+        warnings.push_back(fmt::format(
+            "the second capsule's volume changed by {:+.2f} % (a Stokes capsule keeps it): "
+            "refine the mesh, reduce the time error, or stop earlier", 100 * dv2));
+    }
   }
 }
 

@@ -164,7 +164,7 @@ nlohmann::json run_summary(const RunSetup& s, const RunState& st, const LoopOutc
     // D_r = (r_max - r_min) / (r_max + r_min) from the largest and smallest node
     // distances to the centroid; ~D12 for an ellipsoid, larger for pointed shapes.
     double rmin = INFINITY, rmax = 0;
-    for (std::size_t i = 0; i < nn; ++i)
+    for (std::size_t i = 0; i < s.base.num_nodes(); ++i) // the first capsule's nodes
     {
       const double r = std::hypot(x[3 * i] - shape.centroid[0], x[3 * i + 1] - shape.centroid[1],
                                   x[3 * i + 2] - shape.centroid[2]);

@@ -61,6 +61,16 @@ fluid::StokesletOptions fluid_options(const io::Scene& sc, const fluid::FarField
   return fopt;
 }
 
+/// @p m moved by capsule.position (in ell), so that the reference shape sits where the
+/// capsule starts (the fields' displacement has no offset); untouched at the default.
+mesh::SurfaceMesh moved(mesh::SurfaceMesh m, const io::Scene& sc)
+{
+  if (sc.position != std::array<double, 3>{0, 0, 0})
+    for (std::size_t i = 0; i < m.x.size(); ++i)
+      m.x[i] += sc.position[i % 3] * sc.radius;
+  return m;
+}
+
 /// @p x (one capsule's positions) with capsule.pair as two copies at -/+ pair/2 (in ell),
 /// the first capsule's first; without it @p x as it is.
 std::vector<double> paired_positions(const std::vector<double>& x, const io::Scene& sc)
@@ -82,7 +92,13 @@ std::vector<double> paired_positions(const std::vector<double>& x, const io::Sce
 mesh::SurfaceMesh paired(const mesh::SurfaceMesh& base, const io::Scene& sc)
 {
   if (!sc.pair)
-    return base;
+    return moved(base, sc);
+  if (sc.steady_tolerance || sc.periodic_tolerance)
+    throw io::SceneError("capsule.pair runs to a fixed time.t_end: stop.steady_tolerance and "
+                         "stop.periodic_tolerance judge one capsule; leave them unset");
+  if (sc.wall != "membrane")
+    throw io::SceneError("capsule.pair is for membrane walls for now, and capsule.wall "
+                         "resolved to \"" + sc.wall + "\": set capsule.wall = \"membrane\"");
   const auto x = paired_positions(base.x, sc);
   mesh::SurfaceMesh a = base, b = base;
   a.x.assign(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(base.x.size()));
@@ -107,7 +123,7 @@ mesh::SurfaceMesh paired(const mesh::SurfaceMesh& base, const io::Scene& sc)
   }
   auto u = mesh::disjoint_union({a, b});
   u.source = base.source + " (x2, capsule.pair)";
-  return u;
+  return moved(u, sc);
 }
 
 /// @p x moved by capsule.position (in ell); with boundary.type = "plane" refused when a

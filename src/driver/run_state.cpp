@@ -22,6 +22,7 @@ void scalars(State& st, Velocity& v, F&& f)
   f("first_saddle_t", st.first_saddle_t, false);
   f("min_wall_gap", st.min_wall_gap, false);
   f("min_pair_gap", st.min_pair_gap, false);
+  f("contact_pairs_max", v.contact_pairs_max, false);
   f("law_unstable_first_t", st.law_stability.first_t, false);
   f("law_unstable_area_fraction", st.law_stability.area_fraction, false);
   f("law_unstable_lambda1", st.law_stability.lambda1, false);

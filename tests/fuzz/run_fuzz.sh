@@ -121,10 +121,12 @@ if [ -n "$seconds" ]; then
   work="corpus_$target"
 else
   limit=(-runs="$runs" -seed=1)
-  work=$(mktemp -d "$out/corpus_${target}_run.XXXXXX")
+  work=$(mktemp -d "$out/corpus_${target}_run.XXXXXX") || exit 1
 fi
-CAPSULE_FUZZ_TMP=$(mktemp -d "${TMPDIR:-/tmp}/capsule_fuzz.XXXXXX")
+CAPSULE_FUZZ_TMP=$(mktemp -d "${TMPDIR:-/tmp}/capsule_fuzz.XXXXXX") || exit 1
 export CAPSULE_FUZZ_TMP
+# A kill by ctest's timeout leaves no temporary directory behind.
+trap 'rm -rf "$CAPSULE_FUZZ_TMP"; [ -n "$seconds" ] || rm -rf "$work"' EXIT
 "$bin" "${limit[@]}" -timeout=10 -rss_limit_mb=4096 -print_final_stats=1 \
   $( [ -f "$here/$target.dict" ] && echo "-dict=$here/$target.dict" ) "$work" "$here/corpus_$target" \
   > "fuzz_$target.log" 2>&1
