@@ -60,7 +60,7 @@ endforeach()
 # Fuzzing (issue 9): libFuzzer targets of the scene reader, the .msh reader, the
 # surface-mesh checks and the analysis commands' arguments, built with clang + ASan/UBSan
 # by tests/fuzz/run_fuzz.sh from the seed corpus in tests/fuzz/. The suite tries a fixed
-# number of inputs from a fixed seed (10-30 s each here), so a pass or a finding is the
+# number of inputs from a fixed seed (5-25 s each here), so a pass or a finding is the
 # same on every machine; it used to run 20 s from a random seed, and a fresh-clone CI run
 # found a toml++ path that earlier runs had missed (issue 36). Exploration is separate:
 # CAPSULE_FUZZ_SECONDS=600 bash tests/fuzz/run_fuzz.sh scene 0 build (a random seed, a

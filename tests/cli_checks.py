@@ -3615,6 +3615,21 @@ def check_law_fuzz():
         expect(outcomes["refused"] > 0, "some mutants are refused")
 
 
+def expect_two_ranks_match_serial(td, args, what):
+    """`mpirun -n 2 capsule run` with @p args gives the serial history to 1e-10 relative
+    in every column and row (outputs under @p td)."""
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    one, two = os.path.join(td, "mpi_one"), os.path.join(td, "mpi_two")
+    run("--out", one, *args)
+    r = subprocess.run(["mpirun", "-n", "2", "--oversubscribe", CAPSULE, "run", SCENE,
+                        "--no-progress", "--out", two, *args], capture_output=True, text=True, env=env)
+    h1, h2 = history(one), (history(two) if r.returncode == 0 else [])
+    worst = max((abs(float(a[k]) - float(b[k])) / (max(abs(float(a[k])), 1e-3) if k != "t" else 1.0)
+                 for a, b in zip(h1, h2) for k in a), default=float("inf"))
+    expect(r.returncode == 0 and len(h1) == len(h2) and worst < 1e-10,
+           f"{what}: exit {r.returncode}, {len(h2)} rows, max relative difference {worst:.1e}")
+
+
 def check_plane_wall():
     """A capsule over a no-slip plane wall (issue 38, boundary.type = "plane", Blake's image):
     - bad input refused (exit 1) naming the key: a boundary without capsule.position, a
@@ -3685,17 +3700,8 @@ def check_plane_wall():
         dd = max(abs(float(ends["rkc"][k]) - float(ends["ros34pw2"][k])) for k in ("D12", "cy", "cx"))
         expect(dd < 1e-5, f"ROS34PW2 at 1e-4 against RKC at 1e-6 over the wall: D12, cx, cy within {dd:.1e} (1e-5)")
         # Two MPI ranks (the image at each rank's targets): the serial history to 1e-10.
-        env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
-        one, two = os.path.join(td, "one"), os.path.join(td, "two")
-        mpi_args = [*base, *plane, *sets(capsule__position="[0, 2, 0]", time__t_end=1.0)]
-        run("--out", one, *mpi_args)
-        r = subprocess.run(["mpirun", "-n", "2", "--oversubscribe", CAPSULE, "run", SCENE,
-                            "--no-progress", "--out", two, *mpi_args], capture_output=True, text=True, env=env)
-        h1, h2 = history(one), (history(two) if r.returncode == 0 else [])
-        worst = max((abs(float(a[k]) - float(b[k])) / (max(abs(float(a[k])), 1e-3) if k != "t" else 1.0)
-                     for a, b in zip(h1, h2) for k in a), default=float("inf"))
-        expect(r.returncode == 0 and len(h1) == len(h2) and worst < 1e-10,
-               f"2 MPI ranks over the wall: exit {r.returncode}, {len(h2)} rows, max relative difference {worst:.1e}")
+        expect_two_ranks_match_serial(td, [*base, *plane, *sets(capsule__position="[0, 2, 0]", time__t_end=1.0)],
+                                      "2 MPI ranks over the wall")
         # A capsule closer to the wall than the mesh size is warned about.
         out = os.path.join(td, "close")
         r = run("--out", out, *base, *plane, *sets(capsule__position="[0, 1.2, 0]", time__t_end=0.3))
@@ -3800,17 +3806,7 @@ def check_capsule_pair():
                  default=float("inf")) if ends["rkc"] and ends["ros34pw2"] else float("inf")
         expect(dd < 1e-5, f"in contact: ROS34PW2 at 1e-4 against RKC at 1e-6, D12, cz, cz_2, pair_gap within {dd:.1e} (1e-5)")
         # Two MPI ranks: the serial history to 1e-10.
-        env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
-        one, two = os.path.join(td, "one"), os.path.join(td, "two")
-        mpi_args = [*base, *sets(capsule__pair="[-3, 0.5, 0]")]
-        run("--out", one, *mpi_args)
-        r = subprocess.run(["mpirun", "-n", "2", "--oversubscribe", CAPSULE, "run", SCENE,
-                            "--no-progress", "--out", two, *mpi_args], capture_output=True, text=True, env=env)
-        h1, h2 = history(one), (history(two) if r.returncode == 0 else [])
-        worst = max((abs(float(a[k]) - float(b[k])) / (max(abs(float(a[k])), 1e-3) if k != "t" else 1.0)
-                     for a, b in zip(h1, h2) for k in a), default=float("inf"))
-        expect(r.returncode == 0 and len(h1) == len(h2) and worst < 1e-10,
-               f"a pair on 2 MPI ranks: exit {r.returncode}, {len(h2)} rows, max relative difference {worst:.1e}")
+        expect_two_ranks_match_serial(td, [*base, *sets(capsule__pair="[-3, 0.5, 0]")], "a pair on 2 MPI ranks")
         out = os.path.join(td, "close")
         r = run("--out", out, *base, *sets(capsule__pair="[0, 0, 2.2]", time__t_end=0.3))
         s = summary(out)

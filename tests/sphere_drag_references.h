@@ -51,6 +51,27 @@ inline double faxen_parallel_drag(double h_over_a)
               - 1.0 / 16 * std::pow(b, 5));
 }
 
+/// int q dS over the flat triangles [@p first, @p last) of @p m, q (3 per node) linear on
+/// each (the lumped rule is exact for a linear q's integral).
+inline numerics::Vec3 load_integral(const mesh::SurfaceMesh& m, const std::vector<double>& q,
+                                    std::size_t first, std::size_t last)
+{
+  numerics::Vec3 F{0, 0, 0};
+  for (std::size_t e = first; e < last; ++e)
+  {
+    const std::int32_t* t = &m.triangles[3 * e];
+    numerics::Vec3 X[3];
+    for (int c = 0; c < 3; ++c)
+      X[c] = {m.x[3 * t[c]], m.x[3 * t[c] + 1], m.x[3 * t[c] + 2]};
+    const double area = 0.5 * numerics::norm(numerics::cross(numerics::sub(X[1], X[0]),
+                                                               numerics::sub(X[2], X[0])));
+    for (int c = 0; c < 3; ++c)
+      for (int d = 0; d < 3; ++d)
+        F[d] += area / 3 * q[3 * t[c] + d];
+  }
+  return F;
+}
+
 /// The drag over Stokes' drag of the unit sphere @p m centred at height h over the wall
 /// y = 0, translating rigidly with velocity @p U: the single layer with the wall's image
 /// equals U on the surface (a first-kind equation for the load q, solved by GMRES), and
@@ -77,20 +98,7 @@ inline SphereDrag sphere_drag(const mesh::SurfaceMesh& m0, double h, const numer
   numerics::GmresOptions go;
   go.rtol = 1e-9, go.restart = 100, go.max_iterations = 2000;
   const auto r = numerics::gmres(A, {}, b, q, go);
-  // F = int q dS with q linear on each flat triangle.
-  numerics::Vec3 F{0, 0, 0};
-  for (std::size_t e = 0; e < m.num_triangles(); ++e)
-  {
-    const std::int32_t* t = &m.triangles[3 * e];
-    numerics::Vec3 X[3];
-    for (int c = 0; c < 3; ++c)
-      X[c] = {m.x[3 * t[c]], m.x[3 * t[c] + 1], m.x[3 * t[c] + 2]};
-    const double area = 0.5 * numerics::norm(numerics::cross(numerics::sub(X[1], X[0]),
-                                                               numerics::sub(X[2], X[0])));
-    for (int c = 0; c < 3; ++c)
-      for (int d = 0; d < 3; ++d)
-        F[d] += area / 3 * q[3 * t[c] + d];
-  }
+  const numerics::Vec3 F = load_integral(m, q, 0, m.num_triangles());
   // Eq. 14's v = -1/(8 pi mu) int G q: the drag on the sphere is int q = -6 pi mu a U lambda.
   return {-numerics::dot(F, U) / (6 * M_PI * numerics::dot(U, U)), r.iterations, r.converged};
 }
@@ -164,18 +172,9 @@ inline SphereDrag two_sphere_drag(const mesh::SurfaceMesh& sphere, double d,
   numerics::GmresOptions go;
   go.rtol = 1e-9, go.restart = 100, go.max_iterations = 3000;
   const auto r = numerics::gmres(A, {}, rhs, q, go);
-  double F[2] = {0, 0};
-  for (std::size_t e = 0; e < m.num_triangles(); ++e)
-  {
-    const std::int32_t* t = &m.triangles[3 * e];
-    numerics::Vec3 X[3];
-    for (int c = 0; c < 3; ++c)
-      X[c] = {m.x[3 * t[c]], m.x[3 * t[c] + 1], m.x[3 * t[c] + 2]};
-    const double area = 0.5 * numerics::norm(numerics::cross(numerics::sub(X[1], X[0]),
-                                                               numerics::sub(X[2], X[0])));
-    for (int c = 0; c < 3; ++c)
-      F[static_cast<std::size_t>(t[c]) < half ? 0 : 1] += area / 3 * q[3 * t[c]];
-  }
+  // Each sphere's force along x: the first sphere's triangles come first in the union.
+  const std::size_t nt = sphere.num_triangles();
+  double F[2] = {load_integral(m, q, 0, nt)[0], load_integral(m, q, nt, 2 * nt)[0]};
   if (approaching)
     F[1] = -F[1];
   if (asymmetry)
